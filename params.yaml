@@ -1,0 +1,134 @@
+dataset:
+  ispy32:
+    path: data/raw
+    format: ispy32
+    experiment: exp2
+    costs:
+      file: perception_pomdp/data/ijcai2016/action_costs.txt
+      column: 2
+    initial_state: table
+    behaviors:
+      look:
+        from: table
+        to: table
+      press:
+        from: table
+        to: table
+      push:
+        from: table
+        to: table
+      grasp:
+        from: table
+        to: grasped
+      drop:
+        from: grasped
+        to: table
+      lift:
+        from: grasped
+        to: lifted
+      hold:
+        from: lifted
+        to: lifted
+      lower:
+        from: lifted
+        to: grasped
+    max_uses: 5
+    exclude_contexts:
+    - grasp__finger
+    split:
+      explored:
+      - 10
+      - 3
+      - 27
+      - 7
+      - 18
+      - 2
+      - 20
+      - 17
+      - 5
+      - 14
+      - 8
+      - 15
+      - 1
+      - 30
+      - 29
+      - 31
+      unexplored:
+      - 21
+      - 24
+      - 19
+      - 23
+      - 16
+      - 0
+      - 4
+      - 9
+      - 22
+      - 28
+      - 12
+      - 25
+      - 11
+      - 6
+      - 26
+      - 13
+    min_examples: 2
+    min_annotator_kappa: 0.4
+  icra2014:
+    path: data/raw
+    format: icra2014
+    experiment: exp1
+    behaviors:
+      look:
+        seconds: 1.0
+      grasp:
+        seconds: 1.0
+      hold:
+        seconds: 1.0
+        paper_name: lower
+      lift_slow:
+        seconds: 1.0
+        paper_name: lift
+      shake:
+        seconds: 1.0
+      high_velocity_shake:
+        seconds: 1.0
+        paper_name: shake-fast
+      low_drop:
+        seconds: 1.0
+        paper_name: drop
+      tap:
+        seconds: 1.0
+      poke:
+        seconds: 1.0
+      push:
+        seconds: 1.0
+      crush:
+        seconds: 1.0
+        paper_name: press
+    max_uses: 1
+    exclude_contexts: []
+    predicate_types:
+      weight:
+      - light
+      - medium
+      - heavy
+      color:
+      - brown
+      - green
+      - blue
+      contents:
+      - glass
+      - rice
+      - beans
+      - screws
+    min_examples: 2
+sources:
+  perception_classifiers:
+    repository: thomason-jesse/perception_classifiers
+    commit: 15321f73b571daf5fb1d6091870116f04d3ccb08
+  object_exploration:
+    repository: thomason-jesse/object_exploration
+    commit: 20ff1c4575ab271602e70b076889c5f79bd53dfa
+  perception_pomdp:
+    repository: shiqizhang6/perception_pomdp
+    commit: 1caf4093fef1b3834f5417bfca91af8585dc2d91
+seed: 0
