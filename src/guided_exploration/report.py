@@ -7,7 +7,7 @@ from .datasets import Dataset
 
 
 def _round(x: float) -> float:
-    return round(float(x), 4)
+    return round(float(x), 6)
 
 
 def data_report(ds: Dataset) -> dict:

@@ -59,7 +59,7 @@ def read_context(path: Path, index: dict[str, int]) -> Observations:
         raise DataError(path, "header must be 'object,trial,f0,...,fN'", 1)
     if not body:
         raise DataError(path, "no observations")
-    matrix = feature_matrix(path, [(n, c[1:]) for n, c in body], id_columns=1)
+    matrix = feature_matrix(path, body, id_columns=2)
     objects, trials, rows_of = [], [], {}
     for number, cells in body:
         name = cells[0].strip()

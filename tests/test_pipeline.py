@@ -1,0 +1,77 @@
+"""The real pipeline, run by DVC in a temporary copy of the repository."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from guided_exploration.params import compose
+
+from .test_bad_input import make_custom
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.slow
+
+
+def run(cmd: list[str], cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "DVC_NO_ANALYTICS": "1"}
+    result = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    if check and result.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed ({result.returncode}):\n{result.stdout}\n{result.stderr}")
+    return result
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory, mirror) -> Path:
+    """A fresh git repository holding the project's files (as a clean clone would)."""
+    if mirror is None:
+        pytest.skip("needs the local mirror")
+    dest = tmp_path_factory.mktemp("clone") / "repo"
+    files = subprocess.run(
+        ["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    for rel in files:
+        if (ROOT / rel).is_file():
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, dest / rel)
+    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"]):
+        run(cmd, dest)
+    return dest
+
+
+def test_params_yaml_is_the_composed_conf(tmp_path):
+    composed = compose(ROOT, output=tmp_path / "params.yaml")
+    assert yaml.safe_load(composed.read_text()) == yaml.safe_load((ROOT / "params.yaml").read_text())
+
+
+def test_custom_dataset_override_composes(tmp_path):
+    out = compose(ROOT, ["dataset=custom", "dataset.custom.path=/somewhere"], output=tmp_path / "p.yaml")
+    config = yaml.safe_load(out.read_text())
+    assert list(config["dataset"]) == ["custom"] and config["dataset"]["custom"]["path"] == "/somewhere"
+
+
+def test_repro_twice_reruns_nothing(repo):
+    first = run(["dvc", "repro"], repo)
+    assert "Running stage 'fetch'" in first.stdout and "Running stage 'ingest@ispy32'" in first.stdout
+    report = json.loads((repo / "reports" / "data" / "ispy32.json").read_text())
+    assert report["n_test_predicates"] == 48
+    assert (repo / "data" / "raw" / "manifest.json").is_file()
+    second = run(["dvc", "repro"], repo)
+    assert "Running stage" not in second.stdout
+    assert "didn't change" in second.stdout
+    assert "up to date" in run(["dvc", "status"], repo).stdout
+
+
+def test_exp_run_on_a_custom_dataset(repo, tmp_path):
+    root = make_custom(tmp_path / "mine")
+    result = run(["dvc", "exp", "run", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
+    assert "Running stage 'ingest@custom'" in result.stdout
+    shown = run(["dvc", "exp", "show", "--json"], repo).stdout
+    assert "ingest@custom" in shown or "custom" in shown
