@@ -121,6 +121,37 @@ dataset:
       - beans
       - screws
     min_examples: 2
+embedding:
+  backend: glove50
+classifier:
+  kernel: linear
+  C: 1.0
+  gamma: scale
+estimator:
+  names:
+  - uniform
+  - lex
+  - ba
+  - ba+lex
+  - oracle
+  - random
+  k: 3
+  epsilon: 0.001
+  value: paper
+protocol:
+  exp2:
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 3
+    n_walks: 100
+    predicates:
+    - heavy
+    - red
+    - empty
+    - tall
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers

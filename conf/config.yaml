@@ -2,6 +2,10 @@
 # After editing conf/ by hand, run `make params` to regenerate params.yaml.
 defaults:
   - dataset: [ispy32, icra2014]
+  - embedding: glove50
+  - classifier: linear_svm
+  - estimator: paper
+  - protocol: paper
   - _self_
 
 # The three upstream sources, each pinned at a commit; data/manifests/<name>.sha256

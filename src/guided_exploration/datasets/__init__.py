@@ -6,11 +6,11 @@ from pathlib import Path
 
 from ..errors import DataError
 from . import custom, icra2014, ispy32
-from .dataset import Dataset, Observations, context_name, load, write
+from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, context_name, load, write
 
 READERS = {"ispy32": ispy32.read, "icra2014": icra2014.read, "custom": custom.read}
 
-__all__ = ["Dataset", "Observations", "context_name", "load", "read", "write", "READERS"]
+__all__ = ["EXPLORED", "UNEXPLORED", "Dataset", "Observations", "context_name", "load", "read", "write", "READERS"]
 
 
 def read(name: str, config: dict) -> Dataset:

@@ -42,7 +42,8 @@ class Observations:
         n_trials = int(self.trials.max())
         out = np.empty((len(objects), n_trials, self.features.shape[1]))
         position = {int(o): i for i, o in enumerate(objects)}
-        out[[position[int(o)] for o in self.objects], self.trials - 1] = self.features
+        rows = np.flatnonzero(np.isin(self.objects, objects))
+        out[[position[int(o)] for o in self.objects[rows]], self.trials[rows] - 1] = self.features[rows]
         return out
 
 

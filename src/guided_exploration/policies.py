@@ -1,0 +1,247 @@
+"""Exploration policies (Exp 2): weighted random walks over the behavior state graph
+under a time budget, and the choice of one walk among many ("Choosing an Exploration
+Policy"; METHOD.md).
+
+A walk starts in the initial state; at each step it takes an available behavior (one
+whose precondition holds in the current state, used fewer than ``max_uses`` times, whose
+time fits the remaining budget) with probability proportional to its value v(b) (Eq. 4),
+and it stops when no behavior is available. A behavior of value 0 is never taken, so a
+walk also stops when every available behavior has value 0.
+
+All walks of a call step in lockstep as numpy arrays, one column per walk; a walk has
+at most ``max_uses`` x |B| steps, so a call costs a few dozen vectorised steps whatever
+the number of walks. Each step costs a fixed numpy overhead, so drawing many policies in
+one call (:func:`choose_policies`) is several times faster per policy than one by one."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+# A behavior fits when t(b) <= remaining + TOLERANCE: the remaining time is a running
+# difference of floats, and a budget spent exactly must not be refused by rounding.
+TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class BehaviorGraph:
+    """Behaviors with their times t(b), the precondition graph as edges
+    (behavior, from_state, to_state), the initial state and the per-behavior cap."""
+
+    behaviors: tuple[str, ...]
+    seconds: tuple[float, ...]
+    edges: tuple[tuple[str, str, str], ...]
+    initial_state: str
+    max_uses: int
+    states: tuple[str, ...] = field(init=False)
+    _next: np.ndarray = field(init=False, repr=False, compare=False)
+    _available: np.ndarray = field(init=False, repr=False, compare=False)
+    _seconds: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not self.behaviors or len(set(self.behaviors)) != len(self.behaviors):
+            raise ValueError(f"behaviors must be distinct and not empty, got {list(self.behaviors)}")
+        seconds = np.asarray(self.seconds, dtype=float)
+        if seconds.shape != (len(self.behaviors),) or not (np.isfinite(seconds) & (seconds > 0)).all():
+            raise ValueError(f"each behavior needs one time in seconds > 0, got {list(self.seconds)}")
+        if isinstance(self.max_uses, bool) or not isinstance(self.max_uses, (int, np.integer)) or self.max_uses < 1:
+            raise ValueError(f"max_uses must be an integer >= 1, got {self.max_uses!r}")
+        column = {b: i for i, b in enumerate(self.behaviors)}
+        for behavior, _, _ in self.edges:
+            if behavior not in column:
+                raise ValueError(f"a transition names unknown behavior '{behavior}'")
+        states = tuple(sorted({s for _, start, end in self.edges for s in (start, end)}))
+        if self.initial_state not in states:
+            raise ValueError(f"unknown initial state '{self.initial_state}'; states: {', '.join(states)}")
+        without = set(self.behaviors) - {b for b, _, _ in self.edges}
+        if without:
+            raise ValueError(f"behaviors {sorted(without)} have no transition")
+        row = {s: i for i, s in enumerate(states)}
+        next_state = np.full((len(states), len(self.behaviors)), -1, dtype=np.intp)
+        for behavior, start, end in self.edges:
+            if next_state[row[start], column[behavior]] >= 0:
+                raise ValueError(f"behavior '{behavior}' has two transitions from state '{start}'")
+            next_state[row[start], column[behavior]] = row[end]
+        object.__setattr__(self, "states", states)
+        object.__setattr__(self, "_next", next_state)
+        object.__setattr__(self, "_available", next_state >= 0)
+        object.__setattr__(self, "_seconds", seconds)
+
+    @classmethod
+    def from_tables(
+        cls, behaviors: pd.DataFrame, transitions: pd.DataFrame, initial_state: str, max_uses: int
+    ) -> BehaviorGraph:
+        """From the dataset's ``behaviors`` [behavior, seconds] and ``transitions``
+        [behavior, from_state, to_state] tables."""
+        edges = transitions[["behavior", "from_state", "to_state"]].itertuples(index=False, name=None)
+        return cls(
+            tuple(behaviors["behavior"]),
+            tuple(float(s) for s in behaviors["seconds"]),
+            tuple(edges),
+            initial_state,
+            int(max_uses),
+        )
+
+    def value_array(self, values) -> np.ndarray:
+        """``values`` as a float array in the order of :attr:`behaviors`: a Series (or a
+        DataFrame, one row per policy) or a mapping is aligned by behavior name, an
+        array taken as is."""
+        if isinstance(values, Mapping):
+            values = pd.Series(values, dtype=float)
+        if isinstance(values, pd.Series | pd.DataFrame):
+            labels = values.index if isinstance(values, pd.Series) else values.columns
+            position = labels.get_indexer(self.behaviors)
+            if (position < 0).any():
+                raise ValueError(f"no value for behaviors {[b for b, i in zip(self.behaviors, position) if i < 0]}")
+            values = values.to_numpy()[..., position]
+        array = np.asarray(values, dtype=float)
+        if array.ndim not in (1, 2) or array.shape[-1] != len(self.behaviors):
+            raise ValueError(f"values must have one entry per behavior ({len(self.behaviors)}), got {array.shape}")
+        if not (np.isfinite(array) & (array >= 0)).all():
+            raise ValueError("behavior values must be finite and >= 0")
+        return array
+
+
+def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int):
+    """``n`` walks in lockstep, arrays laid out [behavior, walk]; ``values`` is (B,) or
+    (n, B). Returns the behavior taken at each step [step, walk] (B once the walk has
+    stopped: a "stay" that changes nothing) and the use counts [walk, behavior]."""
+    if not (np.isfinite(budget) and budget >= 0):
+        raise ValueError(f"budget must be a finite number of seconds >= 0, got {budget}")
+    if n < 1:
+        raise ValueError(f"the number of walks must be >= 1, got {n}")
+    n_behaviors, n_states = len(graph.behaviors), len(graph.states)
+    available = graph._available.T.astype(float)
+    by_state = values[:, None] * available if values.ndim == 1 else None
+    per_walk = np.ascontiguousarray(values.T) if values.ndim == 2 else None
+    seconds = graph._seconds[:, None]
+    step_seconds = np.append(graph._seconds, 0.0)
+    next_state = np.vstack([graph._next.T, np.arange(n_states)]).ravel()
+    state = np.full(n, graph.states.index(graph.initial_state))
+    uses = np.zeros((n_behaviors + 1, n), dtype=np.int64)
+    remaining = np.full(n, float(budget) + TOLERANCE)
+    walk = np.arange(n)
+    cumulative = np.empty((n_behaviors, n))
+    rows = list(cumulative)
+    open_, fits = np.empty((2, n_behaviors, n), dtype=bool)
+    steps = []
+    for _ in range(graph.max_uses * n_behaviors):
+        if per_walk is None:
+            by_state.take(state, axis=1, out=cumulative)
+        else:
+            np.multiply(available.take(state, axis=1), per_walk, out=cumulative)
+        np.less(uses[:n_behaviors], graph.max_uses, out=open_)
+        np.less_equal(seconds, remaining, out=fits)
+        open_ &= fits
+        cumulative *= open_
+        # Row by row: np.cumsum along the short behavior axis is many times slower.
+        for previous, row in zip(rows, rows[1:]):
+            row += previous
+        total = rows[-1]
+        if not total.any():
+            break
+        # The first behavior whose cumulative value exceeds u * total (u < 1): one of
+        # positive value, so available; a stopped walk (total 0) counts all B and stays.
+        choice = np.add.reduce(cumulative <= rng.random(n) * total, axis=0, dtype=np.intp)
+        steps.append(choice)
+        uses.reshape(-1)[choice * n + walk] += 1
+        remaining -= step_seconds[choice]
+        state = next_state[choice * n_states + state]
+    history = np.array(steps, dtype=np.intp).reshape(len(steps), n)
+    return history, uses[:n_behaviors].T
+
+
+def _multisets(counts: np.ndarray) -> np.ndarray:
+    """An integer per row of ``counts``, equal for equal rows."""
+    order = np.lexsort(counts.T)
+    ordered = counts[order]
+    new = np.ones(len(counts), dtype=bool)
+    new[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    key = np.empty(len(counts), dtype=np.intp)
+    key[order] = np.cumsum(new) - 1
+    return key
+
+
+def _sequence(graph: BehaviorGraph, history: np.ndarray, walk: int) -> tuple[str, ...]:
+    return tuple(graph.behaviors[i] for i in history[:, walk] if i < len(graph.behaviors))
+
+
+def sample_walks(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int) -> list:
+    """``n_walks`` independent walks, each a tuple of behaviors in the order taken."""
+    history, _ = _walks(graph, graph.value_array(values), budget, rng, n_walks)
+    return [_sequence(graph, history, w) for w in range(n_walks)]
+
+
+def sample_walk(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator) -> tuple[str, ...]:
+    """One walk from the initial state (see the module docstring)."""
+    return sample_walks(graph, values, budget, rng, 1)[0]
+
+
+def choose_policies(
+    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_policies: int, n_walks: int = 100
+) -> list[tuple[str, ...]]:
+    """``n_policies`` independent policies, each chosen from its own ``n_walks`` walks as
+    :func:`choose_policy` does; ``values`` is shared (one per behavior) or one row per
+    policy. Far faster per policy than calling :func:`choose_policy` in a loop."""
+    if n_policies < 1 or n_walks < 1:
+        raise ValueError("n_policies and n_walks must be >= 1")
+    values = graph.value_array(values)
+    if values.ndim == 2 and len(values) != n_policies:
+        raise ValueError(f"values have {len(values)} rows for {n_policies} policies")
+    per_walk = np.repeat(values, n_walks, axis=0) if values.ndim == 2 else values
+    history, uses = _walks(graph, per_walk, budget, rng, n_policies * n_walks)
+    counts = uses.reshape(n_policies, n_walks, -1)
+    if values.ndim == 2:
+        total_value = np.einsum("gwb,gb->gw", counts, values)
+    else:
+        total_value = counts @ values
+    total_time = counts @ graph._seconds
+    best = np.isclose(total_value, total_value.max(axis=1, keepdims=True))
+    fastest = np.where(best, total_time, np.inf).min(axis=1, keepdims=True)
+    candidate = best & np.isclose(total_time, fastest)
+    # One representative (the first walk) per distinct multiset, then one multiset at random.
+    key = np.where(candidate, _multisets(uses).reshape(n_policies, n_walks), len(uses))
+    order = np.argsort(key, axis=1, kind="stable")
+    ordered = np.take_along_axis(key, order, axis=1)
+    first = np.ones_like(ordered, dtype=bool)
+    first[:, 1:] = ordered[:, 1:] != ordered[:, :-1]
+    first &= ordered < len(uses)
+    pick = rng.integers(first.sum(axis=1))
+    position = np.argmax(first & (np.cumsum(first, axis=1) - 1 == pick[:, None]), axis=1)
+    walks = order[np.arange(n_policies), position] + np.arange(n_policies) * n_walks
+    return [_sequence(graph, history, w) for w in walks]
+
+
+def choose_policy(
+    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int = 100
+) -> tuple[str, ...]:
+    """s*: sample ``n_walks`` walks, keep those of highest total value (np.isclose), of
+    those the ones of lowest total time, drop duplicate multisets and pick one at random.
+
+    The order of the returned sequence is the order taken: the k-th use of b reads
+    observation k of b. A budget below the cheapest behavior gives the empty policy ()."""
+    return choose_policies(graph, values, budget, rng, 1, n_walks)[0]
+
+
+def task_rng(seed: int, *key: str | int) -> np.random.Generator:
+    """A Generator that depends only on ``seed`` and the task ``key`` (strings and ints,
+    e.g. ("lex", 108, "heavy", 3, 17)), never on worker count or task order."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    parts = []
+    for part in key:
+        if isinstance(part, str):
+            parts.append(["s", part])
+        elif isinstance(part, int | np.integer) and not isinstance(part, bool):
+            parts.append(["i", int(part)])
+        else:
+            raise TypeError(f"task key parts must be str or int, got {part!r}")
+    digest = hashlib.sha256(json.dumps(parts).encode()).digest()
+    words = np.frombuffer(digest, dtype="<u4").tolist()
+    return np.random.default_rng(np.random.SeedSequence([int(seed), *words]))
+

@@ -1,0 +1,30 @@
+"""Shared structure of two predicate spaces (Figure 1): Spearman correlation of their
+distance matrices with a Mantel permutation p-value."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy.spatial.distance import squareform
+from scipy.stats import spearmanr
+
+
+def mantel(a: pd.DataFrame, b: pd.DataFrame, permutations: int = 999, seed: int = 0) -> dict:
+    """Spearman's rho between the upper triangles of distance frames ``a`` and ``b`` over
+    their common labels, and the one-sided permutation p-value (labels of ``b`` shuffled)."""
+    common = [p for p in a.index if p in b.index]
+    # A predicate with no word vector has no distances: it is left out of both.
+    labels = [p for p in common if a.loc[p, common].drop(p).notna().any()]
+    if len(labels) < 4:
+        raise ValueError(f"a Mantel test needs at least 4 common predicates, got {len(labels)}")
+    da = a.loc[labels, labels].to_numpy(float)
+    db = b.loc[labels, labels].to_numpy(float)
+    x = squareform((da + da.T) / 2, checks=False)
+    rho = float(spearmanr(x, squareform((db + db.T) / 2, checks=False)).statistic)
+    rng = np.random.default_rng(seed)
+    hits = 0
+    for _ in range(permutations):
+        order = rng.permutation(len(labels))
+        shuffled = db[np.ix_(order, order)]
+        hits += spearmanr(x, squareform((shuffled + shuffled.T) / 2, checks=False)).statistic >= rho
+    return {"spearman": rho, "mantel_p": (hits + 1) / (permutations + 1), "n_predicates": len(labels), "permutations": permutations}

@@ -1,0 +1,288 @@
+"""Surrogate reliability weights w_{q,c} for a novel predicate q (Eq. 3, 5, 6) and the
+behavior values v(b) they give (Eq. 4).
+
+Each estimator is one small class registered by name (``make_estimator("lex", k=3)``);
+``fit`` takes the :class:`SurrogateInputs` and ``context_weights(q)`` gives w_{q,c}.
+The behavior level follows the authors' code: the weights of a behavior's contexts are
+summed and normalised over behaviors (:func:`behavior_weights`), then Eq. 4 adds
+epsilon, optionally per second (:func:`behavior_values`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+import pandas as pd
+from sklearn.exceptions import NotFittedError
+
+from .similarity import top_k_neighbours
+
+VALUES = ("paper", "per_second")
+
+
+@dataclass(frozen=True)
+class SurrogateInputs:
+    """What the estimators know before exploring with q.
+
+    ``context_behavior``: context -> behavior, the contexts C (enabled only) in order.
+    ``known_weights``: known predicate x context, w_{p,c} (kappa clipped at 0).
+    ``similarity``: square poscos frame over predicates (Eq. 2), NaN for no vector.
+    ``annotations``: A(p,b), predicate x behavior, or None when the dataset has none.
+    ``oracle_weights``: predicate x context, q's own weights measured on O_U."""
+
+    context_behavior: pd.Series
+    known_weights: pd.DataFrame | None = None
+    similarity: pd.DataFrame | None = None
+    annotations: pd.DataFrame | None = None
+    oracle_weights: pd.DataFrame | None = None
+
+    @classmethod
+    def from_tables(
+        cls, contexts: pd.DataFrame, behavior_annotations: pd.DataFrame | None = None, **frames
+    ) -> SurrogateInputs:
+        """From the dataset's ``contexts`` table (enabled rows kept) and its long
+        ``behavior_annotations`` table [predicate, behavior, score]."""
+        enabled = contexts[contexts["enabled"].astype(bool)]
+        annotations = None
+        if behavior_annotations is not None:
+            annotations = behavior_annotations.pivot(index="predicate", columns="behavior", values="score")
+        return cls(enabled.set_index("context")["behavior"], annotations=annotations, **frames)
+
+
+ESTIMATORS: dict[str, type[SurrogateEstimator]] = {}
+
+
+def register(name: str):
+    """Class decorator: make an estimator selectable by ``name`` in the config."""
+
+    def add(cls: type[SurrogateEstimator]) -> type[SurrogateEstimator]:
+        if name in ESTIMATORS:
+            raise ValueError(f"estimator '{name}' is already registered")
+        cls.name = name
+        ESTIMATORS[name] = cls
+        return cls
+
+    return add
+
+
+def make_estimator(name: str, **params) -> SurrogateEstimator:
+    if name not in ESTIMATORS:
+        raise ValueError(f"unknown estimator '{name}'; known: {', '.join(ESTIMATORS)}")
+    return ESTIMATORS[name](**params)
+
+
+class SurrogateEstimator:
+    """Base class: ``fit(inputs)`` then ``context_weights(q)``.
+
+    ``stochastic`` estimators draw their weights from the ``rng`` given at each call;
+    the others ignore it, so their values can be computed once per predicate."""
+
+    name: ClassVar[str]
+    stochastic: ClassVar[bool] = False
+
+    def fit(self, inputs: SurrogateInputs) -> SurrogateEstimator:
+        contexts = inputs.context_behavior
+        if contexts.empty or contexts.index.has_duplicates or contexts.isna().any():
+            raise ValueError("context_behavior must map each context once to a behavior")
+        self._check(inputs)
+        self.inputs_ = inputs
+        return self
+
+    def _check(self, inputs: SurrogateInputs) -> None:
+        """Raise ValueError when ``inputs`` lack what this estimator needs."""
+
+    def context_weights(self, q: str, rng: np.random.Generator | None = None) -> pd.Series:
+        """w_{q,c} over the contexts C."""
+        raise NotImplementedError
+
+    def falls_back(self, q: str) -> bool:
+        """Whether the estimate for ``q`` fell back to uniform weights."""
+        return False
+
+    def behavior_values(
+        self,
+        q: str,
+        seconds: pd.Series,
+        epsilon: float = 0.001,
+        value: str = "paper",
+        rng: np.random.Generator | None = None,
+    ) -> pd.Series:
+        """v(b) (Eq. 4) from this estimator's context weights for ``q``."""
+        weights = behavior_weights(self.context_weights(q, rng), self._inputs.context_behavior)
+        return behavior_values(weights, seconds, epsilon, value)
+
+    @property
+    def _inputs(self) -> SurrogateInputs:
+        if not hasattr(self, "inputs_"):
+            raise NotFittedError(f"estimator '{self.name}' is not fitted: call fit(inputs) first")
+        return self.inputs_
+
+    def _series(self, q: str, values) -> pd.Series:
+        return pd.Series(values, index=self._inputs.context_behavior.index, dtype=float, name=q)
+
+    def _uniform(self, q: str) -> pd.Series:
+        return self._series(q, 1.0 / len(self._inputs.context_behavior))
+
+
+@register("uniform")
+class Uniform(SurrogateEstimator):
+    """w_{q,c} = 1/|C|."""
+
+    def context_weights(self, q, rng=None):
+        return self._uniform(q)
+
+
+@register("lex")
+class Lex(SurrogateEstimator):
+    """Eq. 3: w_{q,c} = (1/|P_q|) sum_{p in P_q} poscos(p,q) w_{p,c}, P_q the top-k known
+    neighbours of q (ties included, q excluded); uniform when q has no neighbour (no
+    vector), see :meth:`falls_back`."""
+
+    def __init__(self, k: int = 3):
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise ValueError(f"k must be an integer >= 1, got {k!r}")
+        self.k = int(k)
+
+    def _check(self, inputs):
+        if inputs.known_weights is None or inputs.similarity is None:
+            raise ValueError(f"estimator '{self.name}' needs known_weights and similarity")
+        _check_weights(inputs.known_weights, inputs.context_behavior, "known_weights")
+        missing = inputs.known_weights.index.difference(inputs.similarity.columns)
+        if len(missing):
+            raise ValueError(f"similarity has no column for known predicates {list(missing)}")
+
+    def neighbours(self, q: str) -> pd.Series:
+        """P_q: neighbour -> poscos(p, q)."""
+        inputs = self._inputs
+        return top_k_neighbours(inputs.similarity, q, list(inputs.known_weights.index), self.k)
+
+    def falls_back(self, q):
+        return self.neighbours(q).empty
+
+    def context_weights(self, q, rng=None):
+        neighbours = self.neighbours(q)
+        if neighbours.empty:
+            return self._uniform(q)
+        known = self._inputs.known_weights.loc[neighbours.index, self._inputs.context_behavior.index]
+        return self._series(q, neighbours.to_numpy() @ known.to_numpy() / len(neighbours))
+
+
+def _check_annotations(estimator: SurrogateEstimator, inputs: SurrogateInputs) -> None:
+    if inputs.annotations is None:
+        raise ValueError(
+            f"estimator '{estimator.name}' needs behavior annotations A(p,b) and this dataset has none"
+        )
+    missing = set(inputs.context_behavior) - set(inputs.annotations.columns)
+    if missing:
+        raise ValueError(f"annotations have no column for behaviors {sorted(missing)}")
+    scores = inputs.annotations[list(dict.fromkeys(inputs.context_behavior))]
+    if not ((scores >= 0) & (scores <= 1)).all().all():
+        raise ValueError("annotation scores A(p,b) must lie in [0, 1]")
+
+
+def _annotation_weights(estimator: SurrogateEstimator, q: str) -> pd.Series:
+    """Eq. 5: A(q, b_c) / |C_b|."""
+    inputs = estimator._inputs
+    if q not in inputs.annotations.index:
+        raise ValueError(f"no behavior annotation for predicate '{q}'")
+    behavior = inputs.context_behavior
+    n_contexts = behavior.map(behavior.value_counts())
+    return estimator._series(q, behavior.map(inputs.annotations.loc[q]) / n_contexts)
+
+
+@register("ba")
+class BehaviorAnnotations(SurrogateEstimator):
+    """Eq. 5: w_{q,c} = A(q, b_c) / |C_b|."""
+
+    def _check(self, inputs):
+        _check_annotations(self, inputs)
+
+    def context_weights(self, q, rng=None):
+        return _annotation_weights(self, q)
+
+
+@register("ba+lex")
+class BehaviorAnnotationsLex(Lex):
+    """Eq. 6: the product of Eq. 5 and Eq. 3 (Eq. 3 uniform when q has no vector)."""
+
+    def _check(self, inputs):
+        super()._check(inputs)
+        _check_annotations(self, inputs)
+
+    def context_weights(self, q, rng=None):
+        return _annotation_weights(self, q) * super().context_weights(q)
+
+
+@register("oracle")
+class Oracle(SurrogateEstimator):
+    """q's own weights measured on O_U: an upper reference, not available in practice."""
+
+    def _check(self, inputs):
+        if inputs.oracle_weights is None:
+            raise ValueError(f"estimator '{self.name}' needs oracle_weights")
+        _check_weights(inputs.oracle_weights, inputs.context_behavior, "oracle_weights")
+
+    def context_weights(self, q, rng=None):
+        if q not in self._inputs.oracle_weights.index:
+            raise ValueError(f"no oracle weights for predicate '{q}'")
+        return self._series(q, self._inputs.oracle_weights.loc[q, self._inputs.context_behavior.index])
+
+
+@register("random")
+class Random(SurrogateEstimator):
+    """Uniform random weights, a fresh draw from ``rng`` at each call: with the budget
+    and the cap this is the random policy."""
+
+    stochastic = True
+
+    def context_weights(self, q, rng=None):
+        if rng is None:
+            raise ValueError("estimator 'random' needs an rng (numpy Generator)")
+        return self._series(q, rng.random(len(self._inputs.context_behavior)))
+
+
+def _check_weights(weights: pd.DataFrame, context_behavior: pd.Series, name: str) -> None:
+    missing = context_behavior.index.difference(weights.columns)
+    if len(missing):
+        raise ValueError(f"{name} has no column for contexts {list(missing)}")
+    values = weights[context_behavior.index].to_numpy(dtype=float)
+    if not (np.isfinite(values) & (values >= 0)).all():
+        raise ValueError(f"{name} must be finite and >= 0 (clip kappa at 0)")
+
+
+def behavior_weights(context_weights: pd.Series, context_behavior: pd.Series) -> pd.Series:
+    """w_{q,b}: the sum of the weights of b's contexts, normalised to sum 1 over the
+    behaviors (the authors' code); uniform when every weight is 0."""
+    missing = context_behavior.index.difference(context_weights.index)
+    if len(missing):
+        raise ValueError(f"no weight for contexts {list(missing)}")
+    weights = context_weights[context_behavior.index].astype(float)
+    if not (np.isfinite(weights) & (weights >= 0)).all():
+        raise ValueError("context weights must be finite and >= 0")
+    behaviors = pd.Index(pd.unique(context_behavior), name="behavior")
+    sums = weights.groupby(context_behavior.to_numpy()).sum().reindex(behaviors)
+    total = sums.sum()
+    out = sums / total if total > 0 else pd.Series(1.0 / len(behaviors), index=behaviors)
+    return out.rename(context_weights.name)
+
+
+def behavior_values(
+    behavior_weights: pd.Series, seconds: pd.Series, epsilon: float = 0.001, value: str = "paper"
+) -> pd.Series:
+    """v(b) (Eq. 4): ``paper`` w_{q,b} + epsilon; ``per_second`` (w_{q,b} + epsilon) / t(b),
+    as the authors' code did."""
+    if value not in VALUES:
+        raise ValueError(f"unknown value '{value}'; known: {', '.join(VALUES)}")
+    if not epsilon >= 0:
+        raise ValueError(f"epsilon must be >= 0, got {epsilon}")
+    values = behavior_weights.astype(float) + epsilon
+    if value == "paper":
+        return values
+    missing = behavior_weights.index.difference(seconds.index)
+    if len(missing):
+        raise ValueError(f"no time in seconds for behaviors {list(missing)}")
+    t = seconds[behavior_weights.index].astype(float)
+    if not (t > 0).all():
+        raise ValueError("behavior times must be > 0")
+    return values / t
