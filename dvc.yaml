@@ -58,6 +58,7 @@ stages:
       - src/guided_exploration/reliability.py
       - src/guided_exploration/classifiers.py
       - src/guided_exploration/structure.py
+      - src/guided_exploration/projection.py
       - data/processed/${protocol.exp2.dataset}
       - data/processed/embedding/${protocol.exp2.dataset}
     params:

@@ -145,13 +145,9 @@ protocol:
     - 108
     - 212
     - 316
-    repetitions: 3
+    repetitions: 100
     n_walks: 100
-    predicates:
-    - heavy
-    - red
-    - empty
-    - tall
+    predicates: null
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers

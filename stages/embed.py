@@ -39,7 +39,8 @@ def main() -> None:
         title += f"\nno vector: {', '.join(report['missing'])}"
     coords = projection.mds(1.0 - poscos, seed=config["seed"])
     projection.plot(coords, Path("reports/figures") / f"{name}_embedding_mds.png", title, ds.predicate_types)
-    print(f"{name}: {backend}, {report['n_found']} found, {report['n_fallback']} by parts, {report['n_missing']} missing")
+    counts = f"{report['n_found']} found, {report['n_fallback']} by parts, {report['n_missing']} missing"
+    print(f"{name}: {backend}, {counts}")
     for predicate, reason in report["missing"].items():
         print(f"  no vector for '{predicate}': {reason}")
 

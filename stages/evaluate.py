@@ -21,6 +21,7 @@ def main() -> None:
     with atomic_dir(Path("data/processed/exp2/results")) as out:
         write_parquet(decided, out / "decisions.parquet")
         write_parquet(scores, out / "scores.parquet")
+        write_parquet(exp2.per_predicate(scores), out / "per_predicate.parquet")
     print(f"{len(decided)} decisions, {len(scores)} (estimator, budget, predicate, repetition) scores")
 
 

@@ -13,6 +13,7 @@ from guided_exploration.io import write_parquet
 def main() -> None:
     config = params()
     protocol = config["protocol"]["exp2"]
+    exp2.check_protocol(protocol["budgets"], protocol["repetitions"], protocol["n_walks"])
     setup = exp2.Setup.of(datasets.load(Path("data/processed") / protocol["dataset"]), protocol["predicates"])
     values = pd.read_parquet("data/processed/exp2/surrogate/behavior_values.parquet")
     policies = exp2.sample_policies(

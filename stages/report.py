@@ -12,7 +12,7 @@ from guided_exploration.io import atomic_file, write_json, write_text
 
 def main() -> None:
     config = params()
-    metrics = exp2.summary(pd.read_parquet("data/processed/exp2/results/scores.parquet"))
+    metrics = exp2.summary(pd.read_parquet("data/processed/exp2/results/per_predicate.parquet"))
     out = Path("reports/exp2")
     write_json(metrics, out / "metrics.json")
     rows = exp2.plot_rows(metrics)

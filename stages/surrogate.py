@@ -14,6 +14,7 @@ from guided_exploration.similarity import read_similarity
 def main() -> None:
     config = params()
     protocol, estimator = config["protocol"]["exp2"], config["estimator"]
+    exp2.check_estimators(estimator["names"], estimator["k"], estimator["epsilon"], estimator["value"])
     name = protocol["dataset"]
     setup = exp2.Setup.of(datasets.load(Path("data/processed") / name), protocol["predicates"])
     contexts, behaviors = exp2.surrogate_values(

@@ -200,3 +200,37 @@ def test_ingest_stage_exits_non_zero_and_writes_nothing(tmp_path):
     assert "Traceback" not in result.stderr
     assert not (work / "data" / "processed" / "custom").exists()
     assert not (work / "reports").exists()
+
+
+def _stage(tmp_path: Path, script: str, params: dict) -> subprocess.CompletedProcess:
+    work = tmp_path / "work"
+    work.mkdir(exist_ok=True)
+    (work / "params.yaml").write_text(yaml.safe_dump(params))
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
+    return subprocess.run([sys.executable, str(ROOT / "stages" / script)], cwd=work, env=env, capture_output=True, text=True)
+
+
+@pytest.mark.parametrize(
+    "estimator, message",
+    [
+        ({"names": ["uniform", "magic"], "k": 3, "epsilon": 0.001, "value": "paper"}, "estimator.names: unknown estimator 'magic'"),
+        ({"names": ["lex"], "k": 0, "epsilon": 0.001, "value": "paper"}, "estimator.k must be an integer >= 1, got 0"),
+        ({"names": ["lex"], "k": 3, "epsilon": 0.001, "value": "hourly"}, "estimator.value must be one of paper, per_second"),
+    ],
+)
+def test_bad_estimator_config(tmp_path, params, estimator, message):
+    result = _stage(tmp_path, "surrogate.py", {**params, "estimator": estimator})
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_bad_protocol_config(tmp_path, params):
+    protocol = {"exp2": {**params["protocol"]["exp2"], "repetitions": 0}}
+    result = _stage(tmp_path, "policies.py", {**params, "protocol": protocol})
+    assert result.returncode == 2 and "protocol.exp2.repetitions must be an integer >= 1, got 0" in result.stderr
+
+
+def test_state_graph_naming_an_unknown_behavior(tmp_path):
+    root = make_custom(tmp_path / "mine")
+    _edit(root / "behaviors.yaml", "  lift:", "  shake: {seconds: 2.0}\n  lift:")
+    with pytest.raises(DataError, match=r"behaviors\.yaml: behavior 'shake' has no contexts/ file"):
+        read_custom(root)

@@ -35,10 +35,12 @@ def kv_of(vectors: dict[str, list[float]]) -> KeyedVectors:
     return kv
 
 
-def frame(rows: dict[str, dict[str, float]]) -> pd.DataFrame:
-    names = list(rows)
-    return pd.DataFrame([[rows[a].get(b, rows[b].get(a, 1.0 if a == b else np.nan)) for b in names] for a in names],
-                        index=names, columns=names)  # fmt: skip
+def frame(names: str, pairs: dict[str, float]) -> pd.DataFrame:
+    """A symmetric poscos frame over one-letter names: 1 on the diagonal, NaN for a pair not given."""
+    s = pd.DataFrame(np.eye(len(names)), index=list(names), columns=list(names)).replace(0.0, np.nan)
+    for (a, b), value in pairs.items():
+        s.loc[a, b] = s.loc[b, a] = value
+    return s
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +79,7 @@ def test_similarity_parquet_round_trip(tmp_path):
 
 # top-k -----------------------------------------------------------------------------------
 def test_top_k_includes_ties_and_excludes_the_query():
-    s = frame({"q": {"a": 0.9, "b": 0.7, "c": 0.7, "d": 0.7, "e": 0.2}, "a": {}, "b": {}, "c": {}, "d": {}, "e": {}})
+    s = frame("qabcde", {"qa": 0.9, "qb": 0.7, "qc": 0.7, "qd": 0.7, "qe": 0.2})
     top = similarity.top_k_neighbours(s, "q", list("qabcde"), 2)
     assert list(top.index) == ["a", "b", "c", "d"]  # three tied at the 2nd value: all kept
     assert list(top) == [0.9, 0.7, 0.7, 0.7]
@@ -97,7 +99,8 @@ def test_top_k_without_vectors():
 
 
 def test_nearest_same_type():
-    kv = kv_of({"red": [1, 0], "blue": [0.9, 0.3], "light": [0.5, 1], "heavy": [0, 1], "gray": [-1, -1], "big": [-1, -1]})
+    kv = kv_of({"red": [1, 0], "blue": [0.9, 0.3], "light": [0.5, 1], "heavy": [0, 1],
+                "gray": [-1, -1], "big": [-1, -1]})  # fmt: skip
     names = ["red", "blue", "light", "heavy", "gray", "big", "oov"]
     types = {"red": "color", "blue": "color", "light": "weight", "heavy": "weight", "gray": "color", "big": "size",
              "oov": "weight"}  # fmt: skip
@@ -214,7 +217,8 @@ def test_word2vec_file_limit(vector_files, name):
     [("w2v.txt", "word2vec_binary", "not a word2vec_binary"), ("w2v.bin", "word2vec_text", "not a word2vec_text"),
      ("glove.txt", "word2vec_text", "looks like glove_text"), ("w2v.txt", "glove_text", "looks like word2vec_text"),
      ("extra.txt", "auto", "4 values, expected 3"),
-     ("junk.bin", "auto", "cannot read"), ("empty.txt", "auto", "holds no word"), ("short.txt", "auto", "announces 3 words, the file holds 1"),
+     ("junk.bin", "auto", "cannot read"), ("empty.txt", "auto", "holds no word"),
+     ("short.txt", "auto", "announces 3 words, the file holds 1"),
      ("ragged_w2v.txt", "auto", "1 values, expected 3"),
      ("ragged.txt", "auto", "1 values, expected 3"), ("letters.txt", "glove_text", "could not convert")],
 )  # fmt: skip
@@ -298,7 +302,7 @@ def test_embed_stage(tmp_path, icra2014):
     assert (tmp_path / "reports" / "figures" / "icra2014_embedding_mds.png").is_file()
 
     (tmp_path / "vectors.txt").write_text("red 0.1 0.2\nblue 0.3\n")
-    params["embedding"] = {"backend": "word2vec_file", "path": str(tmp_path / "vectors.txt"), "format": "auto", "limit": None}
+    params["embedding"] = {"backend": "word2vec_file", "path": str(tmp_path / "vectors.txt"), "format": "auto"}
     (tmp_path / "params.yaml").write_text(yaml.safe_dump(params))
     failed = run_stage(tmp_path, "icra2014")
     assert failed.returncode == 2 and "Traceback" not in failed.stderr

@@ -58,20 +58,41 @@ def test_custom_dataset_override_composes(tmp_path):
 
 
 def test_repro_twice_reruns_nothing(repo):
-    first = run(["dvc", "repro"], repo)
+    first = run(["dvc", "repro", "ingest"], repo)
     assert "Running stage 'fetch'" in first.stdout and "Running stage 'ingest@ispy32'" in first.stdout
     report = json.loads((repo / "reports" / "data" / "ispy32.json").read_text())
     assert report["n_test_predicates"] == 48
     assert (repo / "data" / "raw" / "manifest.json").is_file()
-    second = run(["dvc", "repro"], repo)
+    second = run(["dvc", "repro", "ingest"], repo)
     assert "Running stage" not in second.stdout
     assert "didn't change" in second.stdout
-    assert "up to date" in run(["dvc", "status"], repo).stdout
 
 
 def test_exp_run_on_a_custom_dataset(repo, tmp_path):
     root = make_custom(tmp_path / "mine")
-    result = run(["dvc", "exp", "run", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
+    result = run(["dvc", "exp", "run", "ingest@custom", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
     assert "Running stage 'ingest@custom'" in result.stdout
     shown = run(["dvc", "exp", "show", "--json"], repo).stdout
     assert "ingest@custom" in shown or "custom" in shown
+
+
+def test_quick_profile_through_dvc_exp_run(repo):
+    """The whole Exp 2 pipeline on the reduced profile, as `dvc exp run -S protocol=quick`."""
+    result = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
+    for stage in ("embed@ispy32", "contexts", "surrogate", "policies", "evaluate", "report"):
+        assert f"Running stage '{stage}'" in result.stdout
+    metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
+    assert sorted(metrics) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "random"])
+    for cells in metrics.values():
+        assert sorted(cells) == ["108", "212", "316"]
+        for cell in cells.values():
+            assert set(cell) == {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions"}
+            assert cell["n_predicates"] == 4 and cell["repetitions"] == 3
+            assert -1 <= cell["kappa"] <= 1 and cell["kappa_reference"] >= cell["kappa"] - 1e-9
+    assert (repo / "reports" / "figures" / "exp2_kappa_by_budget.png").stat().st_size > 10_000
+    assert (repo / "reports" / "figures" / "ispy32_sensorimotor_mds.png").is_file()
+    assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
+    again = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
+    assert "Running stage" not in again.stdout
+    shown = run(["dvc", "metrics", "show", "--json"], repo).stdout
+    assert "kappa_reference" in shown

@@ -28,7 +28,9 @@ from guided_exploration.policies import (
 
 ROOT = Path(__file__).resolve().parents[1]
 # The authors' code's times (METHOD.md); the graph itself comes from the dataset config.
-AUTHORS_SECONDS = {"look": 0.8, "grasp": 22, "lift": 11.1, "hold": 5.7, "lower": 10.6, "drop": 9.8, "press": 22, "push": 22}
+AUTHORS_SECONDS = {
+    "look": 0.8, "grasp": 22, "lift": 11.1, "hold": 5.7, "lower": 10.6, "drop": 9.8, "press": 22, "push": 22
+}
 
 
 @pytest.fixture(scope="module")

@@ -242,7 +242,8 @@ def test_behavior_values_bad_arguments():
         behavior_values(weights, SECONDS.drop("c"), value="per_second")
 
 
-def test_estimator_behavior_values(inputs):
-    values = fitted("ba", inputs).behavior_values("q", SECONDS, epsilon=0.01, value="per_second")
+def test_ba_behavior_values(inputs):
+    weights = behavior_weights(fitted("ba", inputs).context_weights("q"), CONTEXTS)
+    values = behavior_values(weights, SECONDS, epsilon=0.01, value="per_second")
     # ba: a 0.3 + 0.3, b 0.3, c 0 -> normalised 2/3, 1/3, 0.
     assert values.to_dict() == pytest.approx({"a": (2 / 3 + 0.01) / 2, "b": (1 / 3 + 0.01) / 0.5, "c": 0.01 / 10})

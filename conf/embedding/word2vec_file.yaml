@@ -1,5 +1,5 @@
 # @package embedding
-# A vectors file of your own, read by gensim. The paper's GoogleNews word2vec vectors:
+# A vectors file of your own, read into gensim KeyedVectors. The paper's GoogleNews word2vec vectors:
 #   dvc exp run -S embedding=word2vec_file -S embedding.path=/data/GoogleNews-vectors-negative300.bin.gz
 backend: word2vec_file
 path: null  # the file; .gz and .bz2 are read as they are

@@ -19,7 +19,7 @@ from .evaluation import decisions, fold_tables
 from .policies import BehaviorGraph, choose_policies, task_rng
 from .progress import progress
 from .reliability import label_vector, reliability_weights
-from .surrogate import SurrogateInputs, behavior_values, behavior_weights, make_estimator
+from .surrogate import ESTIMATORS, VALUES, SurrogateInputs, behavior_values, behavior_weights, make_estimator
 
 
 def n_jobs() -> int:
@@ -89,6 +89,24 @@ def wide(weights: pd.DataFrame, objects: str) -> pd.DataFrame:
 
 
 # surrogate -----------------------------------------------------------------------------
+ANNOTATION_ESTIMATORS = ("ba", "ba+lex")
+
+
+def check_estimators(names: list[str], k, epsilon, value) -> None:
+    """The estimator config, checked before any work: errors name the parameter."""
+    unknown = [n for n in names if n not in ESTIMATORS]
+    if unknown:
+        raise DataError("params.yaml", f"estimator.names: unknown estimator {unknown[0]!r}; known: {', '.join(ESTIMATORS)}")
+    if not names:
+        raise DataError("params.yaml", "estimator.names is empty")
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise DataError("params.yaml", f"estimator.k must be an integer >= 1, got {k!r}")
+    if not isinstance(epsilon, (int, float)) or epsilon < 0:
+        raise DataError("params.yaml", f"estimator.epsilon must be a number >= 0, got {epsilon!r}")
+    if value not in VALUES:
+        raise DataError("params.yaml", f"estimator.value must be one of {', '.join(VALUES)}, got {value!r}")
+
+
 def surrogate_values(
     setup: Setup,
     weights: pd.DataFrame,
@@ -105,6 +123,10 @@ def surrogate_values(
     estimator (random) draws one set per repetition (``repetition`` column; -1 otherwise).
     Returns (context table, behavior table)."""
     annotations = setup.ds.behavior_annotations
+    check_estimators(estimators, k, epsilon, value)
+    if annotations is None:
+        # A dataset without behavior annotations simply has no ba estimators.
+        estimators = [e for e in estimators if e not in ANNOTATION_ESTIMATORS]
     known = wide(weights, EXPLORED)
     inputs_all = SurrogateInputs.from_tables(
         setup.ds.contexts, annotations, similarity=similarity, oracle_weights=wide(weights, UNEXPLORED)
@@ -135,6 +157,14 @@ def surrogate_values(
 
 
 # policies ------------------------------------------------------------------------------
+def check_protocol(budgets, repetitions, n_walks) -> None:
+    if not budgets or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and b >= 0 for b in budgets):
+        raise DataError("params.yaml", f"protocol.exp2.budgets must be numbers of seconds >= 0, got {budgets!r}")
+    for key, number in (("repetitions", repetitions), ("n_walks", n_walks)):
+        if isinstance(number, bool) or not isinstance(number, int) or number < 1:
+            raise DataError("params.yaml", f"protocol.exp2.{key} must be an integer >= 1, got {number!r}")
+
+
 def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int) -> np.ndarray:
     """[repetition, behavior] values of one (estimator, predicate)."""
     table = values.pivot(index="repetition", columns="behavior", values="value")[behaviors]
@@ -154,7 +184,12 @@ def sample_policies(
     setup: Setup, values: pd.DataFrame, budgets: list[float], repetitions: int, n_walks: int, seed: int, jobs: int = 1
 ) -> pd.DataFrame:
     """One policy per (estimator, budget, predicate, repetition, held-out object). Each
-    (estimator, budget, predicate) is one task with its own Generator from the task key."""
+    (estimator, budget, predicate) is one task with its own Generator from the task key.
+
+    A budget below the cheapest behavior gives the empty policy: nothing is explored,
+    every weight is 0 and every decision negative (Eq. 1's tie rule); the policies
+    stage counts such policies."""
+    check_protocol(budgets, repetitions, n_walks)
     behaviors, n_objects = setup.behaviors, len(setup.unexplored)
     tasks = [
         (name, float(budget), q, _value_rows(group, behaviors, repetitions))
@@ -247,20 +282,24 @@ def scores(decided: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
-def summary(per_repetition: pd.DataFrame) -> dict:
-    """metrics.json: {estimator: {budget: {kappa, kappa_spread, kappa_reference, accuracy,
-    f1, n_predicates, repetitions}}}; per-predicate means over repetitions, then the mean
-    over predicates; kappa_spread is the per-predicate std averaged, as the paper did."""
-    per_predicate = per_repetition.groupby(["estimator", "budget", "predicate"], observed=True).agg(
+def per_predicate(per_repetition: pd.DataFrame) -> pd.DataFrame:
+    """Per (estimator, budget, predicate): means over the repetitions and the std of kappa."""
+    return per_repetition.groupby(["estimator", "budget", "predicate"], observed=True).agg(
         kappa=("kappa", "mean"),
         kappa_std=("kappa", "std"),
         kappa_reference=("kappa_reference", "mean"),
         accuracy=("accuracy", "mean"),
         f1=("f1", "mean"),
         repetitions=("repetition", "nunique"),
-    )
+    ).reset_index()
+
+
+def summary(predicates: pd.DataFrame) -> dict:
+    """metrics.json from the :func:`per_predicate` table: {estimator: {budget: {kappa,
+    kappa_spread, kappa_reference, accuracy, f1, n_predicates, repetitions}}}: the mean
+    over predicates; kappa_spread is the per-predicate std averaged, as the paper did."""
     metrics: dict = {}
-    for (name, budget), group in per_predicate.groupby(level=["estimator", "budget"], observed=True, sort=False):
+    for (name, budget), group in predicates.groupby(["estimator", "budget"], observed=True, sort=False):
         metrics.setdefault(str(name), {})[f"{budget:g}"] = {
             "kappa": round(float(group["kappa"].mean()), 6),
             "kappa_spread": round(float(group["kappa_std"].fillna(0).mean()), 6),

@@ -116,9 +116,11 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     if n < 1:
         raise ValueError(f"the number of walks must be >= 1, got {n}")
     n_behaviors, n_states = len(graph.behaviors), len(graph.states)
+    # Per behavior, its value in each state (0 where unavailable), or its availability
+    # per state and its value per walk; gathered row by row (faster than along axis 1).
     available = graph._available.T.astype(float)
-    by_state = values[:, None] * available if values.ndim == 1 else None
-    per_walk = np.ascontiguousarray(values.T) if values.ndim == 2 else None
+    by_state = list(values[:, None] * available) if values.ndim == 1 else None
+    per_walk = list(np.ascontiguousarray(values.T)) if values.ndim == 2 else None
     seconds = graph._seconds[:, None]
     step_seconds = np.append(graph._seconds, 0.0)
     next_state = np.vstack([graph._next.T, np.arange(n_states)]).ravel()
@@ -132,9 +134,11 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     steps = []
     for _ in range(graph.max_uses * n_behaviors):
         if per_walk is None:
-            by_state.take(state, axis=1, out=cumulative)
+            for row, offer in zip(rows, by_state):
+                offer.take(state, out=row)
         else:
-            np.multiply(available.take(state, axis=1), per_walk, out=cumulative)
+            for row, offer, value in zip(rows, available, per_walk):
+                np.multiply(offer.take(state), value, out=row)
         np.less(uses[:n_behaviors], graph.max_uses, out=open_)
         np.less_equal(seconds, remaining, out=fits)
         open_ &= fits

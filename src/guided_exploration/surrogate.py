@@ -100,18 +100,6 @@ class SurrogateEstimator:
         """Whether the estimate for ``q`` fell back to uniform weights."""
         return False
 
-    def behavior_values(
-        self,
-        q: str,
-        seconds: pd.Series,
-        epsilon: float = 0.001,
-        value: str = "paper",
-        rng: np.random.Generator | None = None,
-    ) -> pd.Series:
-        """v(b) (Eq. 4) from this estimator's context weights for ``q``."""
-        weights = behavior_weights(self.context_weights(q, rng), self._inputs.context_behavior)
-        return behavior_values(weights, seconds, epsilon, value)
-
     @property
     def _inputs(self) -> SurrogateInputs:
         if not hasattr(self, "inputs_"):

@@ -1,0 +1,350 @@
+"""make bench: time the full Exp 2 protocol and check the fast evaluator on a subset.
+
+Full protocol: every estimator of params.yaml x its budgets x ``--repetitions`` (100, the
+paper's) x every test predicate of the dataset, from the ingested data, through the
+library calls the DVC stages make (exp2.context_weights, surrogate_values,
+sample_policies, evaluate, scores, summary) with exp2.n_jobs() workers.
+
+Subset: the reference evaluator (evaluation.reference_decisions, one trial at a time,
+every classifier fitted from raw features) against the fast one (exp2.evaluate:
+fold_tables + decisions, its fits included) on the same policies; both on the same
+workers. Exits 1 when a decision differs.
+
+Peak memory: a thread samples the resident set (RSS) of this process and all its
+descendants (the loky workers) every ``--sample-seconds`` and keeps the largest sum. The
+sum counts shared pages (libraries, memory maps) once per process, so it errs high;
+sampling can miss a spike shorter than the interval, so the report also gives each
+process's own maximum from getrusage (RUSAGE_SELF; RUSAGE_CHILDREN once the workers are
+shut down and reaped: the largest single worker, not a sum) and the bound
+parent max + workers x largest worker max.
+
+Writes reports/bench.json and prints a table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import sys
+import threading
+import time
+from pathlib import Path
+
+import joblib
+import numpy as np
+import pandas as pd
+import psutil
+import sklearn
+import yaml
+from joblib import Parallel, delayed
+
+from guided_exploration import datasets, exp2
+from guided_exploration.classifiers import ClassifierSpec
+from guided_exploration.evaluation import reference_decisions
+from guided_exploration.io import write_json
+from guided_exploration.progress import progress
+from guided_exploration.reliability import label_vector
+from guided_exploration.similarity import read_similarity
+
+ROOT = Path(__file__).resolve().parents[1]
+MIB = 2**20
+TARGET_SECONDS, TARGET_MIB, TARGET_SPEEDUP = 600, 4096, 20
+
+
+class TreeMemory(threading.Thread):
+    """Samples the summed RSS of this process and its descendants; ``peak`` in bytes."""
+
+    def __init__(self, interval: float):
+        super().__init__(daemon=True)
+        self.interval = interval
+        self.peak = 0
+        self.peak_processes = 0
+        self.samples = 0
+        self._stop_event = threading.Event()
+        self._root = psutil.Process()
+
+    def sample(self) -> None:
+        total, processes = 0, 0
+        for process in [self._root, *self._root.children(recursive=True)]:
+            try:
+                total += process.memory_info().rss
+                processes += 1
+            except (psutil.NoSuchProcess, psutil.AccessDenied, psutil.ZombieProcess):
+                pass
+        self.samples += 1
+        if total > self.peak:
+            self.peak, self.peak_processes = total, processes
+
+    def run(self) -> None:
+        while not self._stop_event.is_set():
+            self.sample()
+            self._stop_event.wait(self.interval)
+
+    def reset(self) -> None:
+        self.peak, self.peak_processes = 0, 0
+
+    def stop(self) -> None:
+        self._stop_event.set()
+        self.join()
+        self.sample()
+
+
+class Phases:
+    """Wall-clock seconds and the sampled memory peak of named phases."""
+
+    def __init__(self, memory: TreeMemory):
+        self.memory = memory
+        self.seconds: dict[str, float] = {}
+        self.peak_mib: dict[str, float] = {}
+
+    def run(self, name: str, call, *args, **kwargs):
+        print(f"[bench] {name} ...", file=sys.stderr, flush=True)
+        self.memory.reset()
+        start = time.perf_counter()
+        out = call(*args, **kwargs)
+        self.seconds[name] = round(time.perf_counter() - start, 3)
+        self.memory.sample()
+        self.peak_mib[name] = round(self.memory.peak / MIB, 1)
+        print(f"[bench] {name}: {self.seconds[name]:.1f} s, tree RSS peak {self.peak_mib[name]:.0f} MiB", file=sys.stderr, flush=True)
+        return out
+
+
+def warm_up(jobs: int) -> None:
+    """Start the worker pool outside the timings (loky keeps it for the next calls)."""
+    Parallel(n_jobs=jobs)(delayed(os.getpid)() for _ in range(max(jobs, 1)))
+
+
+def as_policy(text: str) -> tuple[str, ...]:
+    return tuple(text.split(",")) if text else ()
+
+
+def reference_subset(setup: exp2.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
+    """reference_decisions for every (estimator, budget, predicate, repetition) trial of
+    ``policies``, one task per trial; rows in the order of ``policies``."""
+    cubes = setup.cubes()
+    context_behavior = dict(setup.context_behavior)
+    keys = ["estimator", "budget", "predicate", "repetition"]
+    trials = []
+    for key, part in policies.groupby(keys, sort=True, observed=True):
+        part = part.set_index("object").loc[setup.unexplored]
+        trials.append((key, [as_policy(p) for p in part["policy"]]))
+    labels = {q: label_vector(setup.ds, q, setup.unexplored) for q in setup.test}
+    tasks = (delayed(reference_decisions)(cubes, labels[key[2]], context_behavior, pols, spec) for key, pols in trials)
+    results = Parallel(n_jobs=jobs, return_as="generator")(tasks)
+    frames = [
+        pd.DataFrame(dict(zip(keys, key)) | {"object": setup.unexplored, "decision": decided})
+        for (key, _), decided in zip(trials, progress(results, total=len(trials), desc="reference trials"))
+    ]
+    return pd.concat(frames, ignore_index=True)
+
+
+def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dict, pd.DataFrame, pd.DataFrame, dict]:
+    estimator, protocol = config["estimator"], config["protocol"]["exp2"]
+    phases = Phases(memory)
+    start = time.perf_counter()
+    setup = phases.run("setup", exp2.Setup.of, ds)
+    weights = phases.run("context_weights", exp2.context_weights, setup, spec, jobs)
+    _, values = phases.run(
+        "surrogate_values", exp2.surrogate_values, setup, weights, similarity, estimator["names"], estimator["k"],
+        estimator["epsilon"], estimator["value"], args.repetitions, config["seed"],
+    )
+    policies = phases.run(
+        "sample_policies", exp2.sample_policies, setup, values, protocol["budgets"], args.repetitions,
+        protocol["n_walks"], config["seed"], jobs,
+    )
+    decided = phases.run("evaluate", exp2.evaluate, setup, policies, spec, jobs)
+    metrics = phases.run("scores_summary", lambda d: exp2.summary(exp2.scores(d)), decided)
+    seconds = round(time.perf_counter() - start, 3)
+    report = {
+        "full_protocol_seconds": seconds,
+        "full_protocol": {
+            "estimators": list(estimator["names"]),
+            "budgets": [float(b) for b in protocol["budgets"]],
+            "repetitions": args.repetitions,
+            "n_test_predicates": len(setup.test),
+            "n_known_predicates": len(setup.known),
+            "n_walks": protocol["n_walks"],
+            "n_objects": len(setup.unexplored),
+            "n_policies": len(policies),
+            "n_decisions": len(decided),
+        },
+        "phase_seconds": phases.seconds,
+        "phase_peak_memory_mib": phases.peak_mib,
+    }
+    return report, weights, policies, metrics
+
+
+def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policies) -> tuple[dict, bool]:
+    estimator, protocol = config["estimator"], config["protocol"]["exp2"]
+    predicates = args.subset_predicates or (list(protocol["predicates"] or []) or list(exp2.Setup.of(ds).test))[:2]
+    names = args.subset_estimators
+    budget = float(args.subset_budget)
+    setup = exp2.Setup.of(ds, predicates)
+    if full_policies is not None:
+        chosen = full_policies[
+            full_policies["estimator"].isin(names)
+            & (full_policies["budget"] == budget)
+            & full_policies["predicate"].isin(predicates)
+            & (full_policies["repetition"] < args.subset_repetitions)
+        ].copy()
+        source = "the full protocol's policies"
+    else:
+        weights = exp2.context_weights(setup, spec, jobs)
+        _, values = exp2.surrogate_values(
+            setup, weights, similarity, names, estimator["k"], estimator["epsilon"], estimator["value"],
+            args.subset_repetitions, config["seed"],
+        )
+        chosen = exp2.sample_policies(setup, values, [budget], args.subset_repetitions, protocol["n_walks"], config["seed"], jobs)
+        source = "sampled for the subset"
+    for column in ("estimator", "predicate", "policy"):
+        chosen[column] = chosen[column].astype(str)
+    n_trials = chosen.groupby(["estimator", "budget", "predicate", "repetition"]).ngroups
+    print(f"[bench] subset: {len(predicates)} predicates x {len(names)} estimators x budget {budget:g} x "
+          f"{args.subset_repetitions} repetitions = {n_trials} trials ({len(chosen)} decisions)", file=sys.stderr, flush=True)
+    warm_up(jobs)
+    start = time.perf_counter()
+    fast = exp2.evaluate(setup, chosen, spec, jobs)
+    fast_seconds = time.perf_counter() - start
+    start = time.perf_counter()
+    reference = reference_subset(setup, chosen, spec, jobs)
+    reference_seconds = time.perf_counter() - start
+    keys = ["estimator", "budget", "predicate", "repetition", "object"]
+    fast = fast.astype({"estimator": str, "predicate": str, "object": int})
+    reference = reference.astype({"object": int})
+    both = fast.merge(reference, on=keys, how="outer", suffixes=("_fast", "_reference"), indicator=True)
+    identical = bool((both["_merge"] == "both").all() and (both["decision_fast"] == both["decision_reference"]).all())
+    differing = int((both["decision_fast"] != both["decision_reference"]).sum())
+    return {
+        "subset": {
+            "predicates": predicates,
+            "estimators": names,
+            "budget": budget,
+            "repetitions": args.subset_repetitions,
+            "n_trials": n_trials,
+            "n_decisions": len(chosen),
+            "policies": source,
+            "workers": jobs,
+            "fast_includes": "exp2.evaluate: setup.cubes, fold_tables fits for the subset's predicates, decisions",
+        },
+        "subset_reference_seconds": round(reference_seconds, 3),
+        "subset_fast_seconds": round(fast_seconds, 3),
+        "subset_speedup": round(reference_seconds / fast_seconds, 1),
+        "identical_decisions": identical,
+        "differing_decisions": differing,
+    }, identical
+
+
+def table(report: dict) -> str:
+    rows = []
+    if "full_protocol_seconds" in report:
+        f = report["full_protocol"]
+        rows.append(("full protocol", f"{len(f['estimators'])} est x {len(f['budgets'])} budgets x {f['repetitions']} reps x {f['n_test_predicates']} predicates = {f['n_policies']:,} policies"))
+        for name, seconds in report["phase_seconds"].items():
+            rows.append((f"  {name}", f"{seconds:8.1f} s   tree RSS peak {report['phase_peak_memory_mib'][name]:7.0f} MiB"))
+        ok = "ok" if report["full_protocol_seconds"] < TARGET_SECONDS else "MISSED"
+        rows.append(("  total", f"{report['full_protocol_seconds']:8.1f} s   (target < {TARGET_SECONDS} s: {ok})"))
+        ok = "ok" if report["peak_memory_mib"] < TARGET_MIB else "MISSED"
+        rows.append(("  peak memory", f"{report['peak_memory_mib']:8.0f} MiB (sampled tree RSS; target < {TARGET_MIB}: {ok}; "
+                     f"per-process bound {report['memory']['upper_bound_mib']:.0f} MiB)"))
+    if "subset_speedup" in report:
+        s = report["subset"]
+        rows.append(("subset", f"{'+'.join(s['predicates'])} x {'+'.join(s['estimators'])} x {s['budget']:g} s x {s['repetitions']} reps = {s['n_trials']} trials"))
+        rows.append(("  reference", f"{report['subset_reference_seconds']:8.1f} s"))
+        rows.append(("  fast", f"{report['subset_fast_seconds']:8.1f} s"))
+        ok = "ok" if report["subset_speedup"] >= TARGET_SPEEDUP else "MISSED"
+        rows.append(("  speedup", f"{report['subset_speedup']:8.1f} x  (target >= {TARGET_SPEEDUP}: {ok})"))
+        rows.append(("  identical", f"{report['identical_decisions']} ({report['differing_decisions']} differ)"))
+    rows.append(("workers", f"{report['workers']} of {report['machine']['cpu_count']} cores"))
+    width = max(len(r[0]) for r in rows)
+    return "\n".join(f"{a:<{width}}  {b}" for a, b in rows)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--params", default=str(ROOT / "params.yaml"))
+    parser.add_argument("--repetitions", type=int, default=100, help="repetitions of the full protocol (default 100)")
+    parser.add_argument("--subset-predicates", nargs="+", help="default: the first two of protocol.exp2.predicates, else of the test predicates")
+    parser.add_argument("--subset-estimators", nargs="+", default=["ba+lex", "random"])
+    parser.add_argument("--subset-budget", type=float, default=212.0)
+    parser.add_argument("--subset-repetitions", type=int, default=10)
+    parser.add_argument("--skip-full", action="store_true", help="only the subset check")
+    parser.add_argument("--skip-subset", action="store_true", help="only the full protocol")
+    parser.add_argument("--sample-seconds", type=float, default=0.05, help="memory sampling interval")
+    parser.add_argument("--out", default=str(ROOT / "reports" / "bench.json"))
+    args = parser.parse_args()
+
+    os.chdir(ROOT)
+    config = yaml.safe_load(Path(args.params).read_text())
+    name = config["protocol"]["exp2"]["dataset"]
+    jobs = exp2.n_jobs()
+    spec = ClassifierSpec.from_params(config["classifier"])
+    memory = TreeMemory(args.sample_seconds)
+    memory.start()
+    start = time.perf_counter()
+    ds = datasets.load(Path("data/processed") / name)
+    similarity = read_similarity(Path("data/processed/embedding") / name / "similarity.parquet")
+    load_seconds = time.perf_counter() - start
+    report: dict = {
+        "dataset": name,
+        "workers": jobs,
+        "machine": {
+            "cpu_count": os.cpu_count(),
+            "memory_total_mib": round(psutil.virtual_memory().total / MIB),
+            "platform": platform.platform(),
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "scikit-learn": sklearn.__version__,
+            "joblib": joblib.__version__,
+        },
+        "load_seconds": round(load_seconds, 3),
+    }
+    weights = policies = None
+    ok = True
+    if not args.skip_full:
+        warm_up(jobs)
+        memory.reset()
+        full, weights, policies, metrics = full_protocol(args, config, ds, similarity, spec, jobs, memory)
+        report.update(full)
+        report["peak_memory_mib"] = round(max(full["phase_peak_memory_mib"].values()), 1)
+        report["kappa_at_middle_budget"] = {
+            est: cells[sorted(cells, key=float)[len(cells) // 2]]["kappa"] for est, cells in metrics.items()
+        }
+        ok &= full["full_protocol_seconds"] < TARGET_SECONDS and report["peak_memory_mib"] < TARGET_MIB
+    if not args.skip_subset:
+        subset, identical = subset_check(args, config, ds, similarity, spec, jobs, weights, policies)
+        report.update(subset)
+        if not identical:
+            ok = False
+    # Reap the workers so that RUSAGE_CHILDREN holds their maxima.
+    from joblib.externals.loky import get_reusable_executor
+
+    get_reusable_executor().shutdown(wait=True)
+    memory.stop()
+    parent = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    report["memory"] = {
+        "measured": "peak_memory_mib: the largest sum of RSS over this process and its descendants, sampled "
+        f"every {args.sample_seconds} s during the full protocol",
+        "parent_max_rss_mib": round(parent, 1),
+        "largest_worker_max_rss_mib": round(child, 1),
+        "upper_bound_mib": round(parent + jobs * child, 1),
+        "samples": memory.samples,
+    }
+    report["targets"] = {"full_protocol_seconds": TARGET_SECONDS, "peak_memory_mib": TARGET_MIB, "subset_speedup": TARGET_SPEEDUP}
+    write_json(report, Path(args.out))
+    print(json.dumps({k: v for k, v in report.items() if not isinstance(v, dict)}, indent=2))
+    print()
+    print(table(report))
+    print(f"\nwritten: {Path(args.out).relative_to(ROOT) if Path(args.out).is_relative_to(ROOT) else args.out}")
+    if report.get("identical_decisions") is False:
+        print("error: the fast evaluator's decisions differ from the reference", file=sys.stderr)
+        return 1
+    if not ok:
+        print("warning: a target was missed (see the table)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
