@@ -52,90 +52,113 @@ stages:
             cache: false
 
   contexts:
-    cmd: python stages/contexts.py
-    deps:
-      - stages/contexts.py
-      - src/guided_exploration/reliability.py
-      - src/guided_exploration/classifiers.py
-      - src/guided_exploration/structure.py
-      - src/guided_exploration/projection.py
-      - data/processed/${protocol.exp2.dataset}
-      - data/processed/embedding/${protocol.exp2.dataset}
-    params:
-      - classifier
-      - protocol.exp2.dataset
-      - seed
-    outs:
-      - data/processed/exp2/reliability.parquet
-      - reports/figures/${protocol.exp2.dataset}_sensorimotor_mds.png:
-          cache: false
-    metrics:
-      - reports/exp2/contexts.json:
-          cache: false
+    foreach: ${protocol}
+    do:
+      cmd: python stages/contexts.py ${key}
+      deps:
+        - stages/contexts.py
+        - src/guided_exploration/experiments.py
+        - src/guided_exploration/exp1.py
+        - src/guided_exploration/exp2.py
+        - src/guided_exploration/reliability.py
+        - src/guided_exploration/classifiers.py
+        - src/guided_exploration/structure.py
+        - src/guided_exploration/projection.py
+        - data/processed/${item.dataset}
+        - data/processed/embedding/${item.dataset}
+      params:
+        - protocol.${key}
+        - seed
+      outs:
+        - data/processed/${key}/contexts
+      metrics:
+        - reports/${key}/contexts.json:
+            cache: false
 
   surrogate:
-    cmd: python stages/surrogate.py
-    deps:
-      - stages/surrogate.py
-      - src/guided_exploration/surrogate.py
-      - src/guided_exploration/similarity.py
-      - data/processed/exp2/reliability.parquet
-      - data/processed/embedding/${protocol.exp2.dataset}
-    params:
-      - estimator
-      - protocol.exp2.dataset
-      - protocol.exp2.predicates
-      - protocol.exp2.repetitions
-      - seed
-    outs:
-      - data/processed/exp2/surrogate
+    foreach: ${protocol}
+    do:
+      cmd: python stages/surrogate.py ${key}
+      deps:
+        - stages/surrogate.py
+        - src/guided_exploration/surrogate.py
+        - src/guided_exploration/similarity.py
+        - data/processed/${key}/contexts
+        - data/processed/embedding/${item.dataset}
+      params:
+        - estimator
+        - protocol.${key}
+        - seed
+      outs:
+        - data/processed/${key}/surrogate
 
   policies:
-    cmd: python stages/policies.py
-    deps:
-      - stages/policies.py
-      - src/guided_exploration/policies.py
-      - data/processed/exp2/surrogate
-    params:
-      - protocol.exp2
-      - seed
-    outs:
-      - data/processed/exp2/policies.parquet
+    foreach: ${protocol}
+    do:
+      cmd: python stages/policies.py ${key}
+      deps:
+        - stages/policies.py
+        - src/guided_exploration/policies.py
+        - data/processed/${key}/surrogate
+      params:
+        - protocol.${key}
+        - seed
+      outs:
+        - data/processed/${key}/policies.parquet
 
   evaluate:
-    cmd: python stages/evaluate.py
-    deps:
-      - stages/evaluate.py
-      - src/guided_exploration/evaluation.py
-      - src/guided_exploration/classifiers.py
-      - src/guided_exploration/decision.py
-      - src/guided_exploration/exp2.py
-      - data/processed/exp2/policies.parquet
-    params:
-      - classifier
-    outs:
-      - data/processed/exp2/results
+    foreach: ${protocol}
+    do:
+      cmd: python stages/evaluate.py ${key}
+      deps:
+        - stages/evaluate.py
+        - src/guided_exploration/evaluation.py
+        - src/guided_exploration/decision.py
+        - src/guided_exploration/scoring.py
+        - data/processed/${key}/contexts
+        - data/processed/${key}/policies.parquet
+      params:
+        - protocol.${key}
+      outs:
+        - data/processed/${key}/results
 
   report:
-    cmd: python stages/report.py
-    deps:
-      - stages/report.py
-      - src/guided_exploration/figures.py
-      - data/processed/exp2/results
-    params:
-      - estimator.value
-    outs:
-      - reports/exp2/summary.md:
-          cache: false
-      - reports/figures/exp2_kappa_by_budget.png:
-          cache: false
-    metrics:
-      - reports/exp2/metrics.json:
-          cache: false
-    plots:
-      - reports/exp2/kappa_by_budget.csv:
-          cache: false
-          template: linear
-          x: budget
-          y: kappa
+    foreach: ${protocol}
+    do:
+      cmd: python stages/report.py ${key}
+      deps:
+        - stages/report.py
+        - src/guided_exploration/figures.py
+        - data/processed/${key}/results
+      params:
+        - estimator.value
+        - protocol.${key}
+      outs:
+        - reports/${key}/summary.md:
+            cache: false
+      metrics:
+        - reports/${key}/metrics.json:
+            cache: false
+        - reports/${key}/summary.json:
+            cache: false
+      plots:
+        - reports/${key}/series.csv:
+            cache: false
 
+# The figures (written by the stages above) and the CSV series, for `dvc plots show/diff`.
+plots:
+  - reports/exp2/series.csv:
+      template: linear
+      x: budget
+      y: kappa
+  - reports/exp1/series.csv:
+      template: linear
+      x: n_behaviors
+      y: kappa
+  - reports/figures/exp2_kappa_by_budget.png
+  - reports/figures/exp1_kappa_by_behaviors.png
+  - reports/figures/exp1_kappa_n1.png
+  - reports/figures/ispy32_sensorimotor_mds.png
+  - reports/figures/icra2014_sensorimotor_mds.png
+  - reports/figures/ispy32_embedding_mds.png
+  - reports/figures/icra2014_embedding_mds.png

@@ -123,10 +123,6 @@ dataset:
     min_examples: 2
 embedding:
   backend: glove50
-classifier:
-  kernel: linear
-  C: 1.0
-  gamma: scale
 estimator:
   names:
   - uniform
@@ -140,6 +136,11 @@ estimator:
   value: paper
 protocol:
   exp2:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    kind: budget
     dataset: ispy32
     budgets:
     - 108
@@ -148,6 +149,23 @@ protocol:
     repetitions: 100
     n_walks: 100
     predicates: null
+  exp1:
+    classifier:
+      kernel: rbf
+      C: 1.0
+      gamma: scale
+    kind: count
+    dataset: icra2014
+    runs: 75
+    n_explored: 12
+    behavior_counts: null
+    k: 7
+    predicates: null
+    kappa_threshold: 0.95
+    figure3_embeddings:
+      minilm:
+        backend: minilm
+        device: cpu
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers

@@ -155,7 +155,7 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dic
         protocol["n_walks"], config["seed"], jobs,
     )
     decided = phases.run("evaluate", exp2.evaluate, setup, policies, spec, jobs)
-    metrics = phases.run("scores_summary", lambda d: exp2.summary(exp2.scores(d)), decided)
+    metrics = phases.run("scores_summary", lambda d: exp2.summary(exp2.per_predicate(exp2.scores(d))), decided)
     seconds = round(time.perf_counter() - start, 3)
     report = {
         "full_protocol_seconds": seconds,
@@ -178,7 +178,7 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dic
 
 def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policies) -> tuple[dict, bool]:
     estimator, protocol = config["estimator"], config["protocol"]["exp2"]
-    predicates = args.subset_predicates or (list(protocol["predicates"] or []) or list(exp2.Setup.of(ds).test))[:2]
+    predicates = args.subset_predicates
     names = args.subset_estimators
     budget = float(args.subset_budget)
     setup = exp2.Setup.of(ds, predicates)
@@ -265,7 +265,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--params", default=str(ROOT / "params.yaml"))
     parser.add_argument("--repetitions", type=int, default=100, help="repetitions of the full protocol (default 100)")
-    parser.add_argument("--subset-predicates", nargs="+", help="default: the first two of protocol.exp2.predicates, else of the test predicates")
+    parser.add_argument("--subset-predicates", nargs="+", default=["heavy", "red"])
     parser.add_argument("--subset-estimators", nargs="+", default=["ba+lex", "random"])
     parser.add_argument("--subset-budget", type=float, default=212.0)
     parser.add_argument("--subset-repetitions", type=int, default=10)
@@ -279,7 +279,7 @@ def main() -> int:
     config = yaml.safe_load(Path(args.params).read_text())
     name = config["protocol"]["exp2"]["dataset"]
     jobs = exp2.n_jobs()
-    spec = ClassifierSpec.from_params(config["classifier"])
+    spec = ClassifierSpec.from_params(config["protocol"]["exp2"].get("classifier") or config["classifier"])
     memory = TreeMemory(args.sample_seconds)
     memory.start()
     start = time.perf_counter()

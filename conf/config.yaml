@@ -3,7 +3,6 @@
 defaults:
   - dataset: [ispy32, icra2014]
   - embedding: glove50
-  - classifier: linear_svm
   - estimator: paper
   - protocol: paper
   - _self_

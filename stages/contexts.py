@@ -1,41 +1,29 @@
-"""Stage contexts: reliability weights w_{p,c} of the known predicates (leave-one-object-
-out over O_E) and the test predicates' own kappas on O_U (for the oracle); Figure 1b, the
-sensorimotor MDS, and its shared structure with the word embedding (Mantel test)."""
+"""Stage contexts: the reliability weights w_{p,c} an experiment rests on (Exp 2: the
+known predicates on O_E and, for the oracle, the test predicates on O_U; Exp 1: every
+predicate on each run's explored objects, with the test-object predictions), and
+Figure 1b with its shared structure with the word embedding."""
 
-from pathlib import Path
+import argparse
 
-import pandas as pd
 from _common import params, run
-from scipy.spatial.distance import pdist, squareform
 
-from guided_exploration import datasets, exp2, projection
-from guided_exploration.classifiers import ClassifierSpec
-from guided_exploration.io import write_json, write_parquet
-from guided_exploration.similarity import read_similarity
-from guided_exploration.structure import mantel
+from guided_exploration import experiments
+from guided_exploration.exp2 import n_jobs
+from guided_exploration.io import atomic_dir, write_json, write_parquet
 
 
 def main() -> None:
-    config = params()
-    name = config["protocol"]["exp2"]["dataset"]
-    setup = exp2.Setup.of(datasets.load(Path("data/processed") / name))
-    weights = exp2.context_weights(setup, ClassifierSpec.from_params(config["classifier"]), exp2.n_jobs())
-    write_parquet(weights, Path("data/processed/exp2/reliability.parquet"))
-    known = exp2.wide(weights, datasets.EXPLORED)
-    sensorimotor = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
-    coords = projection.mds(sensorimotor, seed=config["seed"])
-    title = f"{name}: known predicates by their context kappas (Euclidean), MDS"
-    projection.plot(coords, Path("reports/figures") / f"{name}_sensorimotor_mds.png", title, setup.ds.predicate_types)
-    embedding = 1.0 - read_similarity(Path("data/processed/embedding") / name / "similarity.parquet")
-    shared = mantel(embedding, sensorimotor, permutations=999, seed=config["seed"])
-    positive = weights[weights["objects"] == datasets.EXPLORED].groupby("context")["weight"].mean()
-    write_json(
-        {"dataset": name, "n_known": len(setup.known), "n_test": len(setup.test), "structure": shared,
-         "mean_known_weight": {c: round(float(w), 6) for c, w in positive.items()}},
-        Path("reports/exp2/contexts.json"),
-    )
-    print(f"{name}: {len(setup.known)} known x {len(setup.context_behavior)} contexts; "
-          f"embedding vs sensorimotor Spearman {shared['spearman']:.3f} (Mantel p = {shared['mantel_p']:.3f})")
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("experiment")
+    experiment = experiments.load(parser.parse_args().experiment, params())
+    tables = experiment.contexts(n_jobs())
+    with atomic_dir(experiment.out / "contexts") as out:
+        for name, table in tables.items():
+            write_parquet(table, out / f"{name}.parquet")
+    shared = experiment.figure1(experiment.known_weights(tables))
+    write_json({"dataset": experiment.dataset_name, "structure": shared}, experiment.reports / "contexts.json")
+    print(f"{experiment.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
+          f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
 
 
 if __name__ == "__main__":

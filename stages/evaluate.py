@@ -1,28 +1,28 @@
-"""Stage evaluate: the Exp 2 protocol over every sampled policy; decisions and the
-per-repetition scores (Cohen's kappa, the authors' formula, accuracy, F1) as Parquet."""
+"""Stage evaluate: every trial's decisions on its held-out objects, and the per-trial
+and per-predicate scores (Cohen's kappa, the authors' formula, accuracy, F1)."""
 
-from pathlib import Path
+import argparse
 
 import pandas as pd
 from _common import params, run
 
-from guided_exploration import datasets, exp2
-from guided_exploration.classifiers import ClassifierSpec
+from guided_exploration import experiments
+from guided_exploration.exp2 import n_jobs
 from guided_exploration.io import atomic_dir, write_parquet
 
 
 def main() -> None:
-    config = params()
-    protocol = config["protocol"]["exp2"]
-    setup = exp2.Setup.of(datasets.load(Path("data/processed") / protocol["dataset"]), protocol["predicates"])
-    policies = pd.read_parquet("data/processed/exp2/policies.parquet")
-    decided = exp2.evaluate(setup, policies, ClassifierSpec.from_params(config["classifier"]), exp2.n_jobs())
-    scores = exp2.scores(decided)
-    with atomic_dir(Path("data/processed/exp2/results")) as out:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("experiment")
+    experiment = experiments.load(parser.parse_args().experiment, params())
+    tables = experiments.read_tables(experiment.out / "contexts")
+    decided = experiment.evaluate(tables, pd.read_parquet(experiment.out / "policies.parquet"), n_jobs())
+    scores = experiment.scores(decided)
+    with atomic_dir(experiment.out / "results") as out:
         write_parquet(decided, out / "decisions.parquet")
         write_parquet(scores, out / "scores.parquet")
-        write_parquet(exp2.per_predicate(scores), out / "per_predicate.parquet")
-    print(f"{len(decided)} decisions, {len(scores)} (estimator, budget, predicate, repetition) scores")
+        write_parquet(experiment.per_predicate(scores), out / "per_predicate.parquet")
+    print(f"{experiment.name}: {len(decided)} decisions in {len(scores)} trials")
 
 
 if __name__ == "__main__":

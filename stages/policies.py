@@ -1,29 +1,34 @@
-"""Stage policies: one exploration policy per (estimator, budget, test predicate,
-repetition, held-out object), sampled as METHOD.md describes."""
+"""Stage policies: the behaviors each trial explores with (Exp 2: one policy per
+estimator, budget, predicate, repetition and held-out object; Exp 1: N distinct
+behaviors per method, run, predicate and N)."""
 
-from pathlib import Path
+import argparse
 
 import pandas as pd
 from _common import params, run
 
-from guided_exploration import datasets, exp2
+from guided_exploration import experiments
+from guided_exploration.exp2 import check_protocol, n_jobs
 from guided_exploration.io import write_parquet
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("experiment")
     config = params()
-    protocol = config["protocol"]["exp2"]
-    exp2.check_protocol(protocol["budgets"], protocol["repetitions"], protocol["n_walks"])
-    setup = exp2.Setup.of(datasets.load(Path("data/processed") / protocol["dataset"]), protocol["predicates"])
-    values = pd.read_parquet("data/processed/exp2/surrogate/behavior_values.parquet")
-    policies = exp2.sample_policies(
-        setup, values, protocol["budgets"], protocol["repetitions"], protocol["n_walks"], config["seed"], exp2.n_jobs()
-    )
-    write_parquet(policies, Path("data/processed/exp2/policies.parquet"))
-    empty = policies.groupby("budget")["seconds"].apply(lambda s: int((s == 0).sum()))
-    print(f"{len(policies)} policies; mean seconds used per budget: "
-          + ", ".join(f"{b:g}: {s:.1f}" for b, s in policies.groupby("budget")["seconds"].mean().items())
-          + f"; empty policies: {dict(empty)}")
+    name = parser.parse_args().experiment
+    if config["protocol"].get(name, {}).get("kind") == "budget":
+        p = config["protocol"][name]
+        check_protocol(p["budgets"], p["repetitions"], p["n_walks"])
+    experiment = experiments.load(name, config)
+    policies = experiment.policies(experiments.read_tables(experiment.out / "surrogate"), n_jobs())
+    write_parquet(policies, experiment.out / "policies.parquet")
+    print(f"{experiment.name}: {len(policies)} policies")
+    if "seconds" in policies:
+        empty = policies.groupby("budget")["seconds"].apply(lambda s: int((s == 0).sum()))
+        used = policies.groupby("budget")["seconds"].mean()
+        print("  mean seconds used: " + ", ".join(f"{b:g} s budget: {s:.1f}" for b, s in used.items())
+              + "; empty policies (budget below every behavior): " + ", ".join(f"{b:g}: {n}" for b, n in empty.items()))
 
 
 if __name__ == "__main__":

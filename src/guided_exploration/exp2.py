@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from . import kappa
+from . import scoring
 from .classifiers import ClassifierSpec
 from .datasets import EXPLORED, UNEXPLORED, Dataset
 from .errors import DataError
@@ -265,50 +265,26 @@ def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: i
     return pd.concat(frames, ignore_index=True)
 
 
+TRIAL = ["estimator", "budget", "predicate", "repetition"]
+
+
 def scores(decided: pd.DataFrame) -> pd.DataFrame:
     """Per (estimator, budget, predicate, repetition): the confusion matrix over the
     held-out objects, Cohen's kappa, the authors' formula, accuracy and F1."""
-    positive, said = decided["label"] > 0, decided["decision"] > 0
-    frame = decided[["estimator", "budget", "predicate", "repetition"]].assign(
-        tp=positive & said, fp=~positive & said, fn=positive & ~said, tn=~positive & ~said
-    )
-    table = frame.groupby(["estimator", "budget", "predicate", "repetition"], observed=True).sum().reset_index()
-    tp, fp, fn, tn = (table[c].to_numpy() for c in ("tp", "fp", "fn", "tn"))
-    table["kappa"] = kappa.cohen_kappa_counts(tp, fp, fn, tn)
-    table["kappa_reference"] = kappa.reference_kappa_counts(tp, fp, fn, tn)
-    table["accuracy"] = (tp + tn) / (tp + fp + fn + tn)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        table["f1"] = np.where(2 * tp + fp + fn > 0, 2 * tp / (2 * tp + fp + fn), 0.0)
-    return table
+    return scoring.scores(decided, TRIAL)
 
 
 def per_predicate(per_repetition: pd.DataFrame) -> pd.DataFrame:
     """Per (estimator, budget, predicate): means over the repetitions and the std of kappa."""
-    return per_repetition.groupby(["estimator", "budget", "predicate"], observed=True).agg(
-        kappa=("kappa", "mean"),
-        kappa_std=("kappa", "std"),
-        kappa_reference=("kappa_reference", "mean"),
-        accuracy=("accuracy", "mean"),
-        f1=("f1", "mean"),
-        repetitions=("repetition", "nunique"),
-    ).reset_index()
+    return scoring.per_predicate(per_repetition, TRIAL[:3], "repetition")
 
 
 def summary(predicates: pd.DataFrame) -> dict:
     """metrics.json from the :func:`per_predicate` table: {estimator: {budget: {kappa,
-    kappa_spread, kappa_reference, accuracy, f1, n_predicates, repetitions}}}: the mean
-    over predicates; kappa_spread is the per-predicate std averaged, as the paper did."""
+    kappa_spread, kappa_reference, accuracy, f1, n_predicates, repetitions}}}."""
     metrics: dict = {}
     for (name, budget), group in predicates.groupby(["estimator", "budget"], observed=True, sort=False):
-        metrics.setdefault(str(name), {})[f"{budget:g}"] = {
-            "kappa": round(float(group["kappa"].mean()), 6),
-            "kappa_spread": round(float(group["kappa_std"].fillna(0).mean()), 6),
-            "kappa_reference": round(float(group["kappa_reference"].mean()), 6),
-            "accuracy": round(float(group["accuracy"].mean()), 6),
-            "f1": round(float(group["f1"].mean()), 6),
-            "n_predicates": int(len(group)),
-            "repetitions": int(group["repetitions"].max()),
-        }
+        metrics.setdefault(str(name), {})[f"{budget:g}"] = scoring.cell(group)
     return metrics
 
 

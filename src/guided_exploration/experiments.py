@@ -1,0 +1,215 @@
+"""The experiments the pipeline runs, one class per protocol behind one interface, so
+that the same DVC stages (contexts, surrogate, policies, evaluate, report) run both:
+``protocol.<name>.kind`` is ``budget`` (Exp 2: time budgets and preconditions) or
+``count`` (Exp 1: N distinct behaviors)."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.spatial.distance import pdist, squareform
+
+from . import datasets, embeddings, exp1, exp2, figures, projection, scoring, similarity
+from .classifiers import ClassifierSpec
+from .errors import DataError
+from .structure import mantel
+
+log = logging.getLogger(__name__)
+PROCESSED = Path("data/processed")
+
+
+class Experiment:
+    """What every stage asks of an experiment; outputs land under data/processed/<name>/
+    and reports/<name>/."""
+
+    def __init__(self, name: str, params: dict):
+        self.name = name
+        self.params = params
+        self.config = params["protocol"][name]
+        self.dataset_name = self.config["dataset"]
+        if self.dataset_name not in params.get("dataset", {}):
+            raise DataError("params.yaml", f"protocol.{name}.dataset: {self.dataset_name!r} is not among the datasets {sorted(params.get('dataset', {}))}")
+        self.ds = datasets.load(PROCESSED / self.dataset_name)
+        self.spec = ClassifierSpec.from_params(self.config["classifier"])
+        self.seed = int(params["seed"])
+        self.out = PROCESSED / name
+        self.reports = Path("reports") / name
+
+    def similarity(self) -> pd.DataFrame:
+        return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
+
+    def figure1(self, known: pd.DataFrame) -> dict:
+        """Figure 1b: MDS of the predicates' vectors of context kappas (Euclidean), and the
+        structure it shares with the word embedding (Spearman, Mantel p)."""
+        distances = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
+        coords = projection.mds(distances, seed=self.seed)
+        path = Path("reports/figures") / f"{self.dataset_name}_sensorimotor_mds.png"
+        projection.plot(coords, path, f"{self.dataset_name}: predicates by their context kappas (Euclidean), MDS", self.ds.predicate_types)
+        return mantel(1.0 - self.similarity(), distances, permutations=999, seed=self.seed)
+
+
+class BudgetExperiment(Experiment):
+    """Exp 2 (exp2.py): fixed split, time budgets, the state graph, nested re-estimation."""
+
+    def __init__(self, name: str, params: dict):
+        super().__init__(name, params)
+        self.estimator = params["estimator"]
+        self.setup = exp2.Setup.of(self.ds, self.config.get("predicates"))
+
+    def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
+        return {"reliability": exp2.context_weights(self.setup, self.spec, jobs)}
+
+    def known_weights(self, tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
+        return exp2.wide(tables["reliability"], datasets.EXPLORED)
+
+    def surrogate(self, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+        e = self.estimator
+        context_weights, values = exp2.surrogate_values(
+            self.setup, tables["reliability"], self.similarity(), e["names"], e["k"], e["epsilon"], e["value"],
+            self.config["repetitions"], self.seed,
+        )
+        return {"context_weights": context_weights, "behavior_values": values}
+
+    def policies(self, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
+        c = self.config
+        return exp2.sample_policies(self.setup, surrogate["behavior_values"], c["budgets"], c["repetitions"], c["n_walks"], self.seed, jobs)
+
+    def evaluate(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> pd.DataFrame:
+        return exp2.evaluate(self.setup, policies, self.spec, jobs)
+
+    def scores(self, decided: pd.DataFrame) -> pd.DataFrame:
+        return exp2.scores(decided)
+
+    def per_predicate(self, scores: pd.DataFrame) -> pd.DataFrame:
+        return exp2.per_predicate(scores)
+
+    def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
+        """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
+        metrics = exp2.summary(per_predicate)
+        rows = exp2.plot_rows(metrics)
+        value = self.estimator["value"]
+        figures.lines_with_bands(
+            {n: list(zip(g["budget"], g["kappa"], g["kappa_spread"])) for n, g in rows.groupby("estimator", sort=False)},
+            Path("reports/figures") / f"{self.name}_kappa_by_budget.png",
+            f"{self.name} ({self.dataset_name}): kappa by budget, values '{value}'",
+            "time budget per object (s)",
+        )
+        return metrics, {"series": rows}, exp2.summary_markdown(metrics, value)
+
+
+class CountExperiment(Experiment):
+    """Exp 1 (exp1.py): random explored sets per run, N distinct behaviors, no time budget."""
+
+    def __init__(self, name: str, params: dict):
+        super().__init__(name, params)
+        c = self.config
+        self.setup = exp1.Setup.of(self.ds, c["runs"], c["n_explored"], self.seed, c.get("predicates"))
+        self.counts = c.get("behavior_counts") or list(range(1, len(self.setup.behaviors) + 1))
+
+    def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
+        weights, means = exp1.run_tables(self.setup, self.spec, jobs)
+        return {"reliability": weights, "test_means": means}
+
+    def known_weights(self, tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
+        explored = tables["reliability"][tables["reliability"]["objects"] == "explored"]
+        return explored.pivot_table(index="predicate", columns="context", values="weight", aggfunc="mean")
+
+    def similarities(self) -> dict[str, pd.DataFrame]:
+        """The pipeline's own embedding, then each backend of ``figure3_embeddings`` that
+        is installed (a missing one is skipped and said)."""
+        own = self.params["embedding"]["backend"]
+        out = {own: self.similarity()}
+        for name, config in (self.config.get("figure3_embeddings") or {}).items():
+            if name == own:
+                continue
+            try:
+                kv = embeddings.load_backend(config, words=self.setup.predicates)
+            except (ImportError, DataError) as exc:
+                print(f"figure 3: embedding {name!r} skipped: {exc}")
+                continue
+            vectors, _ = embeddings.predicate_vectors(kv, self.setup.predicates)
+            out[name] = similarity.poscos_matrix(vectors, self.setup.predicates)
+        return out
+
+    def surrogate(self, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+        e = self.params["estimator"]
+        values = exp1.behavior_value_table(self.setup, tables["reliability"], self.similarities(), self.config["k"], e["epsilon"], e["value"])
+        return {"behavior_values": values}
+
+    def policies(self, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
+        return exp1.sample_behaviors(self.setup, surrogate["behavior_values"], self.counts)
+
+    def evaluate(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> pd.DataFrame:
+        return exp1.evaluate(self.setup, tables["reliability"], tables["test_means"], policies)
+
+    TRIAL = ["method", "n_behaviors", "predicate", "run"]
+
+    def scores(self, decided: pd.DataFrame) -> pd.DataFrame:
+        return scoring.scores(decided, self.TRIAL)
+
+    def per_predicate(self, scores: pd.DataFrame) -> pd.DataFrame:
+        table = scoring.per_predicate(scores, self.TRIAL[:3], "run")
+        return table.assign(type=table["predicate"].map(self.ds.predicate_types))
+
+    def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
+        threshold = float(self.config.get("kappa_threshold", 0.95))
+        types = sorted({t for t in self.ds.predicate_types.values()})
+        metrics: dict = {}
+        for (method, n), group in per_predicate.groupby(["method", "n_behaviors"], sort=False):
+            entry = scoring.cell(group)
+            entry["by_type"] = {t: round(float(group.loc[group["type"] == t, "kappa"].mean()), 6) for t in types}
+            metrics.setdefault(str(method), {})[str(int(n))] = entry
+        reach = {
+            method: {t: next((int(n) for n, cell in sorted(cells.items(), key=lambda kv: int(kv[0])) if cell["by_type"][t] > threshold), None) for t in types}
+            for method, cells in metrics.items()
+        }
+        panels = {
+            t: {m: [(int(n), c["by_type"][t], float(per_predicate[(per_predicate["method"] == m) & (per_predicate["n_behaviors"] == int(n)) & (per_predicate["type"] == t)]["kappa_std"].fillna(0).mean())) for n, c in cells.items()]
+                for m, cells in metrics.items() if not m.startswith("guided[")}
+            for t in types
+        }
+        figures.panels(panels, Path("reports/figures") / f"{self.name}_kappa_by_behaviors.png",
+                       f"{self.name} ({self.dataset_name}): kappa by number of behaviors", "behaviors N")
+        first = per_predicate[per_predicate["n_behaviors"] == min(self.counts)]
+        bars = {m: dict(zip(g["predicate"], g["kappa"])) for m, g in first.groupby("method", sort=False) if m.startswith("guided") or m == "random"}
+        figures.grouped_bars(bars, Path("reports/figures") / f"{self.name}_kappa_n1.png", f"{self.name}: kappa per predicate with N = {min(self.counts)}")
+        rows = pd.DataFrame([{"method": m, "n_behaviors": int(n), "kappa": c["kappa"], "kappa_spread": c["kappa_spread"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
+        n1 = first.pivot(index="predicate", columns="method", values="kappa")
+        return metrics, {"series": rows, "reach": {"threshold": threshold, "smallest_n": reach}, "n1": n1}, self._markdown(metrics, reach, threshold, n1)
+
+    def _markdown(self, metrics: dict, reach: dict, threshold: float, n1: pd.DataFrame) -> str:
+        types = sorted({t for t in self.ds.predicate_types.values()})
+        counts = sorted({int(n) for cells in metrics.values() for n in cells})
+        lines = [f"# {self.name} ({self.dataset_name}): Cohen's kappa by number of behaviors", "",
+                 "| method | " + " | ".join(f"N={n}" for n in counts) + " |", "|---|" + "---|" * len(counts)]
+        for m, cells in metrics.items():
+            lines.append(f"| {m} | " + " | ".join(f"{cells[str(n)]['kappa']:.3f}" for n in counts) + " |")
+        lines += ["", f"Smallest N with kappa > {threshold} per predicate type:", "", "| method | " + " | ".join(types) + " |", "|---|" + "---|" * len(types)]
+        for m, row in reach.items():
+            lines.append(f"| {m} | " + " | ".join("-" if row[t] is None else str(row[t]) for t in types) + " |")
+        lines += ["", f"Per-predicate kappa at N = {min(counts)}:", "", "| predicate | " + " | ".join(n1.columns) + " |", "|---|" + "---|" * len(n1.columns)]
+        for p, row in n1.iterrows():
+            lines.append(f"| {p} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
+        any_cell = next(iter(next(iter(metrics.values())).values()))
+        lines += ["", f"{any_cell['n_predicates']} predicates, {any_cell['repetitions']} runs; train on each run's explored objects, test on the others."]
+        return "\n".join(lines) + "\n"
+
+
+KINDS = {"budget": BudgetExperiment, "count": CountExperiment}
+
+
+def load(name: str, params: dict) -> Experiment:
+    protocols = params.get("protocol", {})
+    if name not in protocols:
+        raise DataError("params.yaml", f"no protocol.{name}; experiments: {sorted(protocols)}")
+    kind = protocols[name].get("kind")
+    if kind not in KINDS:
+        raise DataError("params.yaml", f"protocol.{name}.kind must be one of {sorted(KINDS)}, got {kind!r}")
+    return KINDS[kind](name, params)
+
+
+def read_tables(folder: Path) -> dict[str, pd.DataFrame]:
+    return {p.stem: pd.read_parquet(p) for p in sorted(Path(folder).glob("*.parquet"))}

@@ -1,0 +1,329 @@
+"""MLflow tracking of the pipeline: one run per stage execution (params, metrics,
+artifacts, tags) and nested runs per estimator x budget (or method x N), all in one
+SQLite store at the repository root, so that `make ui` compares them side by side.
+
+The store is ``<root>/mlflow.db`` and the artifacts go to ``<root>/mlruns/``, where root
+is ``DVC_ROOT`` when DVC runs the stage (a queued or ``--temp`` experiment runs in a
+temporary copy, and DVC points ``DVC_ROOT`` back at the repository) and otherwise the
+nearest folder above the working directory that holds ``dvc.yaml``. ``MLFLOW_TRACKING_URI``
+overrides the store; ``GUIDED_EXPLORATION_TRACKING=0`` turns tracking off.
+
+Tracking is a by-product: any failure of the store (locked, unwritable, corrupt)
+becomes one :class:`TrackingWarning` and the stage goes on. It never raises into the
+stage and never touches the stage's outputs."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+import warnings
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import NamedTuple
+
+# Telemetry off, for this process and what it starts (`mlflow ui`, whose server also
+# turns the UI's own telemetry off when it sees this).
+os.environ["MLFLOW_DISABLE_TELEMETRY"] = "true"
+
+SWITCH = "GUIDED_EXPLORATION_TRACKING"
+EXPERIMENT = "guided-exploration"
+STORE = "mlflow.db"
+ARTIFACTS = "mlruns"
+# Tags read by MLflow's UI (the git commit column) and ours.
+GIT_COMMIT_TAG = "mlflow.source.git.commit"
+PARENT_TAG = "mlflow.parentRunId"
+# Metric and param names MLflow accepts; anything else (the '+' of ba+lex) becomes '_'.
+_NOT_A_NAME = re.compile(r"[^\w.\- :/]")
+MAX_PARAM_LENGTH = 6000
+
+log = logging.getLogger(__name__)
+
+
+class TrackingWarning(UserWarning):
+    """The run could not be (fully) tracked; the stage's outputs are unaffected."""
+
+
+class Nested(NamedTuple):
+    """A child run: ``name`` as listed in the UI, its ``params`` (also set as tags, to
+    filter on, e.g. ``tags.estimator = 'lex'``) and its ``metrics``. A plain
+    ``(name, params, metrics)`` tuple does as well."""
+
+    name: str
+    params: dict
+    metrics: dict
+
+    @classmethod
+    def grid(cls, metrics: Mapping, keys: tuple[str, ...], name: str) -> list[Nested]:
+        """One child per cell of a nested metrics dict whose first ``len(keys)`` levels
+        are named ``keys``: ``grid(m, ("estimator", "budget"), "{estimator} @ {budget} s")``
+        on ``{"lex": {"108": {"kappa": ...}}}`` gives "lex @ 108 s" with params
+        estimator=lex, budget=108 and metrics kappa, ..."""
+
+        def walk(level: Mapping, path: tuple) -> Iterator[Nested]:
+            if len(path) == len(keys):
+                params = dict(zip(keys, path))
+                yield cls(name.format(**params), params, dict(level))
+                return
+            for key, inner in level.items():
+                yield from walk(inner, (*path, str(key)))
+
+        return list(walk(metrics, ()))
+
+
+@dataclass
+class Tracked:
+    """What a stage's ``main()`` returns for ``stages/_common.run`` to log, once its
+    outputs are written: ``metrics`` (nested dicts are flattened with '/', non-numbers
+    are dropped), ``artifacts`` (files or folders, e.g. the metrics JSON and figures;
+    missing ones are skipped), ``nested`` child runs, and ``params`` (None: those
+    given to :func:`log`; stages/_common.run gives the whole params.yaml). Params are
+    flattened with '.'."""
+
+    stage: str
+    dataset: str | None = None
+    metrics: dict = field(default_factory=dict)
+    artifacts: list[str | Path] = field(default_factory=list)
+    nested: list[Nested | tuple[str, dict, dict]] = field(default_factory=list)
+    params: dict | None = None
+
+
+def enabled() -> bool:
+    return os.environ.get(SWITCH, "1").strip().lower() not in ("0", "false", "no", "off", "")
+
+
+def repository_root(start: Path | None = None) -> Path:
+    """DVC_ROOT when DVC runs the stage, else the nearest folder holding dvc.yaml, else
+    the working directory."""
+    if os.environ.get("DVC_ROOT"):
+        return Path(os.environ["DVC_ROOT"]).resolve()
+    here = (start or Path.cwd()).resolve()
+    return next((p for p in (here, *here.parents) if (p / "dvc.yaml").is_file()), here)
+
+
+def tracking_uri(root: str | Path | None = None) -> str:
+    """``sqlite:///<root>/mlflow.db`` (MLflow 3 has no plain file store any more);
+    MLFLOW_TRACKING_URI wins when no ``root`` is given."""
+    if root is None and os.environ.get("MLFLOW_TRACKING_URI"):
+        return os.environ["MLFLOW_TRACKING_URI"]
+    root = Path(root).resolve() if root is not None else repository_root()
+    return f"sqlite:///{root / STORE}"
+
+
+def artifact_location(root: str | Path | None = None) -> str:
+    root = Path(root).resolve() if root is not None else repository_root()
+    return (root / ARTIFACTS).as_uri()
+
+
+def flatten(tree: Mapping, separator: str = ".") -> dict:
+    """{"a": {"b": 1}} -> {"a.b": 1}; keys made valid MLflow names."""
+    out: dict = {}
+
+    def walk(node: Mapping, prefix: str) -> None:
+        for key, value in node.items():
+            name = f"{prefix}{separator}{key}" if prefix else str(key)
+            if isinstance(value, Mapping) and value:
+                walk(value, name)
+            else:
+                out[_NOT_A_NAME.sub("_", name)] = value
+
+    walk(tree, "")
+    return out
+
+
+def param_values(params: Mapping) -> dict[str, str]:
+    """Flattened params as MLflow strings: lists and null as JSON, cut to the length
+    MLflow takes."""
+    return {
+        key: (value if isinstance(value, str) else json.dumps(value))[:MAX_PARAM_LENGTH]
+        for key, value in flatten(params).items()
+    }
+
+
+def metric_values(metrics: Mapping) -> dict[str, float]:
+    """Flattened metrics ('/' between levels), numbers only (bools as 0/1)."""
+    return {
+        key: float(value)
+        for key, value in flatten(metrics, "/").items()
+        if isinstance(value, (int, float)) and not math.isinf(value)
+    }
+
+
+def git_commit(root: Path) -> str | None:
+    """The experiment's baseline commit under `dvc exp run`, else HEAD of ``root``."""
+    if os.environ.get("DVC_EXP_BASELINE_REV"):
+        return os.environ["DVC_EXP_BASELINE_REV"]
+    try:
+        result = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return result.stdout.strip() or None if result.returncode == 0 else None
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0][:300] if text else ''}"
+
+
+class StageRun:
+    """The open run of one stage execution. Every method logs or does nothing: after
+    the first failure of the store it warns once and the rest of the run is skipped."""
+
+    def __init__(self, client=None, run_id: str | None = None, experiment_id: str | None = None, uri: str = ""):
+        self._client, self.run_id, self._experiment_id, self.uri = client, run_id, experiment_id, uri
+
+    @property
+    def active(self) -> bool:
+        return self._client is not None and self.run_id is not None
+
+    def _call(self, what: str, method: str, *args, **kwargs):
+        """``client.<method>(*args, **kwargs)``, or None once the store has failed."""
+        if not self.active:
+            return None
+        try:
+            return getattr(self._client, method)(*args, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - whatever the store does, the stage goes on
+            _warn(f"{what} failed, the rest of this run is not tracked ({_one_line(exc)}); store {self.uri}")
+            with contextlib.suppress(Exception):
+                self._client.set_terminated(self.run_id, "FAILED")
+            self._client = None
+            return None
+
+    def _batch(self, run_id: str, params: Mapping | None = None, metrics: Mapping | None = None, tags: Mapping | None = None) -> None:
+        from mlflow.entities import Metric, Param, RunTag
+
+        now = int(time.time() * 1000)
+        batch = {
+            "params": [Param(k, v) for k, v in param_values(params or {}).items()],
+            "metrics": [Metric(k, v, now, 0) for k, v in metric_values(metrics or {}).items()],
+            "tags": [RunTag(k, str(v)) for k, v in (tags or {}).items() if v is not None],
+        }
+        if any(batch.values()):
+            self._call("logging", "log_batch", run_id, **batch)
+
+    def log_params(self, params: Mapping) -> None:
+        self._batch(self.run_id, params=params)
+
+    def log_metrics(self, metrics: Mapping) -> None:
+        self._batch(self.run_id, metrics=metrics)
+
+    def set_tags(self, tags: Mapping) -> None:
+        self._batch(self.run_id, tags=tags)
+
+    def log_artifact(self, path: str | Path) -> None:
+        """A file or a whole folder, kept at its place under the working directory
+        (reports/exp2/metrics.json stays reports/exp2/metrics.json); a path that does not
+        exist is skipped with a log line."""
+        path = Path(path)
+        if not path.exists():
+            log.info("tracking: no artifact %s (not written by this run)", path)
+            return
+        method = "log_artifacts" if path.is_dir() else "log_artifact"
+        self._call(f"logging artifact {path}", method, self.run_id, str(path), _artifact_path(path))
+
+    def nested(self, name: str, params: Mapping, metrics: Mapping) -> str | None:
+        """A child run, listed under this one in the UI, with ``params`` also set as
+        tags; returns its id."""
+        tags = {PARENT_TAG: self.run_id, **{k: str(v) for k, v in params.items()}}
+        run = self._call(f"starting nested run {name!r}", "create_run", self._experiment_id, tags=tags, run_name=name)
+        if run is None:
+            return None
+        self._batch(run.info.run_id, params=params, metrics=metrics)
+        self._call("ending nested run", "set_terminated", run.info.run_id, "FINISHED")
+        return run.info.run_id if self.active else None
+
+
+def _artifact_path(path: Path) -> str | None:
+    try:
+        relative = path.resolve().relative_to(Path.cwd().resolve())
+    except ValueError:
+        relative = Path(path.name)
+    folder = relative if path.is_dir() else relative.parent
+    return None if folder == Path(".") else folder.as_posix()
+
+
+def _warn(message: str) -> None:
+    warnings.warn(f"MLflow tracking: {message}", TrackingWarning, stacklevel=3)
+
+
+def _quiet_store_logs() -> None:
+    # The store's first use logs its schema migrations at INFO; stage logs stay readable.
+    for name in ("alembic", "mlflow"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
+def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
+    from mlflow import MlflowClient
+
+    _quiet_store_logs()
+    client = MlflowClient(tracking_uri=uri)
+    experiment = client.get_experiment_by_name(EXPERIMENT)
+    if experiment is None:
+        with contextlib.suppress(Exception):  # another process may create it first
+            client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root))
+        experiment = client.get_experiment_by_name(EXPERIMENT)
+    dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
+    run_name = dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
+    if exp_name:
+        run_name = f"{run_name} ({exp_name})"
+    tags = {
+        "stage": stage,
+        "dataset": dataset,
+        "dvc.stage": dvc_stage,
+        "dvc.exp_name": exp_name,
+        GIT_COMMIT_TAG: git_commit(root),
+        "mlflow.source.name": Path(sys.argv[0]).name if sys.argv and sys.argv[0] else None,
+    }
+    run = client.create_run(
+        experiment.experiment_id, run_name=run_name, tags={k: str(v) for k, v in tags.items() if v is not None}
+    )
+    return StageRun(client, run.info.run_id, experiment.experiment_id, uri)
+
+
+@contextlib.contextmanager
+def stage_run(
+    stage: str, params: Mapping | None = None, dataset: str | None = None, root: str | Path | None = None
+) -> Iterator[StageRun]:
+    """An MLflow run for one execution of ``stage``, with ``params`` flattened; the
+    body's own exceptions pass through (the run is then marked FAILED)."""
+    if not enabled():
+        yield StageRun()
+        return
+    root_path = Path(root).resolve() if root is not None else repository_root()
+    uri = tracking_uri(root)
+    try:
+        run = _open(stage, dataset, uri, root_path)
+    except Exception as exc:  # noqa: BLE001
+        _warn(f"cannot open the store, this run is not tracked ({_one_line(exc)}); store {uri}")
+        run = StageRun(uri=uri)
+    if params:
+        run.log_params(params)
+    try:
+        yield run
+    except BaseException:
+        run._call("ending the run", "set_terminated", run.run_id, "FAILED")
+        raise
+    run._call("ending the run", "set_terminated", run.run_id, "FINISHED")
+
+
+def log(record: Tracked, params: Mapping | None = None, root: str | Path | None = None) -> str | None:
+    """Log a stage's :class:`Tracked` record as one run with its children; returns the
+    run id (None when not tracked)."""
+    with stage_run(record.stage, record.params if record.params is not None else params, record.dataset, root) as run:
+        run.log_metrics(record.metrics)
+        for path in record.artifacts:
+            run.log_artifact(path)
+        for child in record.nested:
+            run.nested(*child)
+        return run.run_id if run.active else None
+
+
+if __name__ == "__main__":
+    print(tracking_uri())
