@@ -38,6 +38,10 @@ repro: $(STAMP)  ## fetch the data and reproduce the whole pipeline (dvc repro)
 test: $(EXTRAS_STAMP)  ## run the test suite on the real data (set GUIDED_EXPLORATION_DATA to a mirror)
 	$(BIN)/python -m pytest
 
+bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator (reports/bench.json)
+	$(BIN)/dvc repro embed
+	$(BIN)/python benchmarks/exp2.py
+
 params: $(STAMP)  ## recompose params.yaml from conf/ after editing conf/ by hand
 	$(BIN)/python -m guided_exploration.params
 

@@ -145,7 +145,19 @@ stages:
         - reports/${key}/series.csv:
             cache: false
 
+  synthesize:
+    cmd: python stages/synthesize.py
+    deps:
+      - stages/synthesize.py
+      - src/guided_exploration/synthetic.py
+      - conf/dataset/synthetic.yaml
+    params:
+      - dataset
+    outs:
+      - data/synthetic
+
 # The figures (written by the stages above) and the CSV series, for `dvc plots show/diff`.
+
 plots:
   - reports/exp2/series.csv:
       template: linear

@@ -91,23 +91,43 @@ class TreeMemory(threading.Thread):
         self.sample()
 
 
+def tree_cpu_seconds() -> float:
+    """User + system CPU seconds of this process, its live descendants and its reaped
+    children (a worker that exited unreaped is not counted)."""
+    root = psutil.Process()
+    times = root.cpu_times()
+    total = times.user + times.system + times.children_user + times.children_system
+    for process in root.children(recursive=True):
+        try:
+            t = process.cpu_times()
+            total += t.user + t.system
+        except (psutil.NoSuchProcess, psutil.AccessDenied, psutil.ZombieProcess):
+            pass
+    return total
+
+
 class Phases:
-    """Wall-clock seconds and the sampled memory peak of named phases."""
+    """Wall-clock seconds, CPU seconds of the process tree and the sampled memory peak
+    of named phases."""
 
     def __init__(self, memory: TreeMemory):
         self.memory = memory
         self.seconds: dict[str, float] = {}
+        self.cpu_seconds: dict[str, float] = {}
         self.peak_mib: dict[str, float] = {}
 
     def run(self, name: str, call, *args, **kwargs):
         print(f"[bench] {name} ...", file=sys.stderr, flush=True)
         self.memory.reset()
+        cpu = tree_cpu_seconds()
         start = time.perf_counter()
         out = call(*args, **kwargs)
         self.seconds[name] = round(time.perf_counter() - start, 3)
+        self.cpu_seconds[name] = round(tree_cpu_seconds() - cpu, 3)
         self.memory.sample()
         self.peak_mib[name] = round(self.memory.peak / MIB, 1)
-        print(f"[bench] {name}: {self.seconds[name]:.1f} s, tree RSS peak {self.peak_mib[name]:.0f} MiB", file=sys.stderr, flush=True)
+        print(f"[bench] {name}: {self.seconds[name]:.1f} s ({self.cpu_seconds[name]:.1f} CPU s), "
+              f"tree RSS peak {self.peak_mib[name]:.0f} MiB", file=sys.stderr, flush=True)
         return out
 
 
@@ -159,6 +179,7 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dic
     seconds = round(time.perf_counter() - start, 3)
     report = {
         "full_protocol_seconds": seconds,
+        "full_protocol_cpu_seconds": round(sum(phases.cpu_seconds.values()), 3),
         "full_protocol": {
             "estimators": list(estimator["names"]),
             "budgets": [float(b) for b in protocol["budgets"]],
@@ -171,6 +192,7 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dic
             "n_decisions": len(decided),
         },
         "phase_seconds": phases.seconds,
+        "phase_cpu_seconds": phases.cpu_seconds,
         "phase_peak_memory_mib": phases.peak_mib,
     }
     return report, weights, policies, metrics
@@ -242,9 +264,11 @@ def table(report: dict) -> str:
         f = report["full_protocol"]
         rows.append(("full protocol", f"{len(f['estimators'])} est x {len(f['budgets'])} budgets x {f['repetitions']} reps x {f['n_test_predicates']} predicates = {f['n_policies']:,} policies"))
         for name, seconds in report["phase_seconds"].items():
-            rows.append((f"  {name}", f"{seconds:8.1f} s   tree RSS peak {report['phase_peak_memory_mib'][name]:7.0f} MiB"))
+            rows.append((f"  {name}", f"{seconds:8.1f} s   {report['phase_cpu_seconds'][name]:8.1f} CPU s   "
+                         f"tree RSS peak {report['phase_peak_memory_mib'][name]:7.0f} MiB"))
         ok = "ok" if report["full_protocol_seconds"] < TARGET_SECONDS else "MISSED"
-        rows.append(("  total", f"{report['full_protocol_seconds']:8.1f} s   (target < {TARGET_SECONDS} s: {ok})"))
+        rows.append(("  total", f"{report['full_protocol_seconds']:8.1f} s   {report['full_protocol_cpu_seconds']:8.1f} CPU s   "
+                     f"(target < {TARGET_SECONDS} s: {ok})"))
         ok = "ok" if report["peak_memory_mib"] < TARGET_MIB else "MISSED"
         rows.append(("  peak memory", f"{report['peak_memory_mib']:8.0f} MiB (sampled tree RSS; target < {TARGET_MIB}: {ok}; "
                      f"per-process bound {report['memory']['upper_bound_mib']:.0f} MiB)"))
@@ -256,7 +280,9 @@ def table(report: dict) -> str:
         ok = "ok" if report["subset_speedup"] >= TARGET_SPEEDUP else "MISSED"
         rows.append(("  speedup", f"{report['subset_speedup']:8.1f} x  (target >= {TARGET_SPEEDUP}: {ok})"))
         rows.append(("  identical", f"{report['identical_decisions']} ({report['differing_decisions']} differ)"))
-    rows.append(("workers", f"{report['workers']} of {report['machine']['cpu_count']} cores"))
+    load = report["machine"]["load_average_1min"]
+    rows.append(("workers", f"{report['workers']} of {report['machine']['cpu_count']} cores; "
+                 f"1-min load average {load['start']:.1f} at start, {load['end']:.1f} at the end"))
     width = max(len(r[0]) for r in rows)
     return "\n".join(f"{a:<{width}}  {b}" for a, b in rows)
 
@@ -300,6 +326,7 @@ def main() -> int:
         },
         "load_seconds": round(load_seconds, 3),
     }
+    report["machine"]["load_average_1min"] = {"start": round(os.getloadavg()[0], 2)}
     weights = policies = None
     ok = True
     if not args.skip_full:
@@ -332,6 +359,7 @@ def main() -> int:
         "upper_bound_mib": round(parent + jobs * child, 1),
         "samples": memory.samples,
     }
+    report["machine"]["load_average_1min"]["end"] = round(os.getloadavg()[0], 2)
     report["targets"] = {"full_protocol_seconds": TARGET_SECONDS, "peak_memory_mib": TARGET_MIB, "subset_speedup": TARGET_SPEEDUP}
     write_json(report, Path(args.out))
     print(json.dumps({k: v for k, v in report.items() if not isinstance(v, dict)}, indent=2))

@@ -77,10 +77,15 @@ def test_exp_run_on_a_custom_dataset(repo, tmp_path):
 
 
 def test_quick_profile_through_dvc_exp_run(repo):
-    """The whole Exp 2 pipeline on the reduced profile, as `dvc exp run -S protocol=quick`."""
+    """Both experiments through the same stages on the reduced profile, as
+    `dvc exp run -S protocol=quick`."""
     result = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
-    for stage in ("embed@ispy32", "contexts", "surrogate", "policies", "evaluate", "report"):
-        assert f"Running stage '{stage}'" in result.stdout
+    for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
+        for experiment in ("exp1", "exp2"):
+            # A stage whose inputs come out identical to the committed lock is skipped.
+            name = f"{stage}@{experiment}"
+            assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
+    assert "Running stage 'policies@exp2'" in result.stdout
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
     assert sorted(metrics) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "random"])
     for cells in metrics.values():
@@ -89,8 +94,14 @@ def test_quick_profile_through_dvc_exp_run(repo):
             assert set(cell) == {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions"}
             assert cell["n_predicates"] == 4 and cell["repetitions"] == 3
             assert -1 <= cell["kappa"] <= 1 and cell["kappa_reference"] >= cell["kappa"] - 1e-9
-    assert (repo / "reports" / "figures" / "exp2_kappa_by_budget.png").stat().st_size > 10_000
-    assert (repo / "reports" / "figures" / "ispy32_sensorimotor_mds.png").is_file()
+    exp1 = json.loads((repo / "reports" / "exp1" / "metrics.json").read_text())
+    assert sorted(exp1) == ["guided", "oracle", "random"]
+    assert sorted(exp1["guided"], key=int) == [str(n) for n in range(1, 12)]
+    assert set(exp1["random"]["1"]["by_type"]) == {"color", "weight", "contents"}
+    reach = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())["reach"]
+    assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == {"guided", "oracle", "random"}
+    for figure in ("exp2_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
+        assert (repo / "reports" / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
     again = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
     assert "Running stage" not in again.stdout

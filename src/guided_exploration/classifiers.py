@@ -34,8 +34,9 @@ class ClassifierSpec:
 
 def _constant(y_train: np.ndarray, n: int) -> np.ndarray | None:
     """A training set with one class only predicts that class (an SVM cannot be fitted)."""
-    classes = np.unique(y_train)
-    return np.full(n, classes[0], dtype=np.int8) if len(classes) == 1 else None
+    if len(y_train) and (y_train == y_train[0]).all():
+        return np.full(n, y_train[0], dtype=np.int8)
+    return None
 
 
 def fit_predict(spec: ClassifierSpec, X_train: np.ndarray, y_train: np.ndarray, X_test: np.ndarray) -> np.ndarray:
@@ -72,12 +73,15 @@ class KernelCache:
         constant = _constant(y_train, len(test))
         if constant is not None:
             return constant
+        # take(rows).take(columns): the same entries as np.ix_, without its overhead.
         if self.spec.kernel == "linear":
-            k_train, k_test = self.gram[np.ix_(train, train)], self.gram[np.ix_(test, train)]
+            columns = self.gram.take(train, axis=1)
+            k_train, k_test = columns.take(train, axis=0), columns.take(test, axis=0)
         else:
             gamma = self._gamma(train)
-            k_train = np.exp(-gamma * self.sqdist[np.ix_(train, train)])
-            k_test = np.exp(-gamma * self.sqdist[np.ix_(test, train)])
+            columns = self.sqdist.take(train, axis=1)
+            k_train = np.exp(-gamma * columns.take(train, axis=0))
+            k_test = np.exp(-gamma * columns.take(test, axis=0))
         return _precomputed_fit_predict(k_train, y_train, k_test, self.spec.C)
 
 

@@ -107,38 +107,59 @@ class BehaviorGraph:
         return array
 
 
+def _value_table(graph: BehaviorGraph, values: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """Per behavior, its value in each state (0 where unavailable), gathered per step by
+    a walk's state: [B, S] for shared values (and no group), else [B, G x S] over the G
+    runs of equal consecutive value rows and each walk's offset ``group`` (G x S)."""
+    available = graph._available.T.astype(float)  # [B, S]
+    if values.ndim == 1:
+        return values[:, None] * available, None
+    new = np.empty(n, dtype=bool)
+    new[0] = True
+    np.any(values[1:] != values[:-1], axis=1, out=new[1:])
+    rows = values[new]  # [G, B]
+    table = (rows.T[:, :, None] * available[:, None, :]).reshape(len(available), -1)
+    return table, (np.cumsum(new) - 1) * available.shape[1]
+
+
 def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int):
     """``n`` walks in lockstep, arrays laid out [behavior, walk]; ``values`` is (B,) or
     (n, B). Returns the behavior taken at each step [step, walk] (B once the walk has
-    stopped: a "stay" that changes nothing) and the use counts [walk, behavior]."""
+    stopped: a "stay" that changes nothing) and the use counts [walk, behavior].
+
+    A stopped walk (no available behavior of positive value) stays stopped, so the
+    arrays are compacted to the walks still going once a fifth of them has stopped; each
+    step still draws one uniform per walk of the call, so the draws do not depend on it."""
     if not (np.isfinite(budget) and budget >= 0):
         raise ValueError(f"budget must be a finite number of seconds >= 0, got {budget}")
     if n < 1:
         raise ValueError(f"the number of walks must be >= 1, got {n}")
     n_behaviors, n_states = len(graph.behaviors), len(graph.states)
-    # Per behavior, its value in each state (0 where unavailable), or its availability
-    # per state and its value per walk; gathered row by row (faster than along axis 1).
-    available = graph._available.T.astype(float)
-    by_state = list(values[:, None] * available) if values.ndim == 1 else None
-    per_walk = list(np.ascontiguousarray(values.T)) if values.ndim == 2 else None
+    max_steps = graph.max_uses * n_behaviors
+    table, group = _value_table(graph, values, n)
+    offers = list(table)  # gathered row by row (faster than along axis 1)
     seconds = graph._seconds[:, None]
     step_seconds = np.append(graph._seconds, 0.0)
     next_state = np.vstack([graph._next.T, np.arange(n_states)]).ravel()
     state = np.full(n, graph.states.index(graph.initial_state))
     uses = np.zeros((n_behaviors + 1, n), dtype=np.int64)
     remaining = np.full(n, float(budget) + TOLERANCE)
-    walk = np.arange(n)
-    cumulative = np.empty((n_behaviors, n))
-    rows = list(cumulative)
-    open_, fits = np.empty((2, n_behaviors, n), dtype=bool)
-    steps = []
-    for _ in range(graph.max_uses * n_behaviors):
-        if per_walk is None:
-            for row, offer in zip(rows, by_state):
-                offer.take(state, out=row)
-        else:
-            for row, offer, value in zip(rows, available, per_walk):
-                np.multiply(offer.take(state), value, out=row)
+    history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
+    final_uses = np.zeros((n_behaviors, n), dtype=np.int64)
+    going = None  # the walks (indices into n) the arrays hold, once compacted
+    m = n
+    steps = 0
+    for step in range(max_steps):
+        if step == 0 or m != len(state):
+            m = len(state)
+            walk = np.arange(m)
+            cumulative = np.empty((n_behaviors, m))
+            rows = list(cumulative)
+            open_, fits = np.empty((2, n_behaviors, m), dtype=bool)
+            index = np.empty(m, dtype=np.intp)
+        at = state if group is None else np.add(group, state, out=index)
+        for row, offer in zip(rows, offers):
+            offer.take(at, out=row)
         np.less(uses[:n_behaviors], graph.max_uses, out=open_)
         np.less_equal(seconds, remaining, out=fits)
         open_ &= fits
@@ -149,36 +170,62 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
         total = rows[-1]
         if not total.any():
             break
+        steps = step + 1
+        u = rng.random(n)
         # The first behavior whose cumulative value exceeds u * total (u < 1): one of
         # positive value, so available; a stopped walk (total 0) counts all B and stays.
-        choice = np.add.reduce(cumulative <= rng.random(n) * total, axis=0, dtype=np.intp)
-        steps.append(choice)
-        uses.reshape(-1)[choice * n + walk] += 1
+        choice = np.add.reduce(cumulative <= (u if going is None else u[going]) * total, axis=0, dtype=np.intp)
+        if going is None:
+            history[step] = choice
+        else:
+            history[step, going] = choice
+        uses.reshape(-1)[choice * m + walk] += 1
         remaining -= step_seconds[choice]
         state = next_state[choice * n_states + state]
-    history = np.array(steps, dtype=np.intp).reshape(len(steps), n)
-    return history, uses[:n_behaviors].T
+        alive = total > 0
+        n_alive = int(np.count_nonzero(alive))
+        if n_alive <= 0.8 * m:
+            ids = walk if going is None else going
+            stopped = ~alive
+            final_uses[:, ids[stopped]] = uses[:n_behaviors, stopped]
+            going, state, remaining = ids[alive], state[alive], remaining[alive]
+            uses = np.ascontiguousarray(uses[:, alive])  # reshape(-1) below must be a view
+            if group is not None:
+                group = group[alive]
+    final_uses[:, walk if going is None else going] = uses[:n_behaviors]
+    return history[:steps], final_uses.T
 
 
-def _multisets(counts: np.ndarray) -> np.ndarray:
-    """An integer per row of ``counts``, equal for equal rows."""
-    order = np.lexsort(counts.T)
+def _multiset_codes(counts: np.ndarray) -> tuple[np.ndarray, int]:
+    """An integer per row of ``counts`` (>= 0), equal for equal rows and ordered as
+    np.lexsort(counts.T) orders the rows (the last column first), and a bound above
+    every code: the counts as digits of a number in base max + 1."""
+    base = int(counts.max(initial=0)) + 1
+    width = counts.shape[1]
+    if width * np.log2(base) < 62:
+        return counts @ (base ** np.arange(width, dtype=np.int64)), base**width
+    order = np.lexsort(counts.T)  # too many digits for int64: dense ranks
     ordered = counts[order]
     new = np.ones(len(counts), dtype=bool)
     new[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
     key = np.empty(len(counts), dtype=np.intp)
     key[order] = np.cumsum(new) - 1
-    return key
+    return key, len(counts)
 
 
-def _sequence(graph: BehaviorGraph, history: np.ndarray, walk: int) -> tuple[str, ...]:
-    return tuple(graph.behaviors[i] for i in history[:, walk] if i < len(graph.behaviors))
+def _sequences(graph: BehaviorGraph, history: np.ndarray, walks) -> list[tuple[str, ...]]:
+    """The behaviors of each walk of ``walks`` in the order taken (a walk's history is
+    its behaviors, then B for every step after it stopped)."""
+    names, stop = graph.behaviors, len(graph.behaviors)
+    columns = history[:, walks].T
+    lengths = (columns < stop).sum(axis=1).tolist()
+    return [tuple(map(names.__getitem__, row[:k])) for row, k in zip(columns.tolist(), lengths)]
 
 
 def sample_walks(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int) -> list:
     """``n_walks`` independent walks, each a tuple of behaviors in the order taken."""
     history, _ = _walks(graph, graph.value_array(values), budget, rng, n_walks)
-    return [_sequence(graph, history, w) for w in range(n_walks)]
+    return _sequences(graph, history, np.arange(n_walks))
 
 
 def sample_walk(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator) -> tuple[str, ...]:
@@ -209,16 +256,17 @@ def choose_policies(
     fastest = np.where(best, total_time, np.inf).min(axis=1, keepdims=True)
     candidate = best & np.isclose(total_time, fastest)
     # One representative (the first walk) per distinct multiset, then one multiset at random.
-    key = np.where(candidate, _multisets(uses).reshape(n_policies, n_walks), len(uses))
+    codes, none = _multiset_codes(uses)
+    key = np.where(candidate, codes.reshape(n_policies, n_walks), none)
     order = np.argsort(key, axis=1, kind="stable")
     ordered = np.take_along_axis(key, order, axis=1)
     first = np.ones_like(ordered, dtype=bool)
     first[:, 1:] = ordered[:, 1:] != ordered[:, :-1]
-    first &= ordered < len(uses)
+    first &= ordered < none
     pick = rng.integers(first.sum(axis=1))
     position = np.argmax(first & (np.cumsum(first, axis=1) - 1 == pick[:, None]), axis=1)
     walks = order[np.arange(n_policies), position] + np.arange(n_policies) * n_walks
-    return [_sequence(graph, history, w) for w in walks]
+    return _sequences(graph, history, walks)
 
 
 def choose_policy(

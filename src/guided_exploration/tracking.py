@@ -20,6 +20,7 @@ import logging
 import math
 import os
 import re
+import sqlite3
 import subprocess
 import sys
 import time
@@ -40,11 +41,14 @@ ARTIFACTS = "mlruns"
 # Tags read by MLflow's UI (the git commit column) and ours.
 GIT_COMMIT_TAG = "mlflow.source.git.commit"
 PARENT_TAG = "mlflow.parentRunId"
+# Without it MLflow 3's UI opens the experiment on its GenAI (traces) pages, not the runs.
+EXPERIMENT_TAGS = {"mlflow.experimentKind": "custom_model_development"}
 # Metric and param names MLflow accepts; anything else (the '+' of ba+lex) becomes '_'.
 _NOT_A_NAME = re.compile(r"[^\w.\- :/]")
 MAX_PARAM_LENGTH = 6000
+SQLITE_TIMEOUT = 5.0  # seconds a writer waits for another one (queued experiments in parallel)
 
-log = logging.getLogger(__name__)
+logger = logging.getLogger(__name__)
 
 
 class TrackingWarning(UserWarning):
@@ -176,8 +180,10 @@ class StageRun:
     """The open run of one stage execution. Every method logs or does nothing: after
     the first failure of the store it warns once and the rest of the run is skipped."""
 
-    def __init__(self, client=None, run_id: str | None = None, experiment_id: str | None = None, uri: str = ""):
+    def __init__(self, client=None, run_id: str | None = None, experiment_id: str | None = None, uri: str = "",
+                 tags: Mapping | None = None):
         self._client, self.run_id, self._experiment_id, self.uri = client, run_id, experiment_id, uri
+        self._tags = dict(tags or {})  # the stage's tags, given to its children too
 
     @property
     def active(self) -> bool:
@@ -223,7 +229,7 @@ class StageRun:
         exist is skipped with a log line."""
         path = Path(path)
         if not path.exists():
-            log.info("tracking: no artifact %s (not written by this run)", path)
+            logger.info("tracking: no artifact %s (not written by this run)", path)
             return
         method = "log_artifacts" if path.is_dir() else "log_artifact"
         self._call(f"logging artifact {path}", method, self.run_id, str(path), _artifact_path(path))
@@ -231,7 +237,7 @@ class StageRun:
     def nested(self, name: str, params: Mapping, metrics: Mapping) -> str | None:
         """A child run, listed under this one in the UI, with ``params`` also set as
         tags; returns its id."""
-        tags = {PARENT_TAG: self.run_id, **{k: str(v) for k, v in params.items()}}
+        tags = {**self._tags, PARENT_TAG: self.run_id, **{k: str(v) for k, v in params.items()}}
         run = self._call(f"starting nested run {name!r}", "create_run", self._experiment_id, tags=tags, run_name=name)
         if run is None:
             return None
@@ -250,7 +256,8 @@ def _artifact_path(path: Path) -> str | None:
 
 
 def _warn(message: str) -> None:
-    warnings.warn(f"MLflow tracking: {message}", TrackingWarning, stacklevel=3)
+    # One line on stderr: no source line to show (the cause is the store, not the code).
+    warnings.warn_explicit(f"MLflow tracking: {message}", TrackingWarning, "guided_exploration/tracking.py", 0)
 
 
 def _quiet_store_logs() -> None:
@@ -259,7 +266,24 @@ def _quiet_store_logs() -> None:
         logging.getLogger(name).setLevel(logging.WARNING)
 
 
+def _check_sqlite(uri: str) -> None:
+    """Open the store and take its write lock, waiting as long as SQLite does by default:
+    on a store that cannot be written (or stays locked) MLflow itself would retry for
+    minutes before giving up."""
+    if not uri.startswith("sqlite:///"):
+        return
+    path = Path(uri.removeprefix("sqlite:///"))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    connection = sqlite3.connect(path, timeout=SQLITE_TIMEOUT)
+    try:
+        connection.execute("BEGIN IMMEDIATE")
+        connection.rollback()
+    finally:
+        connection.close()
+
+
 def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
+    _check_sqlite(uri)
     from mlflow import MlflowClient
 
     _quiet_store_logs()
@@ -267,7 +291,7 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
     experiment = client.get_experiment_by_name(EXPERIMENT)
     if experiment is None:
         with contextlib.suppress(Exception):  # another process may create it first
-            client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root))
+            client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root), tags=EXPERIMENT_TAGS)
         experiment = client.get_experiment_by_name(EXPERIMENT)
     dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
     run_name = dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
@@ -279,12 +303,10 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
         "dvc.stage": dvc_stage,
         "dvc.exp_name": exp_name,
         GIT_COMMIT_TAG: git_commit(root),
-        "mlflow.source.name": Path(sys.argv[0]).name if sys.argv and sys.argv[0] else None,
     }
-    run = client.create_run(
-        experiment.experiment_id, run_name=run_name, tags={k: str(v) for k, v in tags.items() if v is not None}
-    )
-    return StageRun(client, run.info.run_id, experiment.experiment_id, uri)
+    tags = {k: str(v) for k, v in tags.items() if v is not None}
+    run = client.create_run(experiment.experiment_id, run_name=run_name, tags=tags)
+    return StageRun(client, run.info.run_id, experiment.experiment_id, uri, tags)
 
 
 @contextlib.contextmanager
@@ -325,5 +347,12 @@ def log(record: Tracked, params: Mapping | None = None, root: str | Path | None 
         return run.run_id if run.active else None
 
 
-if __name__ == "__main__":
-    print(tracking_uri())
+def ui_command(uri: str | None = None, port: int = 5000) -> tuple[list[str], dict[str, str]]:
+    """The `mlflow ui` command line on 127.0.0.1 for the store, and its environment: one
+    worker and no job runner (this UI only browses runs; each extra process re-imports
+    MLflow, which takes seconds)."""
+    mlflow = Path(sys.executable).with_name("mlflow")
+    command = [str(mlflow) if mlflow.is_file() else "mlflow", "ui", "--backend-store-uri", uri or tracking_uri(),
+               "--host", "127.0.0.1", "--port", str(port), "--workers", "1"]
+    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true", "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
+    return command, env

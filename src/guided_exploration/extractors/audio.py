@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.io import wavfile
-from scipy.signal import stft
+from scipy.signal import get_window, stft
 
 from ..errors import DataError
 
@@ -22,7 +22,7 @@ def read_wav(path: Path) -> tuple[int, np.ndarray]:
         warnings.simplefilter("always", wavfile.WavFileWarning)
         try:
             rate, samples = wavfile.read(path)
-        except (ValueError, EOFError, OSError) as exc:
+        except Exception as exc:  # scipy's parser fails on malformed files in assorted ways
             raise DataError(path, f"not a readable WAV file: {exc}") from None
     for warning in caught:
         if "EOF" in str(warning.message):  # the data chunk is shorter than its header says
@@ -38,16 +38,18 @@ def read_wav(path: Path) -> tuple[int, np.ndarray]:
 
 
 def extract(path: Path, n_fft: int = 128, time_bins: int = 10, sample_rate: int | None = None) -> np.ndarray:
-    """[time bin, frequency bin] mean |STFT| (Hann window of ``n_fft`` samples, half
-    overlap), flattened: ``time_bins * (n_fft // 2 + 1)`` values. ``sample_rate``, when
+    """[time bin, frequency bin] mean DFT magnitude of Hann-windowed frames of ``n_fft``
+    samples (half overlap; samples scaled to [-1, 1], so a full-scale sine peaks at
+    n_fft / 4), flattened: ``time_bins * (n_fft // 2 + 1)`` values. ``sample_rate``, when
     set, is the rate every recording must have (the bins' frequencies depend on it)."""
     rate, samples = read_wav(path)
     if sample_rate is not None and rate != sample_rate:
         raise DataError(path, f"sample rate {rate} Hz, expected {sample_rate} Hz (extractors.audio.sample_rate)")
     if len(samples) < n_fft:
         raise DataError(path, f"recording of {len(samples)} samples is shorter than one DFT window ({n_fft})")
-    _, _, spectrum = stft(samples, fs=rate, nperseg=n_fft)
-    magnitude = np.abs(spectrum)
+    window = get_window("hann", n_fft)
+    _, _, spectrum = stft(samples, fs=rate, window=window, nperseg=n_fft)
+    magnitude = np.abs(spectrum) * window.sum()  # undo scipy's scaling: the plain |DFT| of each frame
     if magnitude.shape[1] < time_bins:
         raise DataError(path, f"recording of {len(samples)} samples gives {magnitude.shape[1]} DFT frames, fewer than time_bins = {time_bins}")
     spans = np.array_split(magnitude, time_bins, axis=1)

@@ -13,7 +13,7 @@ from ..errors import DataError
 def require(module: str, extra: str, path: Path) -> ModuleType:
     try:
         return importlib.import_module(module)
-    except ImportError as exc:
+    except Exception as exc:  # not installed, a system library missing, or built for another torch
         raise DataError(
             path,
             f"needs the optional extra '{extra}' ({module} does not import: {exc}); "

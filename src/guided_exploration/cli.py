@@ -1,0 +1,272 @@
+"""The command line, run from the repository root.
+
+``guided-exploration plan WORD``: how to explore an object to learn a word the robot
+does not know yet, from the known predicates the pipeline trained (``dvc repro
+contexts``): the nearest known predicates (Eq. 2), the surrogate context weights (Eq. 3,
+5, 6), the behavior values (Eq. 4) and the exploration sequence chosen within the budget.
+
+``guided-exploration ui``: the MLflow UI on every tracked run (``make ui``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from . import datasets, embeddings, exp2, similarity, tracking
+from .errors import DataError
+from .policies import BehaviorGraph, choose_policy, task_rng
+from .surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, make_estimator
+
+PARAMS = Path("params.yaml")
+PROCESSED = Path("data/processed")
+LEXICAL = ("lex", "ba+lex")
+# oracle needs the word's own weights measured on objects: what a new word lacks.
+PLAN_ESTIMATORS = [name for name in ESTIMATORS if name != "oracle"]
+DEFAULT_BUDGET = 108.0  # the paper's smallest budget, for an experiment without budgets
+N_WALKS = 100
+TOP_CONTEXTS = 8
+
+
+class UsageError(Exception):
+    """A command-line value that cannot be used; exit status 2."""
+
+
+def read_params(path: Path = PARAMS) -> dict:
+    if not path.is_file():
+        raise DataError(path, "not found: run guided-exploration from the repository root")
+    return yaml.safe_load(path.read_text())
+
+
+def experiment_of(dataset: str | None, config: dict) -> tuple[str, dict]:
+    """The experiment (protocol.<name>) whose known predicates the plan uses: the first
+    on ``dataset``, time budgets first; without ``dataset`` the first with budgets."""
+    protocols = sorted(config.get("protocol", {}).items(), key=lambda item: "budgets" not in item[1])
+    for name, protocol in protocols:
+        if dataset is None or protocol.get("dataset") == dataset:
+            return name, protocol
+    ingested = sorted(p.parent.name for p in PROCESSED.glob("*/dataset.json"))
+    trained = ", ".join(sorted({p.get("dataset") for _, p in protocols})) or "none"
+    if dataset in ingested:
+        raise UsageError(f"no experiment of params.yaml runs on dataset {dataset!r}, so none trained its known predicates; they run on: {trained}")
+    raise UsageError(
+        f"unknown dataset {dataset!r}; ingested: {', '.join(ingested) or 'none'}; "
+        f"the experiments of params.yaml run on: {trained} (`make repro` ingests and trains them)"
+    )
+
+
+def load_dataset(name: str) -> datasets.Dataset:
+    folder = PROCESSED / name
+    if not (folder / "dataset.json").is_file():
+        raise DataError(folder, f"dataset {name!r} is not ingested yet: run `dvc repro contexts` (or `make repro`)")
+    return datasets.load(folder)
+
+
+def known_weights(ds: datasets.Dataset, experiment: str) -> pd.DataFrame:
+    """w_{p,c} of the known predicates, measured on explored objects by the contexts
+    stage (Exp 1: averaged over its runs)."""
+    path = PROCESSED / experiment / "contexts" / "reliability.parquet"
+    if not path.is_file():
+        raise DataError(path, f"no reliability weights of the known predicates: run `dvc repro contexts@{experiment}`")
+    weights = pd.read_parquet(path)
+    explored = weights[weights["objects"] == datasets.EXPLORED]
+    known = explored.pivot_table(index="predicate", columns="context", values="weight", aggfunc="mean")
+    contexts = ds.contexts.loc[ds.contexts["enabled"], "context"]
+    missing = sorted(set(contexts) - set(known.columns))
+    if known.empty or missing:
+        raise DataError(path, f"does not match the contexts of {ds.name}: run `dvc repro contexts@{experiment}`")
+    return known[list(contexts)]
+
+
+def parse_annotation(text: str | None, behaviors: list[str], dataset: str) -> list[str] | None:
+    """--annotation look,grasp: the behaviors a person would use for the word."""
+    if text is None:
+        return None
+    listed = list(dict.fromkeys(b.strip() for b in text.split(",") if b.strip()))
+    unknown = [b for b in listed if b not in behaviors]
+    if unknown:
+        raise UsageError(f"--annotation: unknown behavior {unknown[0]!r}; {dataset}'s behaviors: {', '.join(behaviors)}")
+    if not listed:
+        raise UsageError(f"--annotation names no behavior; {dataset}'s behaviors: {', '.join(behaviors)}")
+    return listed
+
+
+def plan(
+    word: str,
+    ds: datasets.Dataset,
+    known: pd.DataFrame,
+    poscos: pd.DataFrame,
+    annotation: list[str] | None,
+    estimator: str,
+    budget: float,
+    k: int,
+    epsilon: float,
+    value: str,
+    n_walks: int,
+    seed: int,
+) -> dict:
+    """The plan for ``word``: neighbours, context weights, behavior values and the chosen
+    sequence, with notes on every fallback. ``known`` holds w_{p,c} of the known
+    predicates (``word`` left out), ``poscos`` the similarity of ``word`` and them,
+    ``annotation`` the behaviors with A(word, b) = 1 (the others 0)."""
+    notes = []
+    if word in known.index:
+        notes.append(f"'{word}' is a known predicate of {ds.name}: left out of the known predicates, as if new")
+        known = known.drop(index=word)
+    graph = BehaviorGraph.from_tables(ds.behaviors, ds.transitions, ds.initial_state, ds.max_uses)
+    behaviors = list(graph.behaviors)
+    annotations = None
+    if annotation is not None:
+        annotations = pd.DataFrame([[float(b in annotation) for b in behaviors]], index=[word], columns=behaviors)
+        if estimator not in exp2.ANNOTATION_ESTIMATORS:
+            notes.append(f"--annotation is not used by estimator {estimator}")
+    context_behavior = ds.contexts[ds.contexts["enabled"]].set_index("context")["behavior"]
+    inputs = SurrogateInputs(context_behavior, known_weights=known, similarity=poscos, annotations=annotations)
+    fitted = make_estimator(estimator, **({"k": k} if estimator in LEXICAL else {})).fit(inputs)
+    neighbours = similarity.top_k_neighbours(poscos, word, list(known.index), k)
+    if neighbours.empty:
+        falls_back = {"lex": ": lex falls back to uniform context weights", "ba+lex": ": ba+lex uses the annotation alone"}
+        notes.append(f"no word vector for '{word}', hence no nearest known predicates{falls_back.get(estimator, '')}")
+    weights = fitted.context_weights(word, task_rng(seed, "plan-weights", word))
+    behavior_weight = behavior_weights(weights, context_behavior)
+    seconds = ds.behaviors.set_index("behavior")["seconds"].astype(float)
+    values = behavior_values(behavior_weight, seconds, epsilon, value)
+    sequence = list(choose_policy(graph, values[behaviors], budget, task_rng(seed, "plan", word, repr(float(budget))), n_walks))
+    if not sequence:
+        quickest = seconds.idxmin()
+        if budget < seconds[quickest]:
+            notes.append(f"the budget of {budget:g} s is below every behavior (the quickest, {quickest}, takes {seconds[quickest]:g} s): nothing to explore")
+        else:
+            notes.append(f"no behavior available in state '{graph.initial_state}' fits within {budget:g} s: nothing to explore")
+    return {
+        "word": word,
+        "dataset": ds.name,
+        "estimator": estimator,
+        "k": k,
+        "epsilon": epsilon,
+        "value": value,
+        "budget": budget,
+        "neighbours": [{"predicate": p, "poscos": round(float(s), 6)} for p, s in neighbours.items()],
+        "annotation": annotation,
+        "context_weights": {c: round(float(w), 6) for c, w in weights.sort_values(ascending=False, kind="stable").items()},
+        "behaviors": [
+            {"behavior": b, "seconds": float(seconds[b]), "weight": round(float(behavior_weight[b]), 6), "value": round(float(values[b]), 6)}
+            for b in behaviors
+        ],
+        "sequence": sequence,
+        "seconds": round(float(sum(seconds[b] for b in sequence)), 6),
+        "notes": notes,
+    }
+
+
+def similarity_to_known(word: str, known: list[str], config: dict) -> tuple[pd.DataFrame, str]:
+    """poscos over ``word`` and the known predicates from the configured embedding, and
+    how the word's vector was found (or why not)."""
+    words = [word, *[p for p in known if p != word]]
+    kv = embeddings.load_backend(config["embedding"], words=words)
+    vectors, coverage = embeddings.predicate_vectors(kv, words)
+    row = coverage.set_index("predicate").loc[word]
+    status = row["status"] if row["status"] != embeddings.MISSING else f"missing ({row['reason']})"
+    return similarity.poscos_matrix(vectors, words), status
+
+
+def run_plan(args: argparse.Namespace) -> dict:
+    config = read_params()
+    experiment, protocol = experiment_of(args.dataset, config)
+    settings = config["estimator"]
+    budget = float(args.budget if args.budget is not None else (protocol.get("budgets") or [DEFAULT_BUDGET])[0])
+    if not (math.isfinite(budget) and budget >= 0):
+        raise UsageError(f"--budget must be a number of seconds >= 0, got {args.budget}")
+    ds = load_dataset(protocol["dataset"])
+    annotation = parse_annotation(args.annotation, list(ds.behaviors["behavior"]), ds.name)
+    estimator = args.estimator or ("ba+lex" if annotation else "lex")
+    if estimator in exp2.ANNOTATION_ESTIMATORS and annotation is None:
+        raise UsageError(
+            f"estimator {estimator} needs --annotation: the behaviors a person would use to tell "
+            f"whether an object is {args.word!r}, e.g. --annotation look,grasp"
+        )
+    known = known_weights(ds, experiment)
+    poscos, status = similarity_to_known(args.word, list(known.index), config)
+    result = plan(
+        args.word, ds, known, poscos, annotation, estimator, budget, protocol.get("k", settings["k"]),
+        settings["epsilon"], settings["value"], protocol.get("n_walks", N_WALKS), config["seed"],
+    )
+    result["experiment"] = experiment
+    result["embedding"] = {"backend": config["embedding"]["backend"], "status": status}
+    return result
+
+
+def format_plan(result: dict) -> str:
+    word, k = result["word"], result["k"]
+    weights = list(result["context_weights"].items())
+    shown = weights[:TOP_CONTEXTS]
+    wide = max(len(name) for name in [*(n["predicate"] for n in result["neighbours"]), *(c for c, _ in shown)])
+    behavior_wide = max(len("behavior"), *(len(b["behavior"]) for b in result["behaviors"]))
+    lines = [
+        f"Plan to learn '{word}' on {result['dataset']} ({result['experiment']}'s known predicates): "
+        f"estimator {result['estimator']}" + (f" (k = {k})" if result["estimator"] in LEXICAL else "")
+        + f", values '{result['value']}', budget {result['budget']:g} s",
+        f"word vector ({result['embedding']['backend']}): {result['embedding']['status']}",
+        "",
+        f"Nearest known predicates (poscos, Eq. 2; the {k} nearest, ties included):",
+    ]
+    lines += [f"  {n['predicate']:<{wide}}  {n['poscos']:.3f}" for n in result["neighbours"]] or ["  none"]
+    if result["annotation"] is not None:
+        lines += ["", f"Behavior annotation A({word}, b) = 1 for: {', '.join(result['annotation'])} (0 for the others)"]
+    lines += ["", f"Surrogate context weights w_{{q,c}} (the top {len(shown)} of {len(weights)}):"]
+    lines += [f"  {c:<{wide}}  {w:.4f}" for c, w in shown]
+    lines += ["", "Behavior values v(b) (Eq. 4):", f"  {'behavior':<{behavior_wide}}  {'seconds':>7}  {'weight':>7}  {'value':>7}"]
+    lines += [
+        f"  {b['behavior']:<{behavior_wide}}  {b['seconds']:>7.1f}  {b['weight']:>7.4f}  {b['value']:>7.4f}"
+        for b in result["behaviors"]
+    ]
+    sequence = result["sequence"]
+    lines += ["", f"Exploration sequence ({len(sequence)} behaviors, {result['seconds']:.1f} s of {result['budget']:g} s):"]
+    lines.append("  " + (" -> ".join(sequence) if sequence else "(empty)"))
+    lines += [f"note: {note}" for note in result["notes"]]
+    return "\n".join(lines)
+
+
+def run_ui(args: argparse.Namespace) -> None:
+    command, env = tracking.ui_command(port=args.port)
+    print(f"MLflow UI on http://127.0.0.1:{args.port} ({command[command.index('--backend-store-uri') + 1]})", flush=True)
+    os.execvpe(command[0], command, env)
+
+
+def parser() -> argparse.ArgumentParser:
+    root = argparse.ArgumentParser(prog="guided-exploration", description=__doc__.split("\n\n")[0])
+    commands = root.add_subparsers(dest="command", required=True)
+    p = commands.add_parser("plan", help="plan the exploration of a word the robot does not know")
+    p.add_argument("word")
+    p.add_argument("--annotation", metavar="B1,B2", help="the behaviors a person would use for WORD (A = 1, others 0)")
+    p.add_argument("--budget", type=float, help="seconds per object (default: the experiment's first budget)")
+    p.add_argument("--dataset", help="the dataset of an experiment in params.yaml (default: that of the first with time budgets)")
+    p.add_argument("--estimator", choices=PLAN_ESTIMATORS, help="default: ba+lex with --annotation, else lex")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    u = commands.add_parser("ui", help="start the MLflow UI on the tracked runs, on 127.0.0.1")
+    u.add_argument("--port", type=int, default=5000)
+    return root
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    if args.command == "ui":
+        run_ui(args)
+        return 0
+    try:
+        result = run_plan(args)
+    except (DataError, UsageError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(result, indent=2) if args.json else format_plan(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,90 @@
+"""Experiment 1 on the real 36 containers, with few runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from guided_exploration import embeddings, exp1, scoring, similarity
+from guided_exploration.classifiers import ClassifierSpec
+
+RUNS = 3
+COLORS = ["brown", "green", "blue"]
+
+
+@pytest.fixture(scope="module")
+def poscos(icra2014) -> pd.DataFrame:
+    predicates = list(icra2014.predicates["predicate"])
+    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
+    return similarity.poscos_matrix(vectors, predicates)
+
+
+def _protocol(ds, poscos, seed: int, k: int = 7):
+    setup = exp1.Setup.of(ds, runs=RUNS, n_explored=12, seed=seed)
+    weights, means = exp1.run_tables(setup, ClassifierSpec(kernel="rbf"), jobs=2)
+    values = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, k, 0.001, "paper")
+    policies = exp1.sample_behaviors(setup, values, list(range(1, 12)))
+    decided = exp1.evaluate(setup, weights, means, policies)
+    per_trial = scoring.scores(decided, ["method", "n_behaviors", "predicate", "run"])
+    return setup, weights, values, policies, scoring.per_predicate(per_trial, ["method", "n_behaviors", "predicate"], "run")
+
+
+@pytest.fixture(scope="module")
+def protocol(icra2014, poscos):
+    return _protocol(icra2014, poscos, seed=0)
+
+
+def test_runs_sample_their_own_explored_objects(protocol):
+    setup = protocol[0]
+    splits = [setup.split(run) for run in range(RUNS)]
+    for explored, test in splits:
+        assert len(explored) == 12 and len(test) == 24 and not set(explored) & set(test)
+    assert not np.array_equal(splits[0][0], splits[1][0])
+
+
+def test_color_words_learn_from_look(protocol):
+    weights = protocol[1]
+    known = weights[weights["objects"] == "explored"].groupby(["predicate", "context"])["weight"].mean()
+    for color in COLORS:
+        assert known[color, "look__color"] > 0.8
+        assert known[color, "lift_slow__proprioception"] < 0.2
+    assert known["heavy", "lift_slow__proprioception"] > 0.8 and known["heavy", "look__color"] < 0.2
+
+
+def test_guided_puts_most_mass_on_look_for_a_color_word(icra2014, poscos, protocol):
+    """With the other color words as the neighbours (k = 2), look takes most of the mass.
+    With the paper's k = 7 of 9 known words, lex averages over nearly every known word;
+    look is then still above its uniform share (1/11) for each color word."""
+    setup, weights = protocol[0], protocol[1]
+    narrow = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, 2, 0.001, "paper")
+    for values, floor in ((narrow, 0.5), (protocol[2], 1 / 11)):
+        guided = values[values["method"] == "guided"].groupby(["predicate", "behavior"])["weight"].mean()
+        for color in COLORS:
+            assert guided[color, "look"] > floor, (color, guided[color].round(3).to_dict())
+        if floor == 0.5:
+            assert all(guided[color].idxmax() == "look" for color in COLORS)
+
+
+def test_every_method_draws_n_distinct_behaviors(protocol):
+    policies = protocol[3]
+    chosen = policies["behaviors"].str.split(",")
+    assert (chosen.map(len) == policies["n_behaviors"]).all()
+    assert (chosen.map(lambda b: len(set(b))) == policies["n_behaviors"]).all()
+    assert set(policies["method"]) == {"guided", "random", "oracle"}
+
+
+def test_oracle_is_never_below_random_on_average(protocol):
+    per_predicate = protocol[4]
+    mean = per_predicate.groupby("method")["kappa"].mean()
+    assert mean["oracle"] >= mean["random"]
+    at_all = per_predicate[per_predicate["n_behaviors"] == 11].groupby("method")["kappa"].mean()
+    assert at_all.max() - at_all.min() < 1e-12  # with every behavior, every method is the same classifier
+
+
+def test_identical_seeds_identical_results(icra2014, poscos, protocol):
+    again = _protocol(icra2014, poscos, seed=0)
+    pd.testing.assert_frame_equal(again[3], protocol[3])
+    pd.testing.assert_frame_equal(again[4], protocol[4])
+    other = exp1.Setup.of(icra2014, runs=RUNS, n_explored=12, seed=1)
+    assert not np.array_equal(other.split(0)[0], protocol[0].split(0)[0])

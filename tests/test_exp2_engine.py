@@ -1,0 +1,143 @@
+"""The Exp 2 engine on the real data (a fresh fetch, never data/processed): the fast
+evaluator decides as the per-trial reference does, the worker count and the joblib
+backend (loky, Dask) do not change a score, and a budget below the cheapest behavior
+gives empty policies and negative decisions. A tiny profile: 2 test predicates, 2
+repetitions; lex and ba+lex use the glove50 similarity."""
+
+from __future__ import annotations
+
+import joblib
+import numpy as np
+import pandas as pd
+import pytest
+from joblib import Parallel, delayed
+
+from guided_exploration import embeddings, exp2, similarity
+from guided_exploration.classifiers import ClassifierSpec
+from guided_exploration.datasets import UNEXPLORED
+from guided_exploration.evaluation import reference_decisions
+from guided_exploration.reliability import label_vector, reliability_weights
+
+PREDICATES = ["heavy", "red"]
+ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "random"]
+REPETITIONS = 2
+BUDGETS = [108.0, 316.0]
+TRIAL = ["estimator", "budget", "predicate", "repetition"]
+
+
+@pytest.fixture(scope="module")
+def config(params) -> dict:
+    protocol = params["protocol"]["exp2"]
+    classifier = protocol.get("classifier") or params["classifier"]
+    return {"spec": ClassifierSpec.from_params(classifier), "seed": int(params["seed"]), "n_walks": int(protocol["n_walks"]),
+            "k": params["estimator"]["k"], "epsilon": params["estimator"]["epsilon"], "value": params["estimator"]["value"]}
+
+
+@pytest.fixture(scope="module")
+def setup(ispy32) -> exp2.Setup:
+    return exp2.Setup.of(ispy32, PREDICATES)
+
+
+@pytest.fixture(scope="module")
+def weights(setup, config) -> pd.DataFrame:
+    """Every known predicate on O_E (lex needs them all), the two test predicates on O_U."""
+    return exp2.context_weights(setup, config["spec"], jobs=2)
+
+
+@pytest.fixture(scope="module")
+def values(ispy32, setup, weights, config) -> pd.DataFrame:
+    predicates = list(ispy32.predicates["predicate"])
+    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
+    poscos = similarity.poscos_matrix(vectors, predicates)
+    _, behavior_values = exp2.surrogate_values(
+        setup, weights, poscos, ESTIMATORS, config["k"], config["epsilon"], config["value"], REPETITIONS, config["seed"]
+    )
+    return behavior_values
+
+
+def run_profile(setup, values, config, jobs: int) -> pd.DataFrame:
+    """Policies, decisions and per-repetition scores of the tiny profile."""
+    policies = exp2.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], jobs)
+    return exp2.scores(exp2.evaluate(setup, policies, config["spec"], jobs))
+
+
+@pytest.fixture(scope="module")
+def default_scores(setup, values, config) -> pd.DataFrame:
+    return run_profile(setup, values, config, jobs=2)
+
+
+def reference(setup: exp2.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
+    """evaluation.reference_decisions trial by trial (every classifier from raw features)."""
+    cubes, context_behavior = setup.cubes(), dict(setup.context_behavior)
+    trials = []
+    for key, part in policies.groupby(TRIAL, observed=True):
+        part = part.set_index("object").loc[setup.unexplored]
+        trials.append((key, [tuple(p.split(",")) if p else () for p in part["policy"]]))
+    decided = Parallel(n_jobs=jobs)(
+        delayed(reference_decisions)(cubes, label_vector(setup.ds, key[2], setup.unexplored), context_behavior, chosen, spec)
+        for key, chosen in trials
+    )
+    return pd.concat(
+        [pd.DataFrame(dict(zip(TRIAL, key)) | {"object": setup.unexplored, "decision": d}) for (key, _), d in zip(trials, decided)],
+        ignore_index=True,
+    )
+
+
+def decisions_by_trial(decided: pd.DataFrame) -> pd.Series:
+    frame = decided.astype({"estimator": str, "budget": float, "predicate": str, "repetition": int, "object": int})
+    return frame.set_index([*TRIAL, "object"])["decision"].sort_index()
+
+
+def test_fast_evaluator_decides_as_the_reference(ispy32, values, config):
+    one = exp2.Setup.of(ispy32, ["heavy"])
+    chosen = values[(values["estimator"] == "random") & (values["predicate"] == "heavy")]
+    policies = exp2.sample_policies(one, chosen, [108.0], REPETITIONS, config["n_walks"], config["seed"], jobs=2)
+    assert (policies["seconds"] > 0).all()
+    fast = decisions_by_trial(exp2.evaluate(one, policies, config["spec"], jobs=1))
+    slow = decisions_by_trial(reference(one, policies, config["spec"], jobs=2))
+    assert len(fast) == REPETITIONS * len(one.unexplored)
+    pd.testing.assert_series_equal(fast, slow, check_dtype=False)
+
+
+def test_worker_count_does_not_change_scores(setup, values, config, default_scores, monkeypatch):
+    monkeypatch.setenv("GUIDED_EXPLORATION_JOBS", "1")
+    assert exp2.n_jobs() == 1
+    serial = run_profile(setup, values, config, exp2.n_jobs())
+    pd.testing.assert_frame_equal(serial, default_scores)
+    assert len(default_scores) == len(ESTIMATORS) * len(BUDGETS) * len(PREDICATES) * REPETITIONS
+    assert default_scores["kappa"].between(-1, 1).all()
+
+
+def test_budget_below_the_cheapest_behavior_gives_empty_policies(ispy32, values, config):
+    one = exp2.Setup.of(ispy32, ["heavy"])
+    budget = min(one.graph.seconds) / 2
+    chosen = values[values["predicate"] == "heavy"]
+    policies = exp2.sample_policies(one, chosen, [budget], REPETITIONS, config["n_walks"], config["seed"], jobs=1)
+    assert len(policies) == len(ESTIMATORS) * REPETITIONS * len(one.unexplored)
+    assert (policies["policy"].astype(str) == "").all() and (policies["seconds"] == 0).all()
+    assert (exp2.policy_counts(policies, one.behaviors) == 0).all()
+    decided = exp2.evaluate(one, policies, config["spec"], jobs=1)
+    assert (decided["decision"] == -1).all()
+    positives = int((decided["label"] > 0).sum())
+    assert positives > 0  # heavy has positive objects in O_U: those decisions are all wrong
+    scores = exp2.scores(decided)
+    assert (scores["tp"] == 0).all() and (scores["fp"] == 0).all() and (scores["kappa"] == 0).all()
+    empty = reference_decisions(one.cubes(), label_vector(ispy32, "heavy", one.unexplored), dict(one.context_behavior),
+                                [()] * len(one.unexplored), config["spec"])
+    assert (empty == -1).all()
+
+
+def test_dask_backend_gives_the_same_scores(setup, values, weights, config, default_scores):
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+        joblib.parallel_config(backend="dask"),
+        distributed.get_task_stream(client) as stream,
+    ):
+        oracle = reliability_weights(setup.ds, setup.test, setup.unexplored, config["spec"], n_jobs=2)
+        on_dask = run_profile(setup, values, config, jobs=2)
+    assert len(stream.data) > 0, "no task ran on the Dask workers"
+    pd.testing.assert_frame_equal(on_dask, default_scores)
+    expected = exp2.wide(weights, UNEXPLORED).loc[setup.test, oracle.columns]
+    np.testing.assert_array_equal(oracle.to_numpy(), expected.to_numpy())

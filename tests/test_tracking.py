@@ -1,0 +1,209 @@
+"""MLflow tracking: a stage's Tracked record logged by stages/_common.run into a real
+SQLite store (parent run, params, tags, artifacts, nested runs), a store that is
+locked or cannot be written (a warning, the outputs kept), and a real `dvc exp run`."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from mlflow import MlflowClient
+
+from guided_exploration import tracking
+from guided_exploration.tracking import Nested, Tracked, TrackingWarning
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "stages"))
+import _common  # noqa: E402
+
+ESTIMATORS = ["uniform", "lex", "ba", "ba+lex"]
+DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLFLOW_TRACKING_URI", tracking.SWITCH)
+
+
+@pytest.fixture(autouse=True)
+def outside_dvc(monkeypatch):
+    for name in DVC_ENV:
+        monkeypatch.delenv(name, raising=False)
+
+
+def git_repo(root: Path) -> str:
+    root.mkdir(parents=True, exist_ok=True)
+    (root / "dvc.yaml").write_text("stages: {}\n")
+    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"]):
+        subprocess.run(cmd, cwd=root, check=True, capture_output=True)
+    return subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, check=True, capture_output=True, text=True).stdout.strip()
+
+
+def metrics() -> dict:
+    return {name: {str(b): {"kappa": 0.1 * i + b / 1000, "n_predicates": 48} for b in (108, 212)} for i, name in enumerate(ESTIMATORS)}
+
+
+def fake_stage() -> Tracked:
+    """A stage's main(): writes its outputs, then returns what to track."""
+    values = metrics()
+    out = Path("reports/exp2")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(values))
+    (out / "figure.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+    return Tracked(
+        "report", "ispy32", metrics=values, artifacts=[out / "metrics.json", out / "figure.png", out / "never-written.png"],
+        nested=Nested.grid(values, ("estimator", "budget"), "{estimator} @ {budget} s"),
+    )
+
+
+def runs(root: Path) -> dict:
+    client = MlflowClient(tracking_uri=tracking.tracking_uri(root))
+    experiment = client.get_experiment_by_name(tracking.EXPERIMENT)
+    return {r.info.run_name: r for r in client.search_runs([experiment.experiment_id], max_results=1000)}
+
+
+def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_path, monkeypatch):
+    commit = git_repo(tmp_path / "repo")
+    monkeypatch.chdir(tmp_path / "repo")
+    (tmp_path / "repo" / "params.yaml").write_text("estimator:\n  names: [uniform, lex, ba, ba+lex]\n  k: 3\nprotocol:\n  exp2: {budgets: [108, 212]}\n")
+    _common.run(fake_stage)
+
+    found = runs(tmp_path / "repo")
+    assert (tmp_path / "repo" / "mlflow.db").is_file()
+    parent = found["report@ispy32"]
+    assert parent.info.status == "FINISHED"
+    assert parent.data.params == {"estimator.names": '["uniform", "lex", "ba", "ba+lex"]', "estimator.k": "3", "protocol.exp2.budgets": "[108, 212]"}
+    assert parent.data.tags["stage"] == "report" and parent.data.tags["dataset"] == "ispy32"
+    assert parent.data.tags["mlflow.source.git.commit"] == commit
+    assert parent.data.metrics["ba_lex/212/kappa"] == pytest.approx(0.3 + 0.212)  # '+' is not allowed in a name
+    client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
+    logged = {a.path for a in client.list_artifacts(parent.info.run_id, "reports/exp2")}
+    assert logged == {"reports/exp2/metrics.json", "reports/exp2/figure.png"}
+    assert json.loads(Path(client.download_artifacts(parent.info.run_id, "reports/exp2/metrics.json", str(tmp_path))).read_text()) == metrics()
+
+    children = {name: run for name, run in found.items() if run.data.tags.get("mlflow.parentRunId") == parent.info.run_id}
+    assert sorted(children) == sorted(f"{e} @ {b} s" for e in ESTIMATORS for b in (108, 212))
+    child = children["ba+lex @ 108 s"]
+    assert child.data.params == {"estimator": "ba+lex", "budget": "108"} and child.data.tags["estimator"] == "ba+lex"
+    assert child.data.metrics == {"kappa": pytest.approx(0.3 + 0.108), "n_predicates": 48}
+    assert child.data.tags["mlflow.source.git.commit"] == commit and child.info.status == "FINISHED"
+
+
+def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch):
+    """A queued or --temp experiment runs in a temporary copy; DVC_ROOT names the repository."""
+    (tmp_path / "repo").mkdir()
+    executor = tmp_path / "executor"
+    executor.mkdir()
+    monkeypatch.chdir(executor)
+    monkeypatch.setenv("DVC_ROOT", str(tmp_path / "repo"))
+    monkeypatch.setenv("DVC_EXP_NAME", "sunny-dune")
+    monkeypatch.setenv("DVC_EXP_BASELINE_REV", "0" * 40)
+    monkeypatch.setenv("DVC_STAGE", "report@exp2")
+    assert tracking.tracking_uri() == f"sqlite:///{tmp_path / 'repo' / 'mlflow.db'}"
+    run_id = tracking.log(fake_stage(), {"seed": 0})
+    assert not (executor / "mlflow.db").exists() and (tmp_path / "repo" / "mlruns").is_dir()
+    run = runs(tmp_path / "repo")["report@exp2 (sunny-dune)"]
+    assert run.info.run_id == run_id
+    assert run.data.tags["dvc.exp_name"] == "sunny-dune" and run.data.tags["dvc.stage"] == "report@exp2"
+    assert run.data.tags["mlflow.source.git.commit"] == "0" * 40
+
+
+@pytest.mark.parametrize("case", ["directory", "locked"])
+def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, monkeypatch, case):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(tracking, "SQLITE_TIMEOUT", 0.2)
+    lock = None
+    if case == "directory":
+        (tmp_path / "mlflow.db").mkdir()
+    else:
+        lock = sqlite3.connect(tmp_path / "mlflow.db", isolation_level=None)
+        lock.execute("BEGIN EXCLUSIVE")  # another writer holds the store
+    (tmp_path / "dvc.yaml").write_text("stages: {}\n")
+    try:
+        with pytest.warns(TrackingWarning, match="cannot open the store") as caught:
+            _common.run(fake_stage)
+    finally:
+        if lock is not None:
+            lock.close()
+    assert len(caught) == 1 and "\n" not in str(caught[0].message)
+    assert json.loads((tmp_path / "reports/exp2/metrics.json").read_text()) == metrics()
+    assert (tmp_path / "reports/exp2/figure.png").is_file()
+
+
+def test_a_failure_midway_warns_once_and_the_stage_goes_on(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.warns(TrackingWarning) as caught, tracking.stage_run("s", {"a": 1}, root=tmp_path) as run:
+        monkeypatch.setattr(run._client, "log_batch", lambda *a, **k: (_ for _ in ()).throw(sqlite3.OperationalError("database is locked")))
+        run.log_metrics({"kappa": 0.5})
+        run.nested("child", {"estimator": "lex"}, {"kappa": 0.1})
+        assert not run.active
+    assert len(caught) == 1 and "database is locked" in str(caught[0].message)
+
+
+def test_the_body_s_own_error_passes_through_and_fails_the_run(tmp_path):
+    with pytest.raises(ZeroDivisionError), tracking.stage_run("s", root=tmp_path) as run:
+        1 / 0
+    assert runs(tmp_path)["s"].info.status == "FAILED" and run.run_id
+
+
+def test_tracking_can_be_turned_off(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv(tracking.SWITCH, "0")
+    _common.run(fake_stage)
+    assert not (tmp_path / "mlflow.db").exists() and (tmp_path / "reports/exp2/metrics.json").is_file()
+
+
+def test_flattening_and_names():
+    assert tracking.param_values({"a": {"b": [1, 2], "c": None, "d": "x"}, "e": {}}) == {"a.b": "[1, 2]", "a.c": "null", "a.d": "x", "e": "{}"}
+    assert tracking.metric_values({"ba+lex": {"108": {"kappa": 0.5, "ok": True, "name": "x"}}}) == {"ba_lex/108/kappa": 0.5, "ba_lex/108/ok": 1.0}
+    grid = Nested.grid({"guided": {"1": {"kappa": 0.9}}, "random": {"1": {"kappa": 0.2}}}, ("method", "N"), "{method}, N = {N}")
+    assert grid == [Nested("guided, N = 1", {"method": "guided", "N": "1"}, {"kappa": 0.9}),
+                    Nested("random, N = 1", {"method": "random", "N": "1"}, {"kappa": 0.2})]
+
+
+def test_the_telemetry_is_off():
+    assert os.environ["MLFLOW_DISABLE_TELEMETRY"] == "true"
+    from mlflow.telemetry.utils import is_telemetry_disabled
+
+    assert is_telemetry_disabled()
+    command, env = tracking.ui_command("sqlite:////x/mlflow.db", 5123)
+    assert command[1:] == ["ui", "--backend-store-uri", "sqlite:////x/mlflow.db", "--host", "127.0.0.1", "--port", "5123", "--workers", "1"]
+    assert env["MLFLOW_DISABLE_TELEMETRY"] == "true"
+
+
+@pytest.mark.slow
+def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path):
+    """A real `dvc exp run --temp -S ...` of a one-stage pipeline whose stage returns a Tracked."""
+    repo = tmp_path / "repo"
+    (repo / "stages").mkdir(parents=True)
+    shutil.copy(ROOT / "stages" / "_common.py", repo / "stages" / "_common.py")
+    (repo / "stages" / "fake.py").write_text(
+        "import json\nfrom pathlib import Path\nfrom _common import params, run\n"
+        "from guided_exploration.tracking import Nested, Tracked\n\n"
+        "def main():\n"
+        "    k = params()['estimator']['k']\n"
+        "    metrics = {e: {'108': {'kappa': k / 10}} for e in ('uniform', 'ba+lex')}\n"
+        "    Path('metrics.json').write_text(json.dumps(metrics))\n"
+        "    return Tracked('fake', 'ispy32', metrics, ['metrics.json'], Nested.grid(metrics, ('estimator', 'budget'), '{estimator} @ {budget} s'))\n\n"
+        "run(main)\n"
+    )
+    (repo / "params.yaml").write_text("estimator:\n  k: 3\n")
+    (repo / "dvc.yaml").write_text(
+        "stages:\n  fake:\n    cmd: python stages/fake.py\n    deps: [stages/fake.py]\n    params: [estimator]\n"
+        "    metrics:\n      - metrics.json:\n          cache: false\n"
+    )
+    (repo / ".gitignore").write_text("/mlflow.db\n/mlruns/\n")
+    env = {k: v for k, v in os.environ.items() if k not in DVC_ENV}
+    env |= {"PATH": f"{Path(sys.executable).parent}{os.pathsep}{env['PATH']}", "DVC_NO_ANALYTICS": "1"}
+    for cmd in (["git", "init", "-q"], ["dvc", "init", "-q"], ["git", "add", "-A"],
+                ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"],
+                ["dvc", "exp", "run", "--temp", "-S", "estimator.k=5", "-n", "k-five"]):
+        result = subprocess.run(cmd, cwd=repo, env=env, capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, f"{cmd}: {result.stdout}\n{result.stderr}"
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True).stdout.strip()
+    found = runs(repo)
+    parent = found["fake (k-five)"]
+    assert parent.data.params == {"estimator.k": "5"} and parent.data.metrics == {"uniform/108/kappa": 0.5, "ba_lex/108/kappa": 0.5}
+    assert parent.data.tags["dvc.exp_name"] == "k-five" and parent.data.tags["mlflow.source.git.commit"] == head
+    assert {"uniform @ 108 s", "ba+lex @ 108 s"} <= set(found)
