@@ -8,7 +8,7 @@ export DVC_NO_ANALYTICS := 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: help install install-extras repro test params dag clean
+.PHONY: help install install-extras repro test params dag ui clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-15s %s\n", $$1, $$2}'
@@ -47,6 +47,10 @@ params: $(STAMP)  ## recompose params.yaml from conf/ after editing conf/ by han
 
 dag: $(STAMP)  ## print the stage graph
 	$(BIN)/dvc dag
+
+UI_PORT ?= 5000
+ui: $(STAMP)  ## browse and compare every tracked run in the MLflow UI on 127.0.0.1 (UI_PORT=5000)
+	$(BIN)/python -m guided_exploration.cli ui --port $(UI_PORT)
 
 clean:  ## remove the virtualenv and all derived data
 	rm -rf $(VENV) data/raw data/processed

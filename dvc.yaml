@@ -17,6 +17,7 @@ stages:
       deps:
         - stages/ingest.py
         - src/guided_exploration/datasets
+        - src/guided_exploration/extractors
         - src/guided_exploration/report.py
         - src/guided_exploration/agreement.py
         - ${item.path}

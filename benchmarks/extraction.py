@@ -52,7 +52,7 @@ def time_extractors(root: Path, config: dict) -> dict[str, dict]:
             spent.append(time.perf_counter() - start)
         rows[modality] = {
             "files": len(files),
-            "dimension": int(len(vector)),
+            "dimension": len(vector),
             "ms_per_observation": round(1000 * float(np.mean(spent)), 3),
             "ms_first_call": round(1000 * first, 1),
         }
@@ -62,26 +62,43 @@ def time_extractors(root: Path, config: dict) -> dict[str, dict]:
 def end_to_end() -> dict:
     """Seconds of `dvc exp run report -S dataset=synthetic -S protocol=synthetic` in a
     fresh git repository holding the project's files, as a clean clone would."""
-    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True, text=True, check=True)
+    listed = subprocess.run(
+        ["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True, text=True, check=True
+    )
     with tempfile.TemporaryDirectory() as tmp:
         repo = Path(tmp) / "repo"
         for rel in listed.stdout.split():
             if (ROOT / rel).is_file():
                 (repo / rel).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(ROOT / rel, repo / rel)
-        env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "DVC_NO_ANALYTICS": "1"}
-        for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=b", "-c", "user.email=b@b", "commit", "-qm", "copy"]):
+        env = {
+            **os.environ,
+            "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+            "DVC_NO_ANALYTICS": "1",
+        }
+        for cmd in (
+            ["git", "init", "-q"],
+            ["git", "add", "-A"],
+            ["git", "-c", "user.name=b", "-c", "user.email=b@b", "commit", "-qm", "copy"],
+        ):
             subprocess.run(cmd, cwd=repo, env=env, check=True, capture_output=True)
         start = time.perf_counter()
         run = subprocess.run(
             ["dvc", "exp", "run", "report", "-S", "dataset=synthetic", "-S", "protocol=synthetic"],
-            cwd=repo, env=env, capture_output=True, text=True,
+            cwd=repo,
+            env=env,
+            capture_output=True,
+            text=True,
         )
         seconds = time.perf_counter() - start
         if run.returncode != 0:
             raise SystemExit(f"dvc exp run failed:\n{run.stdout}\n{run.stderr}")
         stages = [line.split("'")[1] for line in run.stdout.splitlines() if line.startswith("Running stage")]
-    return {"seconds": round(seconds, 1), "stages": stages, "jobs": os.environ.get("GUIDED_EXPLORATION_JOBS", os.cpu_count())}
+    return {
+        "seconds": round(seconds, 1),
+        "stages": stages,
+        "jobs": os.environ.get("GUIDED_EXPLORATION_JOBS", os.cpu_count()),
+    }
 
 
 def main() -> None:
@@ -102,10 +119,14 @@ def main() -> None:
         if "skipped" in row:
             print(f"{modality:10} skipped: {row['skipped']}")
         else:
-            print(f"{modality:10} {row['files']:6d} {row['dimension']:9d} {row['ms_per_observation']:15.2f} {row['ms_first_call']:14.1f}")
+            print(
+                f"{modality:10} {row['files']:6d} {row['dimension']:9d} {row['ms_per_observation']:15.2f} {row['ms_first_call']:14.1f}"
+            )
     if args.end_to_end:
         result["end_to_end"] = end_to_end()
-        print(f"synthetic profile end to end: {result['end_to_end']['seconds']} s ({len(result['end_to_end']['stages'])} stages)")
+        print(
+            f"synthetic profile end to end: {result['end_to_end']['seconds']} s ({len(result['end_to_end']['stages'])} stages)"
+        )
     write_json(result, args.out)
 
 

@@ -4,15 +4,17 @@ predicate on each run's explored objects, with the test-object predictions), and
 Figure 1b with its shared structure with the word embedding."""
 
 import argparse
+from pathlib import Path
 
 from _common import params, run
 
 from guided_exploration import experiments
+from guided_exploration.tracking import Tracked
 from guided_exploration.exp2 import n_jobs
 from guided_exploration.io import atomic_dir, write_json, write_parquet
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("experiment")
     experiment = experiments.load(parser.parse_args().experiment, params())
@@ -24,6 +26,8 @@ def main() -> None:
     write_json({"dataset": experiment.dataset_name, "structure": shared}, experiment.reports / "contexts.json")
     print(f"{experiment.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
           f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
+    figure = Path("reports/figures") / f"{experiment.dataset_name}_sensorimotor_mds.png"
+    return Tracked(f"contexts@{experiment.name}", experiment.dataset_name, {"structure": shared}, [experiment.reports / "contexts.json", figure])
 
 
 if __name__ == "__main__":

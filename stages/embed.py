@@ -10,9 +10,10 @@ from _common import params, run
 
 from guided_exploration import datasets, embeddings, projection, similarity
 from guided_exploration.io import atomic_dir, write_json, write_parquet
+from guided_exploration.tracking import Tracked
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("dataset")
     name = parser.parse_args().dataset
@@ -43,6 +44,8 @@ def main() -> None:
     print(f"{name}: {backend}, {counts}")
     for predicate, reason in report["missing"].items():
         print(f"  no vector for '{predicate}': {reason}")
+    figure = Path("reports/figures") / f"{name}_embedding_mds.png"
+    return Tracked("embed", name, metrics, [Path("reports/embedding") / f"{name}.json", figure])
 
 
 if __name__ == "__main__":

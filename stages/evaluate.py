@@ -7,11 +7,12 @@ import pandas as pd
 from _common import params, run
 
 from guided_exploration import experiments
+from guided_exploration.tracking import Tracked
 from guided_exploration.exp2 import n_jobs
 from guided_exploration.io import atomic_dir, write_parquet
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("experiment")
     experiment = experiments.load(parser.parse_args().experiment, params())
@@ -23,6 +24,7 @@ def main() -> None:
         write_parquet(scores, out / "scores.parquet")
         write_parquet(experiment.per_predicate(scores), out / "per_predicate.parquet")
     print(f"{experiment.name}: {len(decided)} decisions in {len(scores)} trials")
+    return Tracked(f"evaluate@{experiment.name}", experiment.dataset_name, {"n_decisions": len(decided), "n_trials": len(scores)})
 
 
 if __name__ == "__main__":

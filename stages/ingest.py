@@ -9,9 +9,10 @@ from _common import params, run
 from guided_exploration import datasets
 from guided_exploration.io import write_json, write_text
 from guided_exploration.report import data_report, markdown
+from guided_exploration.tracking import Tracked
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("dataset")
     name = parser.parse_args().dataset
@@ -21,6 +22,7 @@ def main() -> None:
     write_json(report, Path("reports/data") / f"{name}.json")
     write_text(markdown(name, report), Path("reports/data") / f"{name}.md")
     print(markdown(name, report))
+    return Tracked("ingest", name, report, [Path("reports/data") / f"{name}.json", Path("reports/data") / f"{name}.md"])
 
 
 if __name__ == "__main__":

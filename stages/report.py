@@ -2,15 +2,17 @@
 series for DVC plots, the figures and a markdown summary, from the per-predicate scores."""
 
 import argparse
+from pathlib import Path
 
 import pandas as pd
 from _common import params, run
 
 from guided_exploration import experiments
+from guided_exploration.tracking import Nested, Tracked
 from guided_exploration.io import atomic_file, write_json, write_text
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("experiment")
     experiment = experiments.load(parser.parse_args().experiment, params())
@@ -21,6 +23,16 @@ def main() -> None:
         extra["series"].to_csv(handle, index=False)
     write_text(summary, experiment.reports / "summary.md")
     print(summary)
+    keys = ("estimator", "budget") if isinstance(experiment, experiments.BudgetExperiment) else ("method", "N")
+    label = "{estimator} @ {budget} s" if keys[0] == "estimator" else "{method} @ N={N}"
+    figures = sorted(Path("reports/figures").glob(f"{experiment.name}_*.png"))
+    return Tracked(
+        f"report@{experiment.name}",
+        experiment.dataset_name,
+        metrics,
+        [experiment.reports / "metrics.json", experiment.reports / "summary.md", *figures],
+        Nested.grid(metrics, keys, label),
+    )
 
 
 if __name__ == "__main__":

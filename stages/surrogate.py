@@ -6,11 +6,12 @@ import argparse
 from _common import params, run
 
 from guided_exploration import experiments
+from guided_exploration.tracking import Tracked
 from guided_exploration.exp2 import check_estimators
 from guided_exploration.io import atomic_dir, write_parquet
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("experiment")
     config = params()
@@ -27,6 +28,7 @@ def main() -> None:
     fallbacks = int(per_method["fallback"].sum()) if "fallback" in per_method else 0
     print(f"{experiment.name}: {values['predicate'].nunique()} predicates x {values[method].nunique()} {method}s; "
           f"lexical fallbacks to uniform weights: {fallbacks}")
+    return Tracked(f"surrogate@{experiment.name}", experiment.dataset_name, {"lexical_fallbacks": fallbacks})
 
 if __name__ == "__main__":
     run(main)

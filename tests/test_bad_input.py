@@ -202,12 +202,13 @@ def test_ingest_stage_exits_non_zero_and_writes_nothing(tmp_path):
     assert not (work / "reports").exists()
 
 
-def _stage(tmp_path: Path, script: str, params: dict) -> subprocess.CompletedProcess:
+def _stage(tmp_path: Path, script: str, params: dict, *args: str) -> subprocess.CompletedProcess:
     work = tmp_path / "work"
     work.mkdir(exist_ok=True)
     (work / "params.yaml").write_text(yaml.safe_dump(params))
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
-    return subprocess.run([sys.executable, str(ROOT / "stages" / script)], cwd=work, env=env, capture_output=True, text=True)
+    env["GUIDED_EXPLORATION_TRACKING"] = "0"
+    return subprocess.run([sys.executable, str(ROOT / "stages" / script), *args], cwd=work, env=env, capture_output=True, text=True)
 
 
 @pytest.mark.parametrize(
@@ -219,18 +220,18 @@ def _stage(tmp_path: Path, script: str, params: dict) -> subprocess.CompletedPro
     ],
 )
 def test_bad_estimator_config(tmp_path, params, estimator, message):
-    result = _stage(tmp_path, "surrogate.py", {**params, "estimator": estimator})
+    result = _stage(tmp_path, "surrogate.py", {**params, "estimator": estimator}, "exp2")
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
 def test_bad_protocol_config(tmp_path, params):
     protocol = {"exp2": {**params["protocol"]["exp2"], "repetitions": 0}}
-    result = _stage(tmp_path, "policies.py", {**params, "protocol": protocol})
+    result = _stage(tmp_path, "policies.py", {**params, "protocol": protocol}, "exp2")
     assert result.returncode == 2 and "protocol.exp2.repetitions must be an integer >= 1, got 0" in result.stderr
 
 
 def test_state_graph_naming_an_unknown_behavior(tmp_path):
     root = make_custom(tmp_path / "mine")
     _edit(root / "behaviors.yaml", "  lift:", "  shake: {seconds: 2.0}\n  lift:")
-    with pytest.raises(DataError, match=r"behaviors\.yaml: behavior 'shake' has no contexts/ file"):
+    with pytest.raises(DataError, match=r"behaviors\.yaml: behavior 'shake' has no observations in the dataset"):
         read_custom(root)

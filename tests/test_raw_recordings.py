@@ -96,7 +96,9 @@ def test_haptic_resampling_averages_equal_time_spans(tmp_path):
     path.write_text("time,a,position_a\n" + "".join(f"{x},{x},{-x}\n" for x in t))
     features = haptic.extract(path, time_bins=4)
     assert features == pytest.approx([0.25, 0.75, 1.25, 1.75], abs=0.01)
-    assert haptic.extract(path, time_bins=4, positions=True)[4:] == pytest.approx([-0.25, -0.75, -1.25, -1.75], abs=0.01)
+    assert haptic.extract(path, time_bins=4, positions=True)[4:] == pytest.approx(
+        [-0.25, -0.75, -1.25, -1.75], abs=0.01
+    )
     sparse = tmp_path / "sparse.csv"
     sparse.write_text("time,a\n0,0\n10,10\n")  # spans without samples are interpolated
     assert haptic.extract(sparse, time_bins=5) == pytest.approx([0, 3, 5, 7, 10])
@@ -120,12 +122,15 @@ def test_a_red_object_fills_the_red_bins(tmp_path):
 @pytest.mark.skipif(not HAS_OPEN3D, reason="the shape extra (open3d) is not installed")
 def test_fpfh_of_a_flat_surface_is_peakier_than_a_curved_one(tmp_path):
     rng = np.random.default_rng(0)
-    plane = np.column_stack([rng.uniform(-0.05, 0.05, 400), rng.uniform(-0.05, 0.05, 400), 0.6 + rng.normal(0, 5e-4, 400)])
+    plane = np.column_stack(
+        [rng.uniform(-0.05, 0.05, 400), rng.uniform(-0.05, 0.05, 400), 0.6 + rng.normal(0, 5e-4, 400)]
+    )
     synthetic.write_pcd(tmp_path / "plane.pcd", plane)
     ball = dataclasses.replace(synthetic.make_objects(0, 4)[0], shape="round")
     synthetic.write_pcd(tmp_path / "ball.pcd", synthetic.cloud(ball, rng, 400))
     flat, curved = shape.extract(tmp_path / "plane.pcd"), shape.extract(tmp_path / "ball.pcd")
     assert flat.shape == curved.shape == (33,) and np.isfinite(flat).all()
+
     def peaks(h):  # the largest bin of each of the three angle histograms
         return h.reshape(3, 11).max(axis=1).sum()
 
@@ -160,7 +165,9 @@ def test_vgg16_without_weights_is_a_clear_error(tmp_path):
     pytest.importorskip("torch", reason="the deep extra (torch) is not installed")
     image = picture(tmp_path / "image.png", (230, 20, 20))
     if not has("torchvision"):
-        with pytest.raises(DataError, match=r"image\.png: needs the optional extra 'deep' \(torchvision does not import"):
+        with pytest.raises(
+            DataError, match=r"image\.png: needs the optional extra 'deep' \(torchvision does not import"
+        ):
             deep.extract(image, backbone="vgg16")
         return
     with pytest.raises(DataError, match="backbone vgg16 needs extractors.cnn.weights"):
@@ -215,14 +222,23 @@ def test_objects_split_so_every_word_has_both_labels_in_both_halves():
 def test_reading_the_synthetic_layout(synthetic_root):
     ds = read_raw(synthetic_root)
     expected = {
-        "look__color", "grasp__haptics", "lift__haptics", "lift__audio", "shake__haptics", "shake__audio",
-        "drop__audio", "press__haptics", "press__audio",
+        "look__color",
+        "grasp__haptics",
+        "lift__haptics",
+        "lift__audio",
+        "shake__haptics",
+        "shake__audio",
+        "drop__audio",
+        "press__haptics",
+        "press__audio",
     } | ({"look__fpfh"} if HAS_OPEN3D else set())
     assert set(ds.observations) == expected
     dims = ds.contexts.set_index("context")["dimension"]
     assert dims["drop__audio"] == 650 and dims["lift__haptics"] == 40 and dims["look__color"] == 24
     assert set(ds.contexts["observations_per_object"]) == {2} and ds.max_uses == 2
-    assert len(ds.objects) == 6 and set(ds.predicates["predicate"]) == {w for ws in synthetic.PROPERTIES.values() for w in ws}
+    assert len(ds.objects) == 6 and set(ds.predicates["predicate"]) == {
+        w for ws in synthetic.PROPERTIES.values() for w in ws
+    }
     assert ds.behaviors.set_index("behavior").loc["grasp", "seconds"] == 4.0
     assert ds.initial_state == "table" and ("lift", "grasped", "lifted") in set(map(tuple, ds.transitions.to_numpy()))
     annotations = ds.behavior_annotations.set_index(["predicate", "behavior"])["score"]
@@ -261,7 +277,9 @@ def _break(root: Path, case: str) -> tuple[Path, str]:
     if case == "missing joint":
         lines = (trial / "effort.csv").read_text().splitlines()
         drop = lines[0].split(",").index("elbow")
-        (trial / "effort.csv").write_text("\n".join(",".join(c for i, c in enumerate(l.split(",")) if i != drop) for l in lines) + "\n")
+        (trial / "effort.csv").write_text(
+            "\n".join(",".join(c for i, c in enumerate(line.split(",")) if i != drop) for line in lines) + "\n"
+        )
         return trial / "effort.csv", "row 1: no column for joint 'elbow'"
     if case == "non-numeric effort":
         lines = (trial / "effort.csv").read_text().splitlines()
@@ -299,8 +317,18 @@ def _break(root: Path, case: str) -> tuple[Path, str]:
 
 
 CASES = [
-    "corrupt wav", "truncated wav", "missing joint", "non-numeric effort", "16-bit image", "CMYK image",
-    "two images", "truncated pcd", "missing file", "missing trial", "stray folder", "unknown object folder",
+    "corrupt wav",
+    "truncated wav",
+    "missing joint",
+    "non-numeric effort",
+    "16-bit image",
+    "CMYK image",
+    "two images",
+    "truncated pcd",
+    "missing file",
+    "missing trial",
+    "stray folder",
+    "unknown object folder",
 ]
 
 
@@ -317,14 +345,20 @@ def test_bad_recordings_name_the_file(tmp_path, synthetic_root, case):
 
 def test_a_missing_extra_is_an_error_naming_the_file_and_the_extra(tmp_path, synthetic_root, monkeypatch):
     monkeypatch.setitem(sys.modules, "open3d", None)  # as if the shape extra were not installed
-    with pytest.raises(DataError, match=r"look/trial_1/cloud\.pcd: needs the optional extra 'shape' \(open3d does not import.*requirements-shape\.lock"):
+    with pytest.raises(
+        DataError,
+        match=r"look/trial_1/cloud\.pcd: needs the optional extra 'shape' \(open3d does not import.*requirements-shape\.lock",
+    ):
         read_raw(synthetic_root, modalities=["fpfh"])
 
 
 def test_bad_extractor_config(synthetic_root):
     with pytest.raises(DataError, match=r"params\.yaml: dataset\.raw\.modalities: unknown modality 'smell'"):
         read_raw(synthetic_root, modalities=["audio", "smell"])
-    with pytest.raises(DataError, match=r"dataset\.raw\.extractors\.audio: unknown parameter 'nfft'; known: n_fft, time_bins, sample_rate"):
+    with pytest.raises(
+        DataError,
+        match=r"dataset\.raw\.extractors\.audio: unknown parameter 'nfft'; known: n_fft, time_bins, sample_rate",
+    ):
         read_raw(synthetic_root, extractors={"audio": {"nfft": 64}})
 
 
@@ -336,7 +370,9 @@ def test_ingest_stage_exits_2_and_writes_nothing(tmp_path, synthetic_root):
     config = {"format": "raw", "path": str(root), "modalities": CORE}
     (work / "params.yaml").write_text(yaml.safe_dump({"dataset": {"raw": config}}))
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
-    result = subprocess.run([sys.executable, str(ROOT / "stages" / "ingest.py"), "raw"], cwd=work, env=env, capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "stages" / "ingest.py"), "raw"], cwd=work, env=env, capture_output=True, text=True
+    )
     assert result.returncode == 2
     assert f"error: {path}: {problem}" in result.stderr and "Traceback" not in result.stderr
     assert not (work / "data").exists() and not (work / "reports").exists()
@@ -350,7 +386,9 @@ def test_synthesize_and_ingest_stages(tmp_path):
     (work / "params.yaml").write_text(yaml.safe_dump({"dataset": {"synthetic": config}}))
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
     for cmd in (["synthesize.py"], ["ingest.py", "synthetic"]):
-        result = subprocess.run([sys.executable, str(ROOT / "stages" / cmd[0]), *cmd[1:]], cwd=work, env=env, capture_output=True, text=True)
+        result = subprocess.run(
+            [sys.executable, str(ROOT / "stages" / cmd[0]), *cmd[1:]], cwd=work, env=env, capture_output=True, text=True
+        )
         assert result.returncode == 0, result.stderr
     ds = datasets.load(work / "data" / "processed" / "synthetic")
     assert len(ds.objects) == 6 and ds.predicate_types["heavy"] == "weight"
@@ -358,8 +396,12 @@ def test_synthesize_and_ingest_stages(tmp_path):
 
 
 def test_profiles_compose(tmp_path):
-    config = yaml.safe_load(compose(ROOT, ["dataset=synthetic", "protocol=synthetic"], output=tmp_path / "p.yaml").read_text())
+    config = yaml.safe_load(
+        compose(ROOT, ["dataset=synthetic", "protocol=synthetic"], output=tmp_path / "p.yaml").read_text()
+    )
     assert list(config["dataset"]) == ["synthetic"] and config["dataset"]["synthetic"]["format"] == "raw"
     assert list(config["protocol"]) == ["exp2"] and config["protocol"]["exp2"]["dataset"] == "synthetic"
-    raw = yaml.safe_load(compose(ROOT, ["dataset=raw", "dataset.raw.path=/mine"], output=tmp_path / "r.yaml").read_text())
+    raw = yaml.safe_load(
+        compose(ROOT, ["dataset=raw", "dataset.raw.path=/mine"], output=tmp_path / "r.yaml").read_text()
+    )
     assert raw["dataset"]["raw"]["path"] == "/mine" and set(raw["dataset"]["raw"]["extractors"]) == set(EXTRACTORS)

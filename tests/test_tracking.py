@@ -32,6 +32,20 @@ def outside_dvc(monkeypatch):
         monkeypatch.delenv(name, raising=False)
 
 
+@pytest.fixture(scope="module")
+def empty_store(tmp_path_factory) -> Path:
+    """A store with MLflow's schema and no run: creating the schema takes seconds, a copy none."""
+    path = tmp_path_factory.mktemp("template") / tracking.STORE
+    MlflowClient(tracking_uri=f"sqlite:///{path}").search_experiments()
+    return path
+
+
+def store_at(root: Path, empty_store: Path) -> Path:
+    root.mkdir(parents=True, exist_ok=True)
+    shutil.copy(empty_store, root / tracking.STORE)
+    return root
+
+
 def git_repo(root: Path) -> str:
     root.mkdir(parents=True, exist_ok=True)
     (root / "dvc.yaml").write_text("stages: {}\n")
@@ -63,8 +77,9 @@ def runs(root: Path) -> dict:
     return {r.info.run_name: r for r in client.search_runs([experiment.experiment_id], max_results=1000)}
 
 
-def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_path, monkeypatch):
+def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_path, monkeypatch, empty_store):
     commit = git_repo(tmp_path / "repo")
+    store_at(tmp_path / "repo", empty_store)
     monkeypatch.chdir(tmp_path / "repo")
     (tmp_path / "repo" / "params.yaml").write_text("estimator:\n  names: [uniform, lex, ba, ba+lex]\n  k: 3\nprotocol:\n  exp2: {budgets: [108, 212]}\n")
     _common.run(fake_stage)
@@ -90,9 +105,9 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert child.data.tags["mlflow.source.git.commit"] == commit and child.info.status == "FINISHED"
 
 
-def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch):
+def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch, empty_store):
     """A queued or --temp experiment runs in a temporary copy; DVC_ROOT names the repository."""
-    (tmp_path / "repo").mkdir()
+    store_at(tmp_path / "repo", empty_store)
     executor = tmp_path / "executor"
     executor.mkdir()
     monkeypatch.chdir(executor)
@@ -131,8 +146,8 @@ def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, mo
     assert (tmp_path / "reports/exp2/figure.png").is_file()
 
 
-def test_a_failure_midway_warns_once_and_the_stage_goes_on(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
+def test_a_failure_midway_warns_once_and_the_stage_goes_on(tmp_path, monkeypatch, empty_store):
+    monkeypatch.chdir(store_at(tmp_path, empty_store))
     with pytest.warns(TrackingWarning) as caught, tracking.stage_run("s", {"a": 1}, root=tmp_path) as run:
         monkeypatch.setattr(run._client, "log_batch", lambda *a, **k: (_ for _ in ()).throw(sqlite3.OperationalError("database is locked")))
         run.log_metrics({"kappa": 0.5})
@@ -141,7 +156,8 @@ def test_a_failure_midway_warns_once_and_the_stage_goes_on(tmp_path, monkeypatch
     assert len(caught) == 1 and "database is locked" in str(caught[0].message)
 
 
-def test_the_body_s_own_error_passes_through_and_fails_the_run(tmp_path):
+def test_the_body_s_own_error_passes_through_and_fails_the_run(tmp_path, empty_store):
+    store_at(tmp_path, empty_store)
     with pytest.raises(ZeroDivisionError), tracking.stage_run("s", root=tmp_path) as run:
         1 / 0
     assert runs(tmp_path)["s"].info.status == "FAILED" and run.run_id
@@ -173,9 +189,9 @@ def test_the_telemetry_is_off():
 
 
 @pytest.mark.slow
-def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path):
+def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, empty_store):
     """A real `dvc exp run --temp -S ...` of a one-stage pipeline whose stage returns a Tracked."""
-    repo = tmp_path / "repo"
+    repo = store_at(tmp_path / "repo", empty_store)
     (repo / "stages").mkdir(parents=True)
     shutil.copy(ROOT / "stages" / "_common.py", repo / "stages" / "_common.py")
     (repo / "stages" / "fake.py").write_text(

@@ -116,9 +116,17 @@ def page_text(driver) -> str:
 
 
 def wait_for(driver, texts: list[str], timeout: float = 60) -> str:
+    """The page's text once it shows every one of ``texts`` (a screenshot if it never does)."""
+    from selenium.common.exceptions import TimeoutException
     from selenium.webdriver.support.ui import WebDriverWait
 
-    WebDriverWait(driver, timeout, poll_frequency=0.3).until(lambda d: all(t in page_text(d) for t in texts))
+    try:
+        WebDriverWait(driver, timeout, poll_frequency=0.3).until(lambda d: all(t in page_text(d) for t in texts))
+    except TimeoutException:
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        driver.save_screenshot(str(SHOTS / "failure.png"))
+        missing = [t for t in texts if t not in page_text(driver)]
+        raise AssertionError(f"{driver.current_url} never showed {missing} (reports/ui/failure.png):\n{page_text(driver)[:1500]}") from None
     return page_text(driver)
 
 
@@ -140,8 +148,8 @@ def experiment_id(url: str) -> str:
 def test_the_experiment_page_lists_the_estimators_runs(server, browser):
     from selenium.webdriver.common.by import By
 
-    browser.get(f"{server}/#/experiments/{experiment_id(server)}")
-    wait_for(browser, ["Runs", "report@ispy32"])  # the runs page (the experiment's kind), the parent run
+    browser.get(f"{server}/{tracking.runs_page(experiment_id(server))}")
+    wait_for(browser, ["report@ispy32"])
     # Nested runs are folded under their parent: unfold them with the button beside its name.
     for button in browser.find_elements(By.CSS_SELECTOR, '[col-id="attributes.`Run Name`"] button'):
         button.click()
@@ -155,9 +163,10 @@ def test_the_experiment_page_lists_the_estimators_runs(server, browser):
 
 
 def test_the_compare_view_puts_the_estimators_side_by_side(server, browser, store):
-    uri, parent = store
     from mlflow import MlflowClient
+    from selenium.webdriver.common.by import By
 
+    uri, parent = store
     client = MlflowClient(tracking_uri=uri)
     children = client.search_runs(
         [experiment_id(server)], f"tags.`mlflow.parentRunId` = '{parent}' and params.budget = '108'"
@@ -168,5 +177,9 @@ def test_the_compare_view_puts_the_estimators_side_by_side(server, browser, stor
     text = wait_for(browser, ["kappa", *(f"{e} @ 108 s" for e in ESTIMATORS)])
     assert "kappa_spread" in text and "estimator" in text
     close_assistant(browser)
+    # Fold the plots away: the run names, params and metrics tables, one column per run, fill the screenshot.
+    section = "//*[normalize-space(text())='{}']"
+    browser.find_element(By.XPATH, section.format("Visualizations")).click()
+    browser.execute_script("arguments[0].scrollIntoView()", browser.find_element(By.XPATH, section.format("Run details")))
     SHOTS.mkdir(parents=True, exist_ok=True)
     assert browser.save_screenshot(str(SHOTS / "mlflow_compare.png"))

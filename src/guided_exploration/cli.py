@@ -234,8 +234,13 @@ def format_plan(result: dict) -> str:
 
 
 def run_ui(args: argparse.Namespace) -> None:
-    command, env = tracking.ui_command(port=args.port)
-    print(f"MLflow UI on http://127.0.0.1:{args.port} ({command[command.index('--backend-store-uri') + 1]})", flush=True)
+    uri = tracking.tracking_uri()
+    command, env = tracking.ui_command(uri, args.port)
+    experiment = tracking.experiment_id(uri)
+    page = tracking.runs_page(experiment) if experiment else ""
+    print(f"MLflow UI on http://127.0.0.1:{args.port}/{page} (store {uri}; Ctrl+C stops it)", flush=True)
+    if not experiment:
+        print("no run tracked yet: `dvc repro` (or `make repro`) tracks every stage it runs", flush=True)
     os.execvpe(command[0], command, env)
 
 

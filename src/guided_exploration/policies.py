@@ -107,21 +107,6 @@ class BehaviorGraph:
         return array
 
 
-def _value_table(graph: BehaviorGraph, values: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray | None]:
-    """Per behavior, its value in each state (0 where unavailable), gathered per step by
-    a walk's state: [B, S] for shared values (and no group), else [B, G x S] over the G
-    runs of equal consecutive value rows and each walk's offset ``group`` (G x S)."""
-    available = graph._available.T.astype(float)  # [B, S]
-    if values.ndim == 1:
-        return values[:, None] * available, None
-    new = np.empty(n, dtype=bool)
-    new[0] = True
-    np.any(values[1:] != values[:-1], axis=1, out=new[1:])
-    rows = values[new]  # [G, B]
-    table = (rows.T[:, :, None] * available[:, None, :]).reshape(len(available), -1)
-    return table, (np.cumsum(new) - 1) * available.shape[1]
-
-
 def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int):
     """``n`` walks in lockstep, arrays laid out [behavior, walk]; ``values`` is (B,) or
     (n, B). Returns the behavior taken at each step [step, walk] (B once the walk has
@@ -136,13 +121,16 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
         raise ValueError(f"the number of walks must be >= 1, got {n}")
     n_behaviors, n_states = len(graph.behaviors), len(graph.states)
     max_steps = graph.max_uses * n_behaviors
-    table, group = _value_table(graph, values, n)
-    offers = list(table)  # gathered row by row (faster than along axis 1)
+    # The states each behavior is available in, as masks of the walks' current state.
+    where = [np.flatnonzero(graph._available[:, b]) for b in range(n_behaviors)]
+    state_ids = np.arange(n_states)[:, None]
+    shared = values[:, None] if values.ndim == 1 else None
+    per_walk = np.ascontiguousarray(values.T) if values.ndim == 2 else None
     seconds = graph._seconds[:, None]
     step_seconds = np.append(graph._seconds, 0.0)
     next_state = np.vstack([graph._next.T, np.arange(n_states)]).ravel()
     state = np.full(n, graph.states.index(graph.initial_state))
-    uses = np.zeros((n_behaviors + 1, n), dtype=np.int64)
+    uses = np.zeros((n_behaviors + 1, n), dtype=np.int8 if graph.max_uses < 127 else np.int64)
     remaining = np.full(n, float(budget) + TOLERANCE)
     history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
     final_uses = np.zeros((n_behaviors, n), dtype=np.int64)
@@ -155,15 +143,19 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
             walk = np.arange(m)
             cumulative = np.empty((n_behaviors, m))
             rows = list(cumulative)
-            open_, fits = np.empty((2, n_behaviors, m), dtype=bool)
-            index = np.empty(m, dtype=np.intp)
-        at = state if group is None else np.add(group, state, out=index)
-        for row, offer in zip(rows, offers):
-            offer.take(at, out=row)
+            open_, fits, below = np.empty((3, n_behaviors, m), dtype=bool)
+        # Available (precondition, cap, time left) behaviors keep their value, others 0:
+        # value x 1 or value x 0, the same floats as value x availability x open.
         np.less(uses[:n_behaviors], graph.max_uses, out=open_)
         np.less_equal(seconds, remaining, out=fits)
         open_ &= fits
-        cumulative *= open_
+        in_state = np.equal(state, state_ids)
+        for row, states in zip(open_, where):
+            if len(states) == 1:
+                row &= in_state[states[0]]
+            elif len(states) < n_states:
+                row &= in_state[states].any(axis=0)
+        np.multiply(open_, shared if per_walk is None else per_walk, out=cumulative)
         # Row by row: np.cumsum along the short behavior axis is many times slower.
         for previous, row in zip(rows, rows[1:]):
             row += previous
@@ -174,7 +166,8 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
         u = rng.random(n)
         # The first behavior whose cumulative value exceeds u * total (u < 1): one of
         # positive value, so available; a stopped walk (total 0) counts all B and stays.
-        choice = np.add.reduce(cumulative <= (u if going is None else u[going]) * total, axis=0, dtype=np.intp)
+        threshold = (u if going is None else u[going]) * total
+        choice = np.less_equal(cumulative, threshold, out=below).sum(axis=0, dtype=np.intp)
         if going is None:
             history[step] = choice
         else:
@@ -183,15 +176,14 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
         remaining -= step_seconds[choice]
         state = next_state[choice * n_states + state]
         alive = total > 0
-        n_alive = int(np.count_nonzero(alive))
-        if n_alive <= 0.8 * m:
+        if np.count_nonzero(alive) <= 0.8 * m:
             ids = walk if going is None else going
             stopped = ~alive
             final_uses[:, ids[stopped]] = uses[:n_behaviors, stopped]
             going, state, remaining = ids[alive], state[alive], remaining[alive]
-            uses = np.ascontiguousarray(uses[:, alive])  # reshape(-1) below must be a view
-            if group is not None:
-                group = group[alive]
+            uses = np.ascontiguousarray(uses[:, alive])  # reshape(-1) above must be a view
+            if per_walk is not None:
+                per_walk = np.ascontiguousarray(per_walk[:, alive])
     final_uses[:, walk if going is None else going] = uses[:n_behaviors]
     return history[:steps], final_uses.T
 
@@ -214,12 +206,18 @@ def _multiset_codes(counts: np.ndarray) -> tuple[np.ndarray, int]:
 
 
 def _sequences(graph: BehaviorGraph, history: np.ndarray, walks) -> list[tuple[str, ...]]:
-    """The behaviors of each walk of ``walks`` in the order taken (a walk's history is
-    its behaviors, then B for every step after it stopped)."""
+    """The behaviors of each walk of ``walks`` in the order taken: its history without
+    the stays (B). A stay is almost always the end of the walk, but with subnormal
+    values u x total can round up to total: the walk stays once and goes on."""
     names, stop = graph.behaviors, len(graph.behaviors)
     columns = history[:, walks].T
-    lengths = (columns < stop).sum(axis=1).tolist()
-    return [tuple(map(names.__getitem__, row[:k])) for row, k in zip(columns.tolist(), lengths)]
+    taken = columns < stop
+    lengths = taken.sum(axis=1)
+    leading = np.argmin(np.column_stack([taken, np.zeros(len(taken), dtype=bool)]), axis=1)
+    out = []
+    for row, k, prefix in zip(columns.tolist(), lengths.tolist(), (lengths == leading).tolist()):
+        out.append(tuple(map(names.__getitem__, row[:k])) if prefix else tuple(names[i] for i in row if i < stop))
+    return out
 
 
 def sample_walks(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int) -> list:

@@ -42,7 +42,12 @@ BEHAVIORS = {
     "press": (3.0, "table", "table", ("effort.csv", "audio.wav")),
 }
 # The behaviors a careful annotator would use to tell each property.
-RELEVANT = {"weight": ("lift", "shake"), "contents": ("shake", "drop", "press"), "color": ("look",), "shape": ("look", "grasp")}
+RELEVANT = {
+    "weight": ("lift", "shake"),
+    "contents": ("shake", "drop", "press"),
+    "color": ("look",),
+    "shape": ("look", "grasp"),
+}
 
 
 @dataclass(frozen=True)
@@ -117,11 +122,18 @@ def _ramp(t: np.ndarray, start: float, end: float) -> np.ndarray:
     return x * x * (3 - 2 * x)
 
 
-def effort(behavior: str, obj: SyntheticObject, rng: np.random.Generator, noise: float = 1.0) -> tuple[np.ndarray, dict, dict]:
+def effort(
+    behavior: str, obj: SyntheticObject, rng: np.random.Generator, noise: float = 1.0
+) -> tuple[np.ndarray, dict, dict]:
     """Time, effort per joint (N m) and position per joint (rad) of one trial."""
     t = np.arange(int(BEHAVIORS[behavior][0] * EFFORT_RATE)) / EFFORT_RATE
     load = 9.81 * obj.mass  # N on the arm
-    e = {"shoulder": np.full_like(t, 2.0), "elbow": np.full_like(t, 1.0), "wrist": np.full_like(t, 0.3), "gripper": np.zeros_like(t)}
+    e = {
+        "shoulder": np.full_like(t, 2.0),
+        "elbow": np.full_like(t, 1.0),
+        "wrist": np.full_like(t, 0.3),
+        "gripper": np.zeros_like(t),
+    }
     lifting = _ramp(t, 0.5, 1.5)
     if behavior == "grasp":
         contact = 1.0 + (0.055 - obj.size) * 40  # a wider object is touched sooner
@@ -230,7 +242,16 @@ def write_effort(path: Path, t: np.ndarray, efforts: dict, positions: dict) -> N
     path.write_text(",".join(columns) + "\n" + "".join(",".join(f"{v:.6f}" for v in row) + "\n" for row in table))
 
 
-def write_trial(folder: Path, behavior: str, obj: SyntheticObject, rng: np.random.Generator, sample_rate: int, image_size: int, cloud_points: int, noise: float) -> None:
+def write_trial(
+    folder: Path,
+    behavior: str,
+    obj: SyntheticObject,
+    rng: np.random.Generator,
+    sample_rate: int,
+    image_size: int,
+    cloud_points: int,
+    noise: float,
+) -> None:
     folder.mkdir(parents=True)
     for name in BEHAVIORS[behavior][3]:
         if name == "image.png":
@@ -240,7 +261,11 @@ def write_trial(folder: Path, behavior: str, obj: SyntheticObject, rng: np.rando
         elif name == "effort.csv":
             write_effort(folder / name, *effort(behavior, obj, rng, noise))
         else:
-            wavfile.write(folder / name, sample_rate, np.rint(audio(behavior, obj, rng, sample_rate, noise) * 32767).astype(np.int16))
+            wavfile.write(
+                folder / name,
+                sample_rate,
+                np.rint(audio(behavior, obj, rng, sample_rate, noise) * 32767).astype(np.int16),
+            )
 
 
 def _labels(objects: list[SyntheticObject], rng: np.random.Generator) -> str:
@@ -289,10 +314,22 @@ def generate(
             for b, behavior in enumerate(BEHAVIORS):
                 for k in range(1, trials + 1):
                     rng = np.random.default_rng([seed, 1, i, b, k])
-                    write_trial(tmp / obj.name / behavior / f"trial_{k}", behavior, obj, rng, sample_rate, image_size, cloud_points, noise)
+                    write_trial(
+                        tmp / obj.name / behavior / f"trial_{k}",
+                        behavior,
+                        obj,
+                        rng,
+                        sample_rate,
+                        image_size,
+                        cloud_points,
+                        noise,
+                    )
         (tmp / "objects.csv").write_text("object,split\n" + "".join(f"{o.name},{o.split}\n" for o in objects))
         (tmp / "labels.csv").write_text(_labels(objects, np.random.default_rng([seed, 2])))
         (tmp / "behavior_annotations.csv").write_text(_annotations(np.random.default_rng([seed, 3])))
-        spec = {"initial_state": "table", "behaviors": {b: {"seconds": s, "from": f, "to": t} for b, (s, f, t, _) in BEHAVIORS.items()}}
+        spec = {
+            "initial_state": "table",
+            "behaviors": {b: {"seconds": s, "from": f, "to": t} for b, (s, f, t, _) in BEHAVIORS.items()},
+        }
         (tmp / "behaviors.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
     return objects

@@ -41,8 +41,6 @@ ARTIFACTS = "mlruns"
 # Tags read by MLflow's UI (the git commit column) and ours.
 GIT_COMMIT_TAG = "mlflow.source.git.commit"
 PARENT_TAG = "mlflow.parentRunId"
-# Without it MLflow 3's UI opens the experiment on its GenAI (traces) pages, not the runs.
-EXPERIMENT_TAGS = {"mlflow.experimentKind": "custom_model_development"}
 # Metric and param names MLflow accepts; anything else (the '+' of ba+lex) becomes '_'.
 _NOT_A_NAME = re.compile(r"[^\w.\- :/]")
 MAX_PARAM_LENGTH = 6000
@@ -103,12 +101,12 @@ def enabled() -> bool:
     return os.environ.get(SWITCH, "1").strip().lower() not in ("0", "false", "no", "off", "")
 
 
-def repository_root(start: Path | None = None) -> Path:
+def repository_root() -> Path:
     """DVC_ROOT when DVC runs the stage, else the nearest folder holding dvc.yaml, else
     the working directory."""
     if os.environ.get("DVC_ROOT"):
         return Path(os.environ["DVC_ROOT"]).resolve()
-    here = (start or Path.cwd()).resolve()
+    here = Path.cwd().resolve()
     return next((p for p in (here, *here.parents) if (p / "dvc.yaml").is_file()), here)
 
 
@@ -168,7 +166,7 @@ def git_commit(root: Path) -> str | None:
         result = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10)
     except (OSError, subprocess.SubprocessError):
         return None
-    return result.stdout.strip() or None if result.returncode == 0 else None
+    return (result.stdout.strip() or None) if result.returncode == 0 else None
 
 
 def _one_line(exc: BaseException) -> str:
@@ -291,7 +289,7 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
     experiment = client.get_experiment_by_name(EXPERIMENT)
     if experiment is None:
         with contextlib.suppress(Exception):  # another process may create it first
-            client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root), tags=EXPERIMENT_TAGS)
+            client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root))
         experiment = client.get_experiment_by_name(EXPERIMENT)
     dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
     run_name = dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
@@ -345,6 +343,27 @@ def log(record: Tracked, params: Mapping | None = None, root: str | Path | None 
         for child in record.nested:
             run.nested(*child)
         return run.run_id if run.active else None
+
+
+def experiment_id(uri: str | None = None) -> str | None:
+    """The id of the pipeline's experiment in the store, None when nothing is tracked yet."""
+    uri = uri or tracking_uri()
+    if uri.startswith("sqlite:///") and not Path(uri.removeprefix("sqlite:///")).is_file():
+        return None
+    try:
+        from mlflow import MlflowClient
+
+        _quiet_store_logs()
+        experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
+    except Exception:  # noqa: BLE001 - only a link to print
+        return None
+    return experiment.experiment_id if experiment else None
+
+
+def runs_page(experiment_id: str) -> str:
+    """The UI's page of an experiment's runs: MLflow 3 opens on its GenAI (traces) pages
+    unless told the workflow is model training."""
+    return f"#/experiments/{experiment_id}/runs?workflowType=machine_learning"
 
 
 def ui_command(uri: str | None = None, port: int = 5000) -> tuple[list[str], dict[str, str]]:

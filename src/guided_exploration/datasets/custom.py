@@ -131,7 +131,7 @@ def read_behaviors(path: Path, behaviors: list[str]) -> dict:
         raise DataError(path, "expected a mapping with a 'behaviors' mapping")
     unknown = sorted(set(spec["behaviors"]) - set(behaviors))
     if unknown:
-        raise DataError(path, f"behavior {unknown[0]!r} has no contexts/ file")
+        raise DataError(path, f"behavior {unknown[0]!r} has no observations in the dataset")
     missing = sorted(set(behaviors) - set(spec["behaviors"]))
     if missing:
         raise DataError(path, f"behavior {missing[0]!r} of contexts/ is not described")

@@ -37,8 +37,17 @@ def extractor_params(config: dict, name: str) -> dict[str, dict]:
     modalities = config.get("modalities") or list(extractors.EXTRACTORS)
     unknown = [m for m in modalities if m not in extractors.EXTRACTORS]
     if unknown:
-        raise DataError("params.yaml", f"{where}.modalities: unknown modality {unknown[0]!r}; known: {', '.join(extractors.EXTRACTORS)}")
+        raise DataError(
+            "params.yaml",
+            f"{where}.modalities: unknown modality {unknown[0]!r}; known: {', '.join(extractors.EXTRACTORS)}",
+        )
     given = config.get("extractors") or {}
+    stray = sorted(set(given) - set(extractors.EXTRACTORS))
+    if stray:
+        raise DataError(
+            "params.yaml",
+            f"{where}.extractors: unknown modality {stray[0]!r}; known: {', '.join(extractors.EXTRACTORS)}",
+        )
     chosen = {}
     for modality in modalities:
         function = extractors.EXTRACTORS[modality].function
@@ -46,7 +55,10 @@ def extractor_params(config: dict, name: str) -> dict[str, dict]:
         section = given.get(modality) or {}
         bad = sorted(set(section) - set(accepted))
         if bad:
-            raise DataError("params.yaml", f"{where}.extractors.{modality}: unknown parameter {bad[0]!r}; known: {', '.join(accepted)}")
+            raise DataError(
+                "params.yaml",
+                f"{where}.extractors.{modality}: unknown parameter {bad[0]!r}; known: {', '.join(accepted)}",
+            )
         chosen[modality] = {**extractors.EXTRACTORS[modality].defaults(), **section}
     return chosen
 
@@ -81,7 +93,9 @@ def scan(root: Path, names: list[str], modalities: list[str]) -> tuple[Recording
     return recordings, skipped, behaviors
 
 
-def _scan_trial(folder: Path, behavior: str, obj: int, trial: int, modalities: list[str], recordings: Recordings, skipped: Counter) -> None:
+def _scan_trial(
+    folder: Path, behavior: str, obj: int, trial: int, modalities: list[str], recordings: Recordings, skipped: Counter
+) -> None:
     for path in sorted(p for p in folder.iterdir() if not p.name.startswith(".")):
         chosen = [m for m in extractors.FILES.get(path.name, ()) if m in modalities]
         if not chosen:
@@ -115,12 +129,19 @@ def extract(recordings: Recordings, params: dict[str, dict]) -> tuple[dict[str, 
     params = dict(params)
     for modality, values in params.items():
         infer = extractors.EXTRACTORS[modality].infer
-        files = [t[k] for (_, m), by in sorted(recordings.items()) if m == modality for t in by.values() for k in sorted(t)]
+        files = [
+            t[k] for (_, m), by in sorted(recordings.items()) if m == modality for t in by.values() for k in sorted(t)
+        ]
         if infer and files and any(v is None for v in values.values()):
             inferred = infer(files[0])
             params[modality] = {k: (inferred.get(k, v) if v is None else v) for k, v in values.items()}
     observations = {}
-    jobs = [(key, obj, k, path) for key, by in sorted(recordings.items()) for obj, t in sorted(by.items()) for k, path in sorted(t.items())]
+    jobs = [
+        (key, obj, k, path)
+        for key, by in sorted(recordings.items())
+        for obj, t in sorted(by.items())
+        for k, path in sorted(t.items())
+    ]
     rows: dict[tuple[str, str], list] = defaultdict(list)
     for (behavior, modality), obj, k, path in progress(jobs, desc="extract", unit="file"):
         start = time.perf_counter()
@@ -152,7 +173,9 @@ def read(root: Path, config: dict, name: str = "raw") -> Dataset:
     index = dict(zip(names, objects["object"]))
     recordings, skipped, behavior_folders = scan(root, names, list(params))
     if not recordings:
-        raise DataError(root, f"no recordings of the modalities {', '.join(params)} found in <object>/<behavior>/trial_<k>/")
+        raise DataError(
+            root, f"no recordings of the modalities {', '.join(params)} found in <object>/<behavior>/trial_<k>/"
+        )
     check_complete(root, recordings, names)
     for file_name, count in sorted(skipped.items()):
         log.info("%s: skipped %d file(s) named %s (no selected modality reads them)", root, count, file_name)
@@ -185,7 +208,7 @@ def read(root: Path, config: dict, name: str = "raw") -> Dataset:
         predicate_types={p: types[p] for p in labels["predicate"].unique() if p in types},
         behavior_marks=marks,
         notes={
-            "n_label_rows": int(len(votes)),
+            "n_label_rows": len(votes),
             "n_extracted": {m: len(s) for m, s in seconds.items()},
             "n_skipped_files": dict(sorted(skipped.items())),
         },

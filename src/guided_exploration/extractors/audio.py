@@ -51,6 +51,9 @@ def extract(path: Path, n_fft: int = 128, time_bins: int = 10, sample_rate: int 
     _, _, spectrum = stft(samples, fs=rate, window=window, nperseg=n_fft)
     magnitude = np.abs(spectrum) * window.sum()  # undo scipy's scaling: the plain |DFT| of each frame
     if magnitude.shape[1] < time_bins:
-        raise DataError(path, f"recording of {len(samples)} samples gives {magnitude.shape[1]} DFT frames, fewer than time_bins = {time_bins}")
+        raise DataError(
+            path,
+            f"recording of {len(samples)} samples gives {magnitude.shape[1]} DFT frames, fewer than time_bins = {time_bins}",
+        )
     spans = np.array_split(magnitude, time_bins, axis=1)
     return np.stack([span.mean(axis=1) for span in spans]).reshape(-1)

@@ -24,7 +24,10 @@ def read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     try:
         with Image.open(path) as image:
             if image.mode not in MODES:
-                raise DataError(path, f"image mode {image.mode!r} is not supported: save it as 8-bit RGB or RGBA ({', '.join(MODES)})")
+                raise DataError(
+                    path,
+                    f"image mode {image.mode!r} is not supported: save it as 8-bit RGB or RGBA ({', '.join(MODES)})",
+                )
             image.load()
             if image.mode == "P":
                 image = image.convert("RGBA")

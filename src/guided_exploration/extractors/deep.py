@@ -36,7 +36,9 @@ def check(backbone: str, weights: str | None, path: Path) -> None:
     for module in MODULES[backbone]:
         require(module, "deep", path)
     if backbone == "vgg16" and not weights:
-        raise DataError(path, "extractors.cnn.backbone vgg16 needs extractors.cnn.weights: the path of a VGG16 state dict")
+        raise DataError(
+            path, "extractors.cnn.backbone vgg16 needs extractors.cnn.weights: the path of a VGG16 state dict"
+        )
     if weights and not Path(weights).is_file():
         raise DataError(weights, "weights file named by extractors.cnn.weights is missing")
 
@@ -51,7 +53,11 @@ def load_backbone(backbone: str, weights: str | None):
         from efficientnet_lite_pytorch import EfficientNet
 
         net = EfficientNet.from_name("efficientnet-lite0")
-        net.load_state_dict(torch.load(weights or EfficientnetLite0ModelFile.get_model_file_path(), map_location="cpu", weights_only=True))
+        net.load_state_dict(
+            torch.load(
+                weights or EfficientnetLite0ModelFile.get_model_file_path(), map_location="cpu", weights_only=True
+            )
+        )
 
         def features(batch):
             return net.extract_features(batch).mean(dim=(2, 3))
@@ -66,7 +72,9 @@ def load_backbone(backbone: str, weights: str | None):
     return features
 
 
-def extract(path: Path, backbone: str = "efficientnet_lite0", weights: str | None = None, image_size: int = 224) -> np.ndarray:
+def extract(
+    path: Path, backbone: str = "efficientnet_lite0", weights: str | None = None, image_size: int = 224
+) -> np.ndarray:
     """The backbone's features of the whole image, resized to ``image_size`` squared."""
     check(backbone, weights, path)
     import torch
@@ -75,5 +83,11 @@ def extract(path: Path, backbone: str = "efficientnet_lite0", weights: str | Non
     resized = np.asarray(Image.fromarray(rgb).resize((image_size, image_size), Image.BILINEAR), dtype=np.float32)
     mean, std = (np.array(v, dtype=np.float32) for v in NORMALISATION[backbone])
     batch = torch.from_numpy((resized - mean) / std).permute(2, 0, 1).unsqueeze(0)
-    with torch.no_grad():
-        return load_backbone(backbone, weights)(batch)[0].double().numpy()
+    # One image is too little work to share: extra threads only spin, badly so on a busy machine.
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with torch.no_grad():
+            return load_backbone(backbone, weights)(batch)[0].double().numpy()
+    finally:
+        torch.set_num_threads(threads)

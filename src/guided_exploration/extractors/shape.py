@@ -66,7 +66,9 @@ def check_pcd(path: Path) -> tuple[int, np.ndarray]:
         rows = [line.split() for line in data.splitlines() if line.strip()]
         complete = sum(len(row) == sum(counts) for row in rows)
         if complete < points or len(rows) != complete:
-            raise DataError(path, f"truncated PCD: the header declares {points} points, the data holds {complete} complete rows")
+            raise DataError(
+                path, f"truncated PCD: the header declares {points} points, the data holds {complete} complete rows"
+            )
     elif kind == "binary":
         needed = points * sum(s * c for s, c in zip(sizes, counts))
         if len(data) < needed:
