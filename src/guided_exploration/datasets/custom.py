@@ -154,8 +154,9 @@ def read(root: Path, config: dict, name: str = "custom") -> Dataset:
     labels = majority_labels(votes)
     marks_path = root / "behavior_annotations.csv"
     marks = read_behavior_marks(marks_path, set(labels["predicate"]), behavior_names) if marks_path.is_file() else None
-    return Dataset(
-        name=name,
+    return Dataset.configured(
+        name,
+        config,
         objects=objects,
         observations=observations,
         behaviors=behaviors,
@@ -164,8 +165,4 @@ def read(root: Path, config: dict, name: str = "custom") -> Dataset:
         behavior_marks=marks,
         notes={"n_label_rows": int(len(votes))},
         initial_state=initial,
-        max_uses=int(config.get("max_uses", 5)),
-        excluded_contexts=list(config.get("exclude_contexts", [])),
-        min_examples=int(config.get("min_examples", 2)),
-        min_annotator_kappa=float(config.get("min_annotator_kappa", 0.4)),
     )

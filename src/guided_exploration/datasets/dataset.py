@@ -67,6 +67,20 @@ class Dataset:
     min_annotator_kappa: float = 0.4
     notes: dict = field(default_factory=dict)
 
+    @classmethod
+    def configured(cls, name: str, config: dict, default_max_uses: int = 5, **tables) -> Dataset:
+        """A Dataset with the protocol settings every layout takes from its config: the use
+        cap, the excluded contexts and the thresholds for known/test predicates and
+        for keeping behavior annotators."""
+        return cls(
+            name=name,
+            max_uses=int(config.get("max_uses") or default_max_uses),
+            excluded_contexts=list(config.get("exclude_contexts") or []),
+            min_examples=int(config.get("min_examples", 2)),
+            min_annotator_kappa=float(config.get("min_annotator_kappa", 0.4)),
+            **tables,
+        )
+
     # derived tables -----------------------------------------------------------------
     @property
     def contexts(self) -> pd.DataFrame:

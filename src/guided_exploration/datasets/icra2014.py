@@ -74,8 +74,10 @@ def read(raw: Path, config: dict, name: str = "icra2014") -> Dataset:
     behaviors, transitions, initial = behaviors_from_config(config)
     observations = read_observations(root / "sensorimotor_features", objects, list(behaviors["behavior"]))
     labels, types = labels_from_names(objects, config["predicate_types"])
-    return Dataset(
-        name=name,
+    return Dataset.configured(
+        name,
+        config,
+        default_max_uses=1,
         objects=objects,
         observations=observations,
         behaviors=behaviors,
@@ -83,7 +85,4 @@ def read(raw: Path, config: dict, name: str = "icra2014") -> Dataset:
         labels=labels,
         predicate_types=types,
         initial_state=initial,
-        max_uses=int(config.get("max_uses", 1)),
-        excluded_contexts=list(config.get("exclude_contexts", [])),
-        min_examples=int(config.get("min_examples", 2)),
     )

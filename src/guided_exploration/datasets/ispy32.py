@@ -150,8 +150,9 @@ def read(raw: Path, config: dict, name: str = "ispy32") -> Dataset:
     votes = read_label_votes(raw / ANNOTATIONS / "sparse_annotation_format.csv", set(objects["object"]))
     labels = majority_labels(votes)
     marks = read_behavior_marks(raw / ANNOTATIONS / "behavior_annotations.csv", set(labels["predicate"]), names)
-    return Dataset(
-        name=name,
+    return Dataset.configured(
+        name,
+        config,
         objects=objects,
         observations=observations,
         behaviors=behaviors,
@@ -160,8 +161,4 @@ def read(raw: Path, config: dict, name: str = "ispy32") -> Dataset:
         label_votes=votes,
         behavior_marks=marks,
         initial_state=initial,
-        max_uses=int(config.get("max_uses", 5)),
-        excluded_contexts=list(config.get("exclude_contexts", [])),
-        min_examples=int(config.get("min_examples", 2)),
-        min_annotator_kappa=float(config.get("min_annotator_kappa", 0.4)),
     )

@@ -197,9 +197,11 @@ def read(root: Path, config: dict, name: str = "raw") -> Dataset:
         marks = read_behavior_marks(marks_path, set(labels["predicate"]), sorted(behavior_folders))
         marks = marks[marks["behavior"].isin(behavior_names)].reset_index(drop=True)
     types = {word: kind for kind, words in (config.get("predicate_types") or {}).items() for word in words}
-    max_uses = config.get("max_uses") or min(int(obs.trials.max()) for obs in observations.values())
-    return Dataset(
-        name=name,
+    return Dataset.configured(
+        name,
+        config,
+        # Without a cap in the config, a behavior can be used as often as every object has trials.
+        default_max_uses=min(int(obs.trials.max()) for obs in observations.values()),
         objects=objects,
         observations=observations,
         behaviors=behaviors,
@@ -213,8 +215,4 @@ def read(root: Path, config: dict, name: str = "raw") -> Dataset:
             "n_skipped_files": dict(sorted(skipped.items())),
         },
         initial_state=initial,
-        max_uses=int(max_uses),
-        excluded_contexts=list(config.get("exclude_contexts", [])),
-        min_examples=int(config.get("min_examples", 2)),
-        min_annotator_kappa=float(config.get("min_annotator_kappa", 0.4)),
     )
