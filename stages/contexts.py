@@ -10,7 +10,6 @@ from _common import params, run
 
 from guided_exploration import experiments
 from guided_exploration.tracking import Tracked
-from guided_exploration.exp2 import n_jobs
 from guided_exploration.io import atomic_dir, write_json, write_parquet
 
 
@@ -18,7 +17,7 @@ def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("experiment")
     experiment = experiments.load(parser.parse_args().experiment, params())
-    tables = experiment.contexts(n_jobs())
+    tables = experiment.contexts(experiment.jobs)
     with atomic_dir(experiment.out / "contexts") as out:
         for name, table in tables.items():
             write_parquet(table, out / f"{name}.parquet")

@@ -8,7 +8,6 @@ from _common import params, run
 
 from guided_exploration import experiments
 from guided_exploration.tracking import Tracked
-from guided_exploration.exp2 import n_jobs
 from guided_exploration.io import atomic_dir, write_parquet
 
 
@@ -17,7 +16,7 @@ def main() -> Tracked:
     parser.add_argument("experiment")
     experiment = experiments.load(parser.parse_args().experiment, params())
     tables = experiments.read_tables(experiment.out / "contexts")
-    decided = experiment.evaluate(tables, pd.read_parquet(experiment.out / "policies.parquet"), n_jobs())
+    decided = experiment.evaluate(tables, pd.read_parquet(experiment.out / "policies.parquet"), experiment.jobs)
     scores = experiment.scores(decided)
     with atomic_dir(experiment.out / "results") as out:
         write_parquet(decided, out / "decisions.parquet")

@@ -9,7 +9,7 @@ from _common import params, run
 
 from guided_exploration import experiments
 from guided_exploration.tracking import Tracked
-from guided_exploration.exp2 import check_protocol, n_jobs
+from guided_exploration.exp2 import check_protocol
 from guided_exploration.io import write_parquet
 
 
@@ -22,7 +22,7 @@ def main() -> Tracked:
         p = config["protocol"][name]
         check_protocol(p["budgets"], p["repetitions"], p["n_walks"])
     experiment = experiments.load(name, config)
-    policies = experiment.policies(experiments.read_tables(experiment.out / "surrogate"), n_jobs())
+    policies = experiment.policies(experiments.read_tables(experiment.out / "surrogate"), experiment.jobs)
     write_parquet(policies, experiment.out / "policies.parquet")
     print(f"{experiment.name}: {len(policies)} policies")
     record = Tracked(f"policies@{experiment.name}", experiment.dataset_name, {"n_policies": len(policies)})

@@ -13,3 +13,5 @@ exp2:
   repetitions: 5
   n_walks: 100
   predicates: null
+  # A small workload: one process beats starting worker processes in every stage.
+  jobs: 1

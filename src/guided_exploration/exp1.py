@@ -142,7 +142,7 @@ def behavior_value_table(
     ``guided[<name>]``), ``oracle`` from q's test kappas, ``random`` equal values."""
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
     rows = []
-    for run, part in weights.groupby("run"):
+    for run, part in progress(weights.groupby("run"), total=setup.runs, desc="surrogate values"):
         explored = part[part["objects"] == "explored"].pivot(index="predicate", columns="context", values="weight")
         test = part[part["objects"] == "test"].pivot(index="predicate", columns="context", values="weight")
         for q in setup.predicates:
@@ -187,7 +187,8 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
     explored = weights[weights["objects"] == "explored"].set_index(["run", "predicate", "context"])["weight"].sort_index()
     table = means.set_index(["run", "predicate", "context", "object"])["mean"].sort_index()
     frames = []
-    for (run, q), part in policies.groupby(["run", "predicate"], sort=False):
+    groups = policies.groupby(["run", "predicate"], sort=False)
+    for (run, q), part in progress(groups, total=groups.ngroups, desc="exp1 decisions"):
         w = explored.loc[(run, q)].reindex(contexts).to_numpy()
         g = table.loc[(run, q)].unstack("object").reindex(contexts)
         objects = g.columns.to_numpy()

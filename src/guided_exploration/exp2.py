@@ -22,9 +22,10 @@ from .reliability import label_vector, reliability_weights
 from .surrogate import ESTIMATORS, VALUES, SurrogateInputs, behavior_values, behavior_weights, make_estimator
 
 
-def n_jobs() -> int:
-    """Worker processes: GUIDED_EXPLORATION_JOBS, else every core. Results do not depend on it."""
-    return int(os.environ.get("GUIDED_EXPLORATION_JOBS", os.cpu_count() or 1))
+def n_jobs(configured: int | None = None) -> int:
+    """Worker processes: GUIDED_EXPLORATION_JOBS, else ``configured`` (a protocol's
+    ``jobs``), else every core. Results do not depend on it."""
+    return int(os.environ.get("GUIDED_EXPLORATION_JOBS") or configured or os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)
@@ -133,7 +134,7 @@ def surrogate_values(
     )
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
     context_rows, behavior_rows = [], []
-    for name in estimators:
+    for name in progress(estimators, desc="surrogate estimators"):
         params = {"k": k} if name in ("lex", "ba+lex") else {}
         for q in setup.test:
             inputs = SurrogateInputs(

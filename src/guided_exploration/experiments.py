@@ -35,6 +35,8 @@ class Experiment:
         self.ds = datasets.load(PROCESSED / self.dataset_name)
         self.spec = ClassifierSpec.from_params(self.config["classifier"])
         self.seed = int(params["seed"])
+        # Worker processes (results do not depend on them): the protocol's `jobs` or every core.
+        self.jobs = exp2.n_jobs(self.config.get("jobs"))
         self.out = PROCESSED / name
         self.reports = Path("reports") / name
 
