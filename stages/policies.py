@@ -4,7 +4,6 @@ behaviors per method, run, predicate and N)."""
 
 import argparse
 
-import pandas as pd
 from _common import params, run
 
 from guided_exploration import experiments

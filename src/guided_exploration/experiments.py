@@ -5,10 +5,8 @@ that the same DVC stages (contexts, surrogate, policies, evaluate, report) run b
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 from scipy.spatial.distance import pdist, squareform
 
@@ -17,7 +15,6 @@ from .classifiers import ClassifierSpec
 from .errors import DataError
 from .structure import mantel
 
-log = logging.getLogger(__name__)
 PROCESSED = Path("data/processed")
 
 
