@@ -129,7 +129,8 @@ stages:
       cmd: python stages/report.py ${key}
       deps:
         - stages/report.py
-        - src/guided_exploration/figures.py
+        - stages/_common.py
+        - src/guided_exploration
         - data/processed/${key}/results
       params:
         - estimator.value
@@ -145,6 +146,24 @@ stages:
       plots:
         - reports/${key}/series.csv:
             cache: false
+
+  claims:
+    cmd: python stages/claims.py
+    deps:
+      - stages/claims.py
+      - stages/_common.py
+      - src/guided_exploration/claims.py
+      - src/guided_exploration/stats.py
+      - reports/exp1/summary.json
+      - reports/exp2/summary.json
+    params:
+      - protocol
+    outs:
+      - reports/claims.md:
+          cache: false
+    metrics:
+      - reports/claims.json:
+          cache: false
 
   synthesize:
     cmd: python stages/synthesize.py

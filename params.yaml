@@ -149,6 +149,7 @@ protocol:
     repetitions: 100
     n_walks: 100
     predicates: null
+    bands: ci
   exp1:
     classifier:
       kernel: rbf
@@ -158,10 +159,12 @@ protocol:
     dataset: icra2014
     runs: 75
     n_explored: 12
+    explored_sampling: stratified
     behavior_counts: null
     k: 7
     predicates: null
     kappa_threshold: 0.95
+    bands: ci
     figure3_embeddings:
       minilm:
         backend: minilm

@@ -18,7 +18,7 @@ def main() -> Tracked:
     experiment = experiments.load(parser.parse_args().experiment, params())
     metrics, extra, summary = experiment.report(pd.read_parquet(experiment.out / "results" / "per_predicate.parquet"))
     write_json(metrics, experiment.reports / "metrics.json")
-    write_json({k: v for k, v in extra.items() if isinstance(v, dict)}, experiment.reports / "summary.json")
+    write_json({k: v for k, v in extra.items() if isinstance(v, dict | list)}, experiment.reports / "summary.json")
     with atomic_file(experiment.reports / "series.csv") as handle:
         extra["series"].to_csv(handle, index=False)
     write_text(summary, experiment.reports / "summary.md")

@@ -71,15 +71,63 @@ def test_every_method_draws_n_distinct_behaviors(protocol):
     chosen = policies["behaviors"].str.split(",")
     assert (chosen.map(len) == policies["n_behaviors"]).all()
     assert (chosen.map(lambda b: len(set(b))) == policies["n_behaviors"]).all()
-    assert set(policies["method"]) == {"guided", "random", "oracle"}
+    assert set(policies["method"]) == {"guided", "random", "oracle", "oracle_upper"}
 
 
 def test_oracle_is_never_below_random_on_average(protocol):
     per_predicate = protocol[4]
     mean = per_predicate.groupby("method")["kappa"].mean()
     assert mean["oracle"] >= mean["random"]
-    at_all = per_predicate[per_predicate["n_behaviors"] == 11].groupby("method")["kappa"].mean()
+    at_all = per_predicate[(per_predicate["n_behaviors"] == 11) & (per_predicate["method"] != "majority")].groupby("method")["kappa"].mean()
     assert at_all.max() - at_all.min() < 1e-12  # with every behavior, every method is the same classifier
+
+
+def test_majority_scores_no_skill(protocol):
+    """The majority row predicts one class for every test object: Cohen's kappa 0."""
+    per_predicate = protocol[4]
+    majority = per_predicate[per_predicate["method"] == "majority"]
+    assert len(majority) == 11 * 10
+    assert np.allclose(majority["kappa"], 0.0)
+    assert (majority["kappa_reference"] > 0.5).all()  # the authors' formula still rewards "no"
+
+
+def test_stratified_draws_teach_every_held_out_word(icra2014):
+    """Stratified sampling always leaves >= 2 positives and >= 2 negatives of every word
+    among the explored objects; random sampling does not, and its draws are the
+    stratified ones whenever the first draw already qualifies."""
+    runs = 40
+    stratified = exp1.Setup.of(icra2014, runs=runs, n_explored=12, seed=0)
+    plain = exp1.Setup.of(icra2014, runs=runs, n_explored=12, seed=0, sampling="random")
+    labels = icra2014.labels.pivot(index="object", columns="predicate", values="label")
+    short = 0
+    for run in range(runs):
+        explored, rest, rejected = stratified.draw(run)
+        positives = (labels.loc[explored] > 0).sum()
+        assert (positives >= 2).all() and ((12 - positives) >= 2).all(), (run, positives.to_dict())
+        first = plain.split(run)[0]
+        if rejected == 0:
+            assert np.array_equal(first, explored)
+        positives = (labels.loc[first] > 0).sum()
+        short += int(((positives < 2) | (12 - positives < 2)).any())
+    assert short > 0
+    report = plain.sampling_report()
+    assert report["runs_with_a_word_below_2_2"] == short and report["rejected_draws"] == 0
+    assert stratified.sampling_report()["runs_with_a_word_below_2_2"] == 0
+
+
+def test_oracle_reads_only_the_explored_objects(protocol, poscos):
+    """The oracle's values come from q's weights on the explored objects; changing q's
+    kappas on the test objects changes oracle_upper only."""
+    setup, weights = protocol[0], protocol[1]
+    tampered = weights.copy()
+    test = tampered["objects"] == "test"
+    tampered.loc[test, "weight"] = 1.0 - tampered.loc[test, "weight"]
+    before = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, 7, 0.001, "paper")
+    after = exp1.behavior_value_table(setup, tampered, {"glove50": poscos}, 7, 0.001, "paper")
+    for method, same in (("oracle", True), ("oracle_upper", False), ("guided", True)):
+        a = before[before["method"] == method]["value"].to_numpy()
+        b = after[after["method"] == method]["value"].to_numpy()
+        assert np.array_equal(a, b) == same, method
 
 
 def test_identical_seeds_identical_results(icra2014, poscos, protocol):

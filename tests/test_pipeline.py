@@ -87,19 +87,27 @@ def test_quick_profile_through_dvc_exp_run(repo):
             assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
     assert "Running stage 'policies@exp2'" in result.stdout
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
-    assert sorted(metrics) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "random"])
-    for cells in metrics.values():
+    assert {"uniform", "lex", "ba", "ba+lex", "oracle", "random", "majority"} <= set(metrics)
+    for name, cells in metrics.items():
         assert sorted(cells) == ["108", "212", "316"]
         for cell in cells.values():
-            assert set(cell) == {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions"}
-            assert cell["n_predicates"] == 4 and cell["repetitions"] == 3
-            assert -1 <= cell["kappa"] <= 1 and cell["kappa_reference"] >= cell["kappa"] - 1e-9
+            assert {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions",
+                    "ci_low", "ci_high"} <= set(cell)
+            assert set(cell["vs_random" if name != "random" else "vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "p_holm", "wins", "ties", "losses"}
+            assert cell["n_predicates"] == 4 and cell["repetitions"] == (1 if name == "majority" else 3)
+            assert -1 <= cell["ci_low"] <= cell["kappa"] <= cell["ci_high"] <= 1
+            assert cell["kappa_reference"] >= cell["kappa"] - 1e-9
+    assert all(abs(c["kappa"]) < 1e-9 for c in metrics["majority"].values())
     exp1 = json.loads((repo / "reports" / "exp1" / "metrics.json").read_text())
-    assert sorted(exp1) == ["guided", "oracle", "random"]
+    assert sorted(exp1) == ["guided", "majority", "oracle", "oracle_upper", "random"]
     assert sorted(exp1["guided"], key=int) == [str(n) for n in range(1, 12)]
     assert set(exp1["random"]["1"]["by_type"]) == {"color", "weight", "contents"}
-    reach = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())["reach"]
-    assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == {"guided", "oracle", "random"}
+    assert set(exp1["guided"]["1"]["vs_random"]) >= {"diff", "p_holm", "wins"}
+    summary = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())
+    reach = summary["reach"]
+    assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)
+    assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
+    assert "| guided reaches kappa > 0.95" in (repo / "reports" / "claims.md").read_text()
     for figure in ("exp2_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
         assert (repo / "reports" / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()

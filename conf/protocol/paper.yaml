@@ -16,6 +16,9 @@ exp2:
   n_walks: 100
   # null: every test predicate; or a list of predicate names.
   predicates: null
+  # Figure bands: ci (95% bootstrap interval of the mean over predicates) or spread
+  # (the authors' error bar: the per-predicate std over repetitions, averaged).
+  bands: ci
 
 exp1:
   kind: count  # Exp 1: N distinct behaviors, equal costs, no preconditions
@@ -23,12 +26,16 @@ exp1:
   runs: 75
   # Objects explored per run (they give the known predicates' weights and train q).
   n_explored: 12
+  # stratified: redraw a run's explored objects until every held-out word has >= 2
+  # positives and >= 2 negatives among them; random: the first draw, whatever it holds.
+  explored_sampling: stratified
   # N = 1..|B| when null.
   behavior_counts: null
   # Eq. 3's k for this experiment.
   k: 7
   predicates: null
   kappa_threshold: 0.95
+  bands: ci
   # Figure 3: guided exploration with these embeddings too (skipped when not installed).
   figure3_embeddings:
     minilm: {backend: minilm, device: cpu}

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from . import kappa
+from . import kappa, scoring
 from .classifiers import ClassifierSpec, KernelCache
 from .datasets import Dataset
 from .decision import decide
@@ -31,7 +31,14 @@ from .reliability import label_vector, loo_kappa
 from .surrogate import SurrogateInputs, behavior_values, behavior_weights, make_estimator
 
 # A method is an estimator of behavior values; random draws behaviors uniformly.
-METHODS = {"guided": "lex", "oracle": "oracle", "random": None}
+# oracle: q's own weights on the run's explored objects (its training objects, full
+# exploration); oracle_upper: q's kappas on the test objects themselves (an upper bound
+# that reads the test objects, not a method); majority: no exploration, each test object
+# gets the majority label of the explored objects.
+METHODS = {"guided": "lex", "oracle": "oracle", "oracle_upper": "oracle", "random": None, "majority": None}
+SAMPLINGS = ("stratified", "random")
+MIN_EXAMPLES = 2
+MAX_DRAWS = 10000
 
 
 @dataclass(frozen=True)
@@ -42,9 +49,13 @@ class Setup:
     runs: int
     n_explored: int
     seed: int
+    sampling: str = "stratified"
 
     @classmethod
-    def of(cls, ds: Dataset, runs: int, n_explored: int, seed: int, predicates: list[str] | None = None) -> Setup:
+    def of(
+        cls, ds: Dataset, runs: int, n_explored: int, seed: int, predicates: list[str] | None = None,
+        sampling: str = "stratified",
+    ) -> Setup:
         names = list(ds.predicates["predicate"])
         if predicates:
             unknown = sorted(set(predicates) - set(names))
@@ -55,18 +66,53 @@ class Setup:
             raise DataError("params.yaml", f"protocol.exp1.n_explored must lie in 2..{len(ds.objects) - 1}, got {n_explored}")
         if runs < 1:
             raise DataError("params.yaml", f"protocol.exp1.runs must be >= 1, got {runs}")
+        if sampling not in SAMPLINGS:
+            raise DataError("params.yaml", f"protocol.exp1.explored_sampling must be one of {', '.join(SAMPLINGS)}, got {sampling!r}")
         contexts = ds.contexts[ds.contexts["enabled"]]
-        return cls(ds, names, contexts.set_index("context")["behavior"], runs, n_explored, seed)
+        return cls(ds, names, contexts.set_index("context")["behavior"], runs, n_explored, seed, sampling)
 
     @property
     def behaviors(self) -> list[str]:
         return list(self.ds.behaviors["behavior"])
 
     def split(self, run: int) -> tuple[np.ndarray, np.ndarray]:
-        """The run's explored objects (sampled from the run's own Generator) and the rest."""
+        """The run's explored objects and the rest (see :meth:`draw`)."""
+        explored, rest, _ = self.draw(run)
+        return explored, rest
+
+    def teachable(self, explored: np.ndarray) -> bool:
+        """Whether every predicate has >= 2 positive and >= 2 negative labels among
+        ``explored`` (the rule of Exp 2's known and test predicates)."""
+        labels = self.ds.labels[self.ds.labels["object"].isin(explored) & self.ds.labels["predicate"].isin(self.predicates)]
+        positives = labels.groupby("predicate")["label"].apply(lambda x: int((x > 0).sum())).reindex(self.predicates, fill_value=0)
+        negatives = len(explored) - positives
+        return bool(((positives >= MIN_EXAMPLES) & (negatives >= MIN_EXAMPLES)).all())
+
+    def draw(self, run: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """The run's explored objects, the rest, and how many draws were rejected. Each
+        run samples from its own Generator; ``stratified`` draws again (from the same
+        Generator) until every held-out word has >= 2 positives and >= 2 negatives among
+        the explored objects, ``random`` keeps the first draw."""
         objects = self.ds.objects["object"].to_numpy()
-        explored = np.sort(task_rng(self.seed, "exp1-explored", run).choice(objects, self.n_explored, replace=False))
-        return explored, np.setdiff1d(objects, explored)
+        rng = task_rng(self.seed, "exp1-explored", run)
+        for rejected in range(MAX_DRAWS):
+            explored = np.sort(rng.choice(objects, self.n_explored, replace=False))
+            if self.sampling == "random" or self.teachable(explored):
+                return explored, np.setdiff1d(objects, explored), rejected
+        raise DataError("params.yaml", f"protocol.exp1: no {self.n_explored} explored objects in {MAX_DRAWS} draws give every "
+                        f"predicate {MIN_EXAMPLES} positives and {MIN_EXAMPLES} negatives; use explored_sampling: random")
+
+    def sampling_report(self) -> dict:
+        """How the runs' explored objects were drawn: rejected draws, and under either
+        sampling how many runs leave some held-out word with too few examples."""
+        draws = [self.draw(run) for run in range(self.runs)]
+        return {
+            "explored_sampling": self.sampling,
+            "rejected_draws": int(sum(d[2] for d in draws)),
+            "runs_redrawn": int(sum(d[2] > 0 for d in draws)),
+            "runs_with_a_word_below_2_2": int(sum(not self.teachable(d[0]) for d in draws)),
+            "runs": self.runs,
+        }
 
 
 def _run_task(cubes: dict[str, np.ndarray], labels: dict[str, np.ndarray], n_explored: int, spec: ClassifierSpec):
@@ -139,7 +185,9 @@ def behavior_value_table(
 ) -> pd.DataFrame:
     """v(b) per (method, run, q): ``guided`` with each embedding in ``similarities`` (the
     first is the pipeline's own and is called plain ``guided``, the others
-    ``guided[<name>]``), ``oracle`` from q's test kappas, ``random`` equal values."""
+    ``guided[<name>]``), ``oracle`` from q's own weights on the explored objects (its
+    training objects), ``oracle_upper`` from q's kappas on the test objects (an upper
+    bound), ``random`` equal values."""
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
     rows = []
     for run, part in progress(weights.groupby("run"), total=setup.runs, desc="surrogate values"):
@@ -153,8 +201,9 @@ def behavior_value_table(
                 estimator = make_estimator("lex", k=k).fit(inputs)
                 label = "guided" if i == 0 else f"guided[{backend}]"
                 methods[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
-            oracle = make_estimator("oracle").fit(SurrogateInputs(setup.context_behavior, oracle_weights=test))
-            methods["oracle"] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
+            for method, own in (("oracle", explored), ("oracle_upper", test)):
+                oracle = make_estimator("oracle").fit(SurrogateInputs(setup.context_behavior, oracle_weights=own))
+                methods[method] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
             methods["random"] = pd.Series(1.0 / len(setup.behaviors), index=pd.Index(setup.behaviors, name="behavior"))
             for method, wb in methods.items():
                 v = behavior_values(wb, seconds, epsilon, value)
@@ -187,6 +236,7 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
     explored = weights[weights["objects"] == "explored"].set_index(["run", "predicate", "context"])["weight"].sort_index()
     table = means.set_index(["run", "predicate", "context", "object"])["mean"].sort_index()
     frames = []
+    explored_of: dict = {}
     groups = policies.groupby(["run", "predicate"], sort=False)
     for (run, q), part in progress(groups, total=groups.ngroups, desc="exp1 decisions"):
         w = explored.loc[(run, q)].reindex(contexts).to_numpy()
@@ -208,4 +258,19 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
                 }
             )
         )
+        if run not in explored_of:
+            explored_of[run] = setup.split(int(run))[0]
+        frames.append(_majority(setup, explored_of[run], int(run), q, objects, truth, sorted(part["n_behaviors"].unique())))
     return pd.concat(frames, ignore_index=True)
+
+
+def _majority(setup: Setup, explored: np.ndarray, run: int, q: str, objects: np.ndarray, truth: np.ndarray, counts: list[int]) -> pd.DataFrame:
+    """``majority`` rows: every test object gets the majority label of the run's explored
+    objects (a tie is negative), the same at every N."""
+    labels = label_vector(setup.ds, q, explored)
+    decided = scoring.majority_decisions(labels, np.ones((1, len(labels)), dtype=bool))[0]
+    n = len(objects)
+    return pd.DataFrame({
+        "method": "majority", "run": run, "predicate": q, "n_behaviors": np.repeat(np.asarray(counts, dtype=int), n),
+        "object": np.tile(objects, len(counts)), "decision": np.int8(decided), "label": np.tile(truth, len(counts)),
+    })

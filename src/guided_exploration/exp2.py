@@ -263,6 +263,27 @@ def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: i
                 decision=decided.reshape(-1), label=truth
             )
         )
+    frames.append(majority(setup, sorted(policies["budget"].unique())))
+    table = pd.concat(frames, ignore_index=True)
+    for column in ("estimator", "predicate"):
+        table[column] = table[column].astype(str)
+    return table
+
+
+def majority(setup: Setup, budgets: list[float]) -> pd.DataFrame:
+    """The ``majority`` rows: each held-out object of O_U decided by the majority label of
+    the other 15 (no exploration, so the same at every budget; one repetition)."""
+    n = len(setup.unexplored)
+    folds = ~np.eye(n, dtype=bool)
+    frames = []
+    for q in setup.test:
+        labels = label_vector(setup.ds, q, setup.unexplored)
+        decided = scoring.majority_decisions(labels, folds)
+        for budget in budgets:
+            frames.append(pd.DataFrame({
+                "estimator": "majority", "budget": float(budget), "predicate": q, "repetition": np.int16(0),
+                "object": setup.unexplored.astype(np.int16), "decision": decided, "label": labels,
+            }))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -280,41 +301,47 @@ def per_predicate(per_repetition: pd.DataFrame) -> pd.DataFrame:
     return scoring.per_predicate(per_repetition, TRIAL[:3], "repetition")
 
 
-def summary(predicates: pd.DataFrame) -> dict:
+def summary(predicates: pd.DataFrame, seed: int = 0, primary: str = "kappa") -> dict:
     """metrics.json from the :func:`per_predicate` table: {estimator: {budget: {kappa,
-    kappa_spread, kappa_reference, accuracy, f1, n_predicates, repetitions}}}."""
-    metrics: dict = {}
-    for (name, budget), group in predicates.groupby(["estimator", "budget"], observed=True, sort=False):
-        metrics.setdefault(str(name), {})[f"{budget:g}"] = scoring.cell(group)
-    return metrics
+    kappa_spread, kappa_reference, accuracy, f1, n_predicates, repetitions, primary,
+    ci_low, ci_high, vs_uniform, vs_random}}}: the interval is of the mean of the
+    ``primary`` metric over predicates, the comparisons pair the same predicates
+    (:func:`stats.table`)."""
+    return scoring.summary(predicates, ["estimator", "budget"], seed, primary)
 
 
 def plot_rows(metrics: dict) -> pd.DataFrame:
-    """The metrics as a long CSV series for DVC plots: estimator, budget, kappa, spread."""
+    """The metrics as a long CSV series for DVC plots: estimator, budget, the metrics,
+    the spread and the interval of the primary metric."""
     rows = [
-        {"estimator": name, "budget": float(budget), **{k: cell[k] for k in ("kappa", "kappa_spread", "kappa_reference")}}
+        {"estimator": name, "budget": float(budget), **{k: cell[k] for k in ("kappa", "kappa_reference", "kappa_spread", "kappa_reference_spread", "ci_low", "ci_high")}}
         for name, budgets in metrics.items()
         for budget, cell in budgets.items()
     ]
     return pd.DataFrame(rows)
 
 
-def summary_markdown(metrics: dict, value: str) -> str:
+def summary_markdown(metrics: dict, value: str, title: str = "Experiment 2") -> str:
     budgets = sorted({b for cells in metrics.values() for b in cells}, key=float)
-    head = "| estimator | " + " | ".join(f"{b} s: kappa (spread) / reference" for b in budgets) + " |"
+    any_cell = next(iter(next(iter(metrics.values())).values()))
+    primary = any_cell["primary"]
+    name = scoring.METRIC_NAMES[primary]
+    other = "kappa_reference" if primary == "kappa" else "kappa"
     lines = [
-        "# Experiment 2: Cohen's kappa by estimator and budget",
+        f"# {title}: {name} by estimator and budget",
         "",
-        f"Behavior values: `{value}`. kappa = Cohen's kappa averaged over predicates (spread: the",
-        "per-predicate std over repetitions, averaged); reference = the authors' formula",
-        "(acc - 1/n)/(1 - 1/n), only to compare with the published figure.",
+        f"Behavior values: `{value}`. Each cell: the mean over predicates of the per-predicate mean",
+        f"{name} [its 95% bootstrap interval over predicates] / the mean {scoring.METRIC_NAMES[other]}.",
+        "Cohen's kappa is the metric; the authors' formula (acc - 1/n)/(1 - 1/n) is what the",
+        "published figure plotted. `majority` predicts each fold's training majority (no skill);",
+        "`oracle_upper` reads the held-out object and is an upper bound, not a method.",
         "",
-        head,
+        "| estimator | " + " | ".join(f"{b} s" for b in budgets) + " |",
         "|---|" + "---|" * len(budgets),
     ]
-    for name, cells in metrics.items():
-        row = [f"{cells[b]['kappa']:.3f} ({cells[b]['kappa_spread']:.3f}) / {cells[b]['kappa_reference']:.3f}" for b in budgets]
-        lines.append(f"| {name} | " + " | ".join(row) + " |")
-    any_cell = next(iter(next(iter(metrics.values())).values()))
+    for estimator, cells in metrics.items():
+        row = [f"{cells[b][primary]:.3f} [{cells[b]['ci_low']:.3f}, {cells[b]['ci_high']:.3f}] / {cells[b][other]:.3f}" for b in budgets]
+        lines.append(f"| {estimator} | " + " | ".join(row) + " |")
+    lines += ["", *scoring.comparison_markdown(metrics, "estimator", budgets, " s")]
     lines += ["", f"{any_cell['n_predicates']} test predicates, {any_cell['repetitions']} repetitions."]
     return "\n".join(lines) + "\n"

@@ -10,12 +10,13 @@ from pathlib import Path
 import pandas as pd
 from scipy.spatial.distance import pdist, squareform
 
-from . import datasets, embeddings, exp1, exp2, figures, projection, scoring, similarity
+from . import claims, datasets, embeddings, exp1, exp2, figures, projection, scoring, similarity, stats
 from .classifiers import ClassifierSpec
 from .errors import DataError
 from .structure import mantel
 
 PROCESSED = Path("data/processed")
+FIDELITIES = ("paper", "authors")
 
 
 class Experiment:
@@ -36,6 +37,23 @@ class Experiment:
         self.jobs = exp2.n_jobs(self.config.get("jobs"))
         self.out = PROCESSED / name
         self.reports = Path("reports") / name
+        # The paper as written, or the authors' code path (README: fidelity modes); in the
+        # latter their formula is the primary metric, Cohen's kappa beside it.
+        self.fidelity = self.config.get("fidelity", "paper")
+        if self.fidelity not in FIDELITIES:
+            raise DataError("params.yaml", f"protocol.{name}.fidelity must be one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
+        self.primary = "kappa_reference" if self.fidelity == "authors" else "kappa"
+        # Figure bands: the 95% interval of the mean over predicates, or the authors' error bar.
+        self.bands = self.config.get("bands", "ci")
+        if self.bands not in figures.BANDS:
+            raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(figures.BANDS)}, got {self.bands!r}")
+
+    REFERENCE_CLASSIFIER: dict = {}
+
+    def setting(self) -> dict:
+        """(fidelity, classifier) for the claims table."""
+        fidelity, classifier = claims.setting(self.config, self.REFERENCE_CLASSIFIER)
+        return {"fidelity": fidelity, "classifier": classifier, "primary": self.primary}
 
     def similarity(self) -> pd.DataFrame:
         return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
@@ -85,18 +103,24 @@ class BudgetExperiment(Experiment):
     def per_predicate(self, scores: pd.DataFrame) -> pd.DataFrame:
         return exp2.per_predicate(scores)
 
+    REFERENCE_CLASSIFIER = {"kernel": "linear", "C": 1.0, "gamma": "scale"}
+
     def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
         """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
-        metrics = exp2.summary(per_predicate)
+        metrics = exp2.summary(per_predicate, self.seed, self.primary)
         rows = exp2.plot_rows(metrics)
         value = self.estimator["value"]
         figures.lines_with_bands(
-            {n: list(zip(g["budget"], g["kappa"], g["kappa_spread"])) for n, g in rows.groupby("estimator", sort=False)},
+            figures.band_series(rows, "estimator", "budget", self.primary, self.bands),
             Path("reports/figures") / f"{self.name}_kappa_by_budget.png",
-            f"{self.name} ({self.dataset_name}): kappa by budget, values '{value}'",
+            f"{self.name} ({self.dataset_name}, fidelity {self.fidelity}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
             "time budget per object (s)",
+            ylabel=scoring.METRIC_NAMES[self.primary],
         )
-        return metrics, {"series": rows}, exp2.summary_markdown(metrics, value)
+        found = claims.budget_claims(per_predicate, self.primary, self.seed)
+        summary = exp2.summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity})")
+        summary += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
+        return metrics, {"series": rows, "claims": found, "setting": self.setting()}, summary
 
 
 class CountExperiment(Experiment):
@@ -105,7 +129,7 @@ class CountExperiment(Experiment):
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
         c = self.config
-        self.setup = exp1.Setup.of(self.ds, c["runs"], c["n_explored"], self.seed, c.get("predicates"))
+        self.setup = exp1.Setup.of(self.ds, c["runs"], c["n_explored"], self.seed, c.get("predicates"), c.get("explored_sampling", "stratified"))
         self.counts = c.get("behavior_counts") or list(range(1, len(self.setup.behaviors) + 1))
 
     def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
@@ -153,47 +177,70 @@ class CountExperiment(Experiment):
         table = scoring.per_predicate(scores, self.TRIAL[:3], "run")
         return table.assign(type=table["predicate"].map(self.ds.predicate_types))
 
+    REFERENCE_CLASSIFIER = {"kernel": "rbf", "C": 1.0, "gamma": "scale"}
+
     def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
         threshold = float(self.config.get("kappa_threshold", 0.95))
         types = sorted({t for t in self.ds.predicate_types.values()})
-        metrics: dict = {}
+        primary = self.primary
+        metrics = scoring.summary(per_predicate, ["method", "n_behaviors"], self.seed, primary)
+        panels: dict = {t: {} for t in types}
         for (method, n), group in per_predicate.groupby(["method", "n_behaviors"], sort=False):
-            entry = scoring.cell(group)
-            entry["by_type"] = {t: round(float(group.loc[group["type"] == t, "kappa"].mean()), 6) for t in types}
-            metrics.setdefault(str(method), {})[str(int(n))] = entry
+            entry = metrics[str(method)][str(int(n))]
+            entry["by_type"] = {}
+            for t in types:
+                values = group.loc[group["type"] == t, primary]
+                mean, low, high = stats.mean_interval(values.to_numpy(), self.seed, ("type", primary, method, int(n), t))
+                spread = float(group.loc[group["type"] == t, "kappa_std" if primary == "kappa" else "kappa_reference_std"].fillna(0).mean())
+                entry["by_type"][t] = round(mean, 6)
+                entry.setdefault("by_type_ci", {})[t] = [round(low, 6), round(high, 6)]
+                if not str(method).startswith("guided["):
+                    low, high = (low, high) if self.bands == "ci" else (mean - spread, mean + spread)
+                    panels[t].setdefault(str(method), []).append((int(n), mean, *figures.band_limits(mean, low, high)))
         reach = {
             method: {t: next((int(n) for n, cell in sorted(cells.items(), key=lambda kv: int(kv[0])) if cell["by_type"][t] > threshold), None) for t in types}
             for method, cells in metrics.items()
         }
-        panels = {
-            t: {m: [(int(n), c["by_type"][t], float(per_predicate[(per_predicate["method"] == m) & (per_predicate["n_behaviors"] == int(n)) & (per_predicate["type"] == t)]["kappa_std"].fillna(0).mean())) for n, c in cells.items()]
-                for m, cells in metrics.items() if not m.startswith("guided[")}
-            for t in types
-        }
         figures.panels(panels, Path("reports/figures") / f"{self.name}_kappa_by_behaviors.png",
-                       f"{self.name} ({self.dataset_name}): kappa by number of behaviors", "behaviors N")
+                       f"{self.name} ({self.dataset_name}): {scoring.METRIC_NAMES[primary]} by number of behaviors", "behaviors N",
+                       ylabel=scoring.METRIC_NAMES[primary], bands=self.bands)
         first = per_predicate[per_predicate["n_behaviors"] == min(self.counts)]
-        bars = {m: dict(zip(g["predicate"], g["kappa"])) for m, g in first.groupby("method", sort=False) if m.startswith("guided") or m == "random"}
-        figures.grouped_bars(bars, Path("reports/figures") / f"{self.name}_kappa_n1.png", f"{self.name}: kappa per predicate with N = {min(self.counts)}")
-        rows = pd.DataFrame([{"method": m, "n_behaviors": int(n), "kappa": c["kappa"], "kappa_spread": c["kappa_spread"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
-        n1 = first.pivot(index="predicate", columns="method", values="kappa")
-        return metrics, {"series": rows, "reach": {"threshold": threshold, "smallest_n": reach}, "n1": n1}, self._markdown(metrics, reach, threshold, n1)
+        bars = {m: dict(zip(g["predicate"], g[primary])) for m, g in first.groupby("method", sort=False) if m.startswith("guided") or m == "random"}
+        figures.grouped_bars(bars, Path("reports/figures") / f"{self.name}_kappa_n1.png", f"{self.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(self.counts)}")
+        rows = pd.DataFrame([{"method": m, "n_behaviors": int(n), "kappa": c["kappa"], "kappa_reference": c["kappa_reference"], "kappa_spread": c["kappa_spread"],
+                              "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
+        n1 = first.pivot(index="predicate", columns="method", values=primary)
+        found = claims.count_claims(per_predicate, self.ds.predicate_types, threshold, primary, self.seed)
+        sampling = self.setup.sampling_report()
+        summary = self._markdown(metrics, reach, threshold, n1, sampling)
+        summary += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
+        extra = {"series": rows, "reach": {"threshold": threshold, "smallest_n": reach}, "n1": n1, "claims": found,
+                 "setting": self.setting(), "sampling": sampling}
+        return metrics, extra, summary
 
-    def _markdown(self, metrics: dict, reach: dict, threshold: float, n1: pd.DataFrame) -> str:
+    def _markdown(self, metrics: dict, reach: dict, threshold: float, n1: pd.DataFrame, sampling: dict) -> str:
         types = sorted({t for t in self.ds.predicate_types.values()})
         counts = sorted({int(n) for cells in metrics.values() for n in cells})
-        lines = [f"# {self.name} ({self.dataset_name}): Cohen's kappa by number of behaviors", "",
+        name = scoring.METRIC_NAMES[self.primary]
+        lines = [f"# {self.name} ({self.dataset_name}): {name} by number of behaviors", "",
+                 f"Each cell: the mean over predicates [95% bootstrap interval over predicates]. `majority`: each run's",
+                 "explored majority label (no skill); `oracle`: the held-out word's own weights on the explored objects;",
+                 "`oracle_upper`: its kappas on the test objects themselves (an upper bound, not a method).", "",
                  "| method | " + " | ".join(f"N={n}" for n in counts) + " |", "|---|" + "---|" * len(counts)]
         for m, cells in metrics.items():
-            lines.append(f"| {m} | " + " | ".join(f"{cells[str(n)]['kappa']:.3f}" for n in counts) + " |")
-        lines += ["", f"Smallest N with kappa > {threshold} per predicate type:", "", "| method | " + " | ".join(types) + " |", "|---|" + "---|" * len(types)]
+            lines.append(f"| {m} | " + " | ".join(f"{cells[str(n)][self.primary]:.3f} [{cells[str(n)]['ci_low']:.2f}, {cells[str(n)]['ci_high']:.2f}]" for n in counts) + " |")
+        lines += ["", *scoring.comparison_markdown(metrics, "method", [str(n) for n in counts], "")]
+        lines += [f"Smallest N with {name} > {threshold} per predicate type:", "", "| method | " + " | ".join(types) + " |", "|---|" + "---|" * len(types)]
         for m, row in reach.items():
             lines.append(f"| {m} | " + " | ".join("-" if row[t] is None else str(row[t]) for t in types) + " |")
-        lines += ["", f"Per-predicate kappa at N = {min(counts)}:", "", "| predicate | " + " | ".join(n1.columns) + " |", "|---|" + "---|" * len(n1.columns)]
+        lines += ["", f"Per-predicate {name} at N = {min(counts)}:", "", "| predicate | " + " | ".join(n1.columns) + " |", "|---|" + "---|" * len(n1.columns)]
         for p, row in n1.iterrows():
             lines.append(f"| {p} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
         any_cell = next(iter(next(iter(metrics.values())).values()))
-        lines += ["", f"{any_cell['n_predicates']} predicates, {any_cell['repetitions']} runs; train on each run's explored objects, test on the others."]
+        lines += ["", f"{any_cell['n_predicates']} predicates, {any_cell['repetitions']} runs; train on each run's explored objects, test on the others.",
+                  f"Explored objects: `{sampling['explored_sampling']}` sampling; {sampling['rejected_draws']} draws rejected in "
+                  f"{sampling['runs_redrawn']} of {sampling['runs']} runs; runs in which some held-out word has fewer than 2 positives "
+                  f"or 2 negatives among the explored objects: {sampling['runs_with_a_word_below_2_2']}."]
         return "\n".join(lines) + "\n"
 
 

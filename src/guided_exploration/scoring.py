@@ -33,6 +33,7 @@ def per_predicate(per_trial: pd.DataFrame, group: list[str], repetition: str) ->
             kappa=("kappa", "mean"),
             kappa_std=("kappa", "std"),
             kappa_reference=("kappa_reference", "mean"),
+            kappa_reference_std=("kappa_reference", "std"),
             accuracy=("accuracy", "mean"),
             f1=("f1", "mean"),
             repetitions=(repetition, "nunique"),
@@ -48,8 +49,77 @@ def cell(predicates: pd.DataFrame) -> dict:
         "kappa": round(float(predicates["kappa"].mean()), 6),
         "kappa_spread": round(float(predicates["kappa_std"].fillna(0).mean()), 6),
         "kappa_reference": round(float(predicates["kappa_reference"].mean()), 6),
+        "kappa_reference_spread": round(float(predicates["kappa_reference_std"].fillna(0).mean()), 6),
         "accuracy": round(float(predicates["accuracy"].mean()), 6),
         "f1": round(float(predicates["f1"].mean()), 6),
         "n_predicates": int(len(predicates)),
         "repetitions": int(predicates["repetitions"].max()),
     }
+
+
+METRIC_NAMES = {"kappa": "Cohen's kappa", "kappa_reference": "the authors' formula"}
+
+
+def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary: str = "kappa") -> dict:
+    """metrics.json cells {method: {level: cell}} for the per-predicate table grouped by
+    ``keys`` (method, level): :func:`cell`, the 95% bootstrap interval of the mean of
+    the ``primary`` metric over predicates, and the paired comparisons against the
+    baselines (``vs_uniform``, ``vs_random``, where those rows exist)."""
+    from . import stats
+
+    if primary not in METRIC_NAMES:
+        raise ValueError(f"primary metric must be one of {sorted(METRIC_NAMES)}, got {primary!r}")
+    method, level = keys
+    statistics = stats.table(per_predicate, method, level, primary, seed)
+    metrics: dict = {}
+    for (name, lvl), group in per_predicate.groupby(keys, observed=True, sort=False):
+        label = stats._level(lvl)
+        entry = cell(group)
+        st = statistics[str(name)][label]
+        entry.update(primary=primary, ci_low=st["ci_low"], ci_high=st["ci_high"])
+        entry.update({k: v for k, v in st.items() if k.startswith("vs_")})
+        metrics.setdefault(str(name), {})[label] = stats.rounded(entry)
+    return metrics
+
+
+def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") -> list[str]:
+    """Markdown lines: each method against each baseline per level: the mean difference
+    [its 95% interval], the Holm-adjusted Wilcoxon p and wins/ties/losses; "n.s." marks
+    a Holm p above 0.05."""
+    from . import stats
+
+    baselines = [b for b in stats.BASELINES if any(f"vs_{b}" in c for cells in metrics.values() for c in cells.values())]
+    lines = []
+    for base in baselines:
+        lines += [
+            f"Paired against `{base}` over the same predicates: difference [95% interval], Holm p, wins/ties/losses"
+            " (n.s.: Holm p > 0.05, Wilcoxon signed-rank):",
+            "",
+            f"| {method} | " + " | ".join(f"{lvl}{unit}" for lvl in levels) + " |",
+            "|---|" + "---|" * len(levels),
+        ]
+        for name, cells in metrics.items():
+            if name == base:
+                continue
+            row = []
+            for lvl in levels:
+                c = cells.get(lvl, {}).get(f"vs_{base}")
+                if c is None:
+                    row.append("-")
+                    continue
+                mark = " n.s." if c["p_holm"] > stats.ALPHA else ""
+                row.append(f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p_holm']:.3g}{mark} {c['wins']}/{c['ties']}/{c['losses']}")
+            lines.append(f"| {name} | " + " | ".join(row) + " |")
+        lines.append("")
+    return lines
+
+
+def majority_decisions(labels: np.ndarray, folds: np.ndarray) -> np.ndarray:
+    """The no-skill baseline: each held-out object gets the majority label of its fold's
+    training objects (``folds`` [object, training object] bool); a tie is negative, as
+    Eq. 1's."""
+    positive = (np.asarray(labels) > 0).astype(int)
+    folds = np.asarray(folds, dtype=bool)
+    n_positive = folds @ positive
+    n_negative = folds.sum(axis=1) - n_positive
+    return np.where(n_positive > n_negative, 1, -1).astype(np.int8)
