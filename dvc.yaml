@@ -3,7 +3,8 @@ stages:
     cmd: python stages/fetch.py
     deps:
       - stages/fetch.py
-      - src/guided_exploration/sources.py
+      - stages/_common.py
+      - src/guided_exploration
       - data/manifests
     params:
       - sources
@@ -16,10 +17,8 @@ stages:
       cmd: python stages/ingest.py ${key}
       deps:
         - stages/ingest.py
-        - src/guided_exploration/datasets
-        - src/guided_exploration/extractors
-        - src/guided_exploration/report.py
-        - src/guided_exploration/agreement.py
+        - stages/_common.py
+        - src/guided_exploration
         - ${item.path}
       params:
         - dataset.${key}
@@ -37,9 +36,8 @@ stages:
       cmd: python stages/embed.py ${key}
       deps:
         - stages/embed.py
-        - src/guided_exploration/embeddings.py
-        - src/guided_exploration/similarity.py
-        - src/guided_exploration/projection.py
+        - stages/_common.py
+        - src/guided_exploration
         - data/processed/${key}
       params:
         - embedding
@@ -58,13 +56,8 @@ stages:
       cmd: python stages/contexts.py ${key}
       deps:
         - stages/contexts.py
-        - src/guided_exploration/experiments.py
-        - src/guided_exploration/exp1.py
-        - src/guided_exploration/exp2.py
-        - src/guided_exploration/reliability.py
-        - src/guided_exploration/classifiers.py
-        - src/guided_exploration/structure.py
-        - src/guided_exploration/projection.py
+        - stages/_common.py
+        - src/guided_exploration
         - data/processed/${item.dataset}
         - data/processed/embedding/${item.dataset}
       params:
@@ -82,8 +75,8 @@ stages:
       cmd: python stages/surrogate.py ${key}
       deps:
         - stages/surrogate.py
-        - src/guided_exploration/surrogate.py
-        - src/guided_exploration/similarity.py
+        - stages/_common.py
+        - src/guided_exploration
         - data/processed/${key}/contexts
         - data/processed/embedding/${item.dataset}
       params:
@@ -99,7 +92,8 @@ stages:
       cmd: python stages/policies.py ${key}
       deps:
         - stages/policies.py
-        - src/guided_exploration/policies.py
+        - stages/_common.py
+        - src/guided_exploration
         - data/processed/${key}/surrogate
       params:
         - protocol.${key}
@@ -113,9 +107,8 @@ stages:
       cmd: python stages/evaluate.py ${key}
       deps:
         - stages/evaluate.py
-        - src/guided_exploration/evaluation.py
-        - src/guided_exploration/decision.py
-        - src/guided_exploration/scoring.py
+        - stages/_common.py
+        - src/guided_exploration
         - data/processed/${key}/contexts
         - data/processed/${key}/policies.parquet
       params:
@@ -152,9 +145,9 @@ stages:
     deps:
       - stages/claims.py
       - stages/_common.py
-      - src/guided_exploration/claims.py
-      - src/guided_exploration/stats.py
+      - src/guided_exploration
       - reports/exp1/summary.json
+      - reports/exp1_random/summary.json
       - reports/exp2/summary.json
     params:
       - protocol
@@ -169,7 +162,8 @@ stages:
     cmd: python stages/synthesize.py
     deps:
       - stages/synthesize.py
-      - src/guided_exploration/synthetic.py
+      - stages/_common.py
+      - src/guided_exploration
       - conf/dataset/synthetic.yaml
     params:
       - dataset
@@ -187,9 +181,15 @@ plots:
       template: linear
       x: n_behaviors
       y: kappa
+  - reports/exp1_random/series.csv:
+      template: linear
+      x: n_behaviors
+      y: kappa
   - reports/figures/exp2_kappa_by_budget.png
   - reports/figures/exp1_kappa_by_behaviors.png
   - reports/figures/exp1_kappa_n1.png
+  - reports/figures/exp1_random_kappa_by_behaviors.png
+  - reports/figures/exp1_random_kappa_n1.png
   - reports/figures/ispy32_sensorimotor_mds.png
   - reports/figures/icra2014_sensorimotor_mds.png
   - reports/figures/ispy32_embedding_mds.png

@@ -169,6 +169,22 @@ protocol:
       minilm:
         backend: minilm
         device: cpu
+  exp1_random:
+    classifier:
+      kernel: rbf
+      C: 1.0
+      gamma: scale
+    kind: count
+    dataset: icra2014
+    runs: 75
+    n_explored: 12
+    explored_sampling: random
+    behavior_counts: null
+    k: 7
+    predicates: null
+    kappa_threshold: 0.95
+    bands: ci
+    figure3_embeddings: null
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers

@@ -4,6 +4,7 @@
 defaults:
   - /classifier@exp2.classifier: linear_svm
   - /classifier@exp1.classifier: rbf_svm
+  - /classifier@exp1_random.classifier: rbf_svm
   - _self_
 
 exp2:
@@ -39,3 +40,18 @@ exp1:
   # Figure 3: guided exploration with these embeddings too (skipped when not installed).
   figure3_embeddings:
     minilm: {backend: minilm, device: cpu}
+
+# Exp 1 with the explored objects drawn as they fall (today's `random` sampling): some
+# runs then hold fewer than 2 positives of the held-out word (counted in its report).
+exp1_random:
+  kind: count
+  dataset: icra2014
+  runs: 75
+  n_explored: 12
+  explored_sampling: random
+  behavior_counts: null
+  k: 7
+  predicates: null
+  kappa_threshold: 0.95
+  bands: ci
+  figure3_embeddings: null

@@ -11,3 +11,6 @@ exp2:
 exp1:
   runs: 3
   figure3_embeddings: null
+
+exp1_random:
+  runs: 3

@@ -80,9 +80,12 @@ def budget_claims(per_predicate: pd.DataFrame, value: str = "kappa", seed: int =
     return rows
 
 
-def count_claims(per_predicate: pd.DataFrame, types: dict[str, str], threshold: float, value: str = "kappa", seed: int = 0) -> list[dict]:
+def count_claims(
+    per_predicate: pd.DataFrame, types: dict[str, str], threshold: float, value: str = "kappa", seed: int = 0, sampling: str = "stratified"
+) -> list[dict]:
     """The Exp 1 claim per predicate type, from a per-predicate table [method,
-    n_behaviors, predicate, <value>] and the predicates' types."""
+    n_behaviors, predicate, <value>] and the predicates' types; the level names the
+    type and, unless stratified, the sampling of the explored objects."""
     table = per_predicate.assign(type=per_predicate["predicate"].map(types))
     pending = []
     for t in sorted(set(types.values())):
@@ -107,16 +110,20 @@ def count_claims(per_predicate: pd.DataFrame, types: dict[str, str], threshold: 
     for t, reach, n_star, c in pending:
         claim = f"guided reaches kappa > {threshold:g} with fewer behaviors than random"
         if c is None:
-            rows.append({"claim": claim, "level": t, "verdict": NOT_RUN})
+            rows.append({"claim": claim, "level": _type_level(t, sampling), "verdict": NOT_RUN})
             continue
         g, r = (np.inf if reach[m] is None else reach[m] for m in ("guided", "random"))
         if not g < r:
             verdict = FAILS
         else:
             verdict = HOLDS if c["diff"] > 0 and _significant(c) else NOT_SIGNIFICANT
-        rows.append({"claim": claim, "level": t, "verdict": verdict, "guided_n": reach["guided"], "random_n": reach["random"],
+        rows.append({"claim": claim, "level": _type_level(t, sampling), "verdict": verdict, "guided_n": reach["guided"], "random_n": reach["random"],
                      "compared_at_n": n_star, **_numbers(c)})
     return rows
+
+
+def _type_level(t: str, sampling: str) -> str:
+    return t if sampling == "stratified" else f"{t} ({sampling} sampling)"
 
 
 def _numbers(c: dict) -> dict:

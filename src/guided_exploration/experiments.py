@@ -210,7 +210,7 @@ class CountExperiment(Experiment):
         rows = pd.DataFrame([{"method": m, "n_behaviors": int(n), "kappa": c["kappa"], "kappa_reference": c["kappa_reference"], "kappa_spread": c["kappa_spread"],
                               "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
         n1 = first.pivot(index="predicate", columns="method", values=primary)
-        found = claims.count_claims(per_predicate, self.ds.predicate_types, threshold, primary, self.seed)
+        found = claims.count_claims(per_predicate, self.ds.predicate_types, threshold, primary, self.seed, self.setup.sampling)
         sampling = self.setup.sampling_report()
         summary = self._markdown(metrics, reach, threshold, n1, sampling)
         summary += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
