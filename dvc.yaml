@@ -158,6 +158,18 @@ stages:
       - reports/claims.json:
           cache: false
 
+  # Every protocol's results into MLflow, whether DVC ran or skipped the stages above.
+  track:
+    cmd: python stages/track.py
+    always_changed: true
+    deps:
+      - stages/track.py
+      - stages/_common.py
+      - src/guided_exploration
+      - reports/claims.json
+    params:
+      - protocol
+
   synthesize:
     cmd: python stages/synthesize.py
     deps:

@@ -8,7 +8,7 @@ import pandas as pd
 from _common import params, run
 
 from guided_exploration import experiments
-from guided_exploration.tracking import Nested, Tracked
+from guided_exploration.tracking import Tracked
 from guided_exploration.io import atomic_file, write_json, write_text
 
 
@@ -23,15 +23,12 @@ def main() -> Tracked:
         extra["series"].to_csv(handle, index=False)
     write_text(summary, experiment.reports / "summary.md")
     print(summary)
-    keys = ("estimator", "budget") if isinstance(experiment, experiments.BudgetExperiment) else ("method", "N")
-    label = "{estimator} @ {budget} s" if keys[0] == "estimator" else "{method} @ N={N}"
     figures = sorted(Path("reports/figures").glob(f"{experiment.name}_*.png"))
     return Tracked(
         f"report@{experiment.name}",
         experiment.dataset_name,
         metrics,
         [experiment.reports / "metrics.json", experiment.reports / "summary.md", *figures],
-        Nested.grid(metrics, keys, label),
     )
 
 

@@ -223,3 +223,23 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
     assert parent.data.params == {"estimator.k": "5"} and parent.data.metrics == {"uniform/108/kappa": 0.5, "ba_lex/108/kappa": 0.5}
     assert parent.data.tags["dvc.exp_name"] == "k-five" and parent.data.tags["mlflow.source.git.commit"] == head
     assert {"uniform @ 108 s", "ba+lex @ 108 s"} <= set(found)
+
+
+def test_results_are_tracked_once_per_experiment(tmp_path, monkeypatch, empty_store):
+    """log_results (the `track` stage) logs a protocol's results with one nested run per
+    cell; the same results again log nothing, a DVC experiment logs its own."""
+    root = store_at(tmp_path / "repo", empty_store)
+    git_repo(root)
+    monkeypatch.chdir(root)
+    values = metrics()
+    assert tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root) == "logged"
+    assert tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root) == "present"
+    found = runs(root)
+    assert len(found) == 1 + len(ESTIMATORS) * 2
+    parent = found["results@exp2"]
+    assert parent.data.tags["protocol"] == "exp2" and parent.data.tags[tracking.DIGEST_TAG]
+    assert found["lex @ 212 s"].data.tags[tracking.PARENT_TAG] == parent.info.run_id
+    monkeypatch.setenv("DVC_EXP_NAME", "per-second")
+    monkeypatch.setenv("DVC_STAGE", "track")
+    assert tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root) == "logged"
+    assert "results@exp2 (per-second)" in runs(root)

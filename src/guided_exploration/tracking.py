@@ -280,7 +280,7 @@ def _check_sqlite(uri: str) -> None:
         connection.close()
 
 
-def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
+def _open(stage: str, dataset: str | None, uri: str, root: Path, fixed_name: bool = False) -> StageRun:
     _check_sqlite(uri)
     from mlflow import MlflowClient
 
@@ -292,7 +292,7 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
             client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root))
         experiment = client.get_experiment_by_name(EXPERIMENT)
     dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
-    run_name = dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
+    run_name = stage if fixed_name else dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
     if exp_name:
         run_name = f"{run_name} ({exp_name})"
     tags = {
@@ -309,17 +309,20 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path) -> StageRun:
 
 @contextlib.contextmanager
 def stage_run(
-    stage: str, params: Mapping | None = None, dataset: str | None = None, root: str | Path | None = None
+    stage: str, params: Mapping | None = None, dataset: str | None = None, root: str | Path | None = None,
+    fixed_name: bool = False,
 ) -> Iterator[StageRun]:
     """An MLflow run for one execution of ``stage``, with ``params`` flattened; the
-    body's own exceptions pass through (the run is then marked FAILED)."""
+    body's own exceptions pass through (the run is then marked FAILED). The run is named
+    after the DVC stage running it, unless ``fixed_name`` (then ``stage``), plus the DVC
+    experiment's name."""
     if not enabled():
         yield StageRun()
         return
     root_path = Path(root).resolve() if root is not None else repository_root()
     uri = tracking_uri(root)
     try:
-        run = _open(stage, dataset, uri, root_path)
+        run = _open(stage, dataset, uri, root_path, fixed_name)
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot open the store, this run is not tracked ({_one_line(exc)}); store {uri}")
         run = StageRun(uri=uri)
@@ -375,3 +378,50 @@ def ui_command(uri: str | None = None, port: int = 5000) -> tuple[list[str], dic
                "--host", "127.0.0.1", "--port", str(port), "--workers", "1"]
     env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true", "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
     return command, env
+
+
+DIGEST_TAG = "results.digest"
+
+
+def results_digest(name: str, metrics: Mapping) -> str:
+    """What identifies a protocol's results in the store: its name, the DVC experiment
+    (if any) and the metrics themselves."""
+    import hashlib
+
+    text = json.dumps({"protocol": name, "experiment": os.environ.get("DVC_EXP_NAME"), "metrics": metrics}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def log_results(name: str, dataset: str | None, metrics: Mapping, keys: tuple[str, ...], label: str,
+                params: Mapping | None = None, artifacts: list[str | Path] = (), root: str | Path | None = None) -> str:
+    """One ``results@<protocol>`` run with a nested run per cell of ``metrics`` (estimator
+    x budget, method x N), whether or not DVC ran the stages that made them: logged
+    unless a run with the same results (:func:`results_digest`) is already in the store.
+    Returns "logged", "present" or "not tracked"."""
+    if not enabled():
+        return "not tracked"
+    digest = results_digest(name, metrics)
+    uri = tracking_uri(root)
+    try:
+        _check_sqlite(uri)
+        from mlflow import MlflowClient
+
+        _quiet_store_logs()
+        experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
+        if experiment is not None:
+            found = MlflowClient(tracking_uri=uri).search_runs(
+                [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1)
+            if found:
+                return "present"
+    except Exception as exc:  # noqa: BLE001
+        _warn(f"cannot read the store, results of {name} not tracked ({_one_line(exc)}); store {uri}")
+        return "not tracked"
+    record = Tracked(f"results@{name}", None, dict(metrics), list(artifacts), Nested.grid(metrics, keys, label), params)
+    with stage_run(record.stage, record.params, None, root, fixed_name=True) as run:
+        run.set_tags({DIGEST_TAG: digest, "protocol": name, "dataset": dataset})
+        run.log_metrics(record.metrics)
+        for path in record.artifacts:
+            run.log_artifact(path)
+        for child in record.nested:
+            run.nested(*child)
+        return "logged" if run.active else "not tracked"

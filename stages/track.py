@@ -1,0 +1,40 @@
+"""Stage track: every protocol's results in the MLflow store, one `results@<protocol>`
+run with a nested run per estimator x budget (Exp 2) or method x N (Exp 1), from
+reports/<protocol>/metrics.json. It always runs (DVC may have skipped the stages that
+made the results: their outputs matched the lock), and logs nothing twice: results
+already in the store under the same experiment are left as they are."""
+
+import json
+import os
+from pathlib import Path
+
+from _common import params, run
+
+from guided_exploration import tracking
+
+
+def main() -> None:
+    config = params()
+    counts = {"logged": 0, "present": 0, "not tracked": 0}
+    for name, protocol in config["protocol"].items():
+        path = Path("reports") / name / "metrics.json"
+        if not path.is_file():
+            print(f"{name}: no {path} (run `dvc repro report@{name}`)")
+            continue
+        metrics = json.loads(path.read_text())
+        budget = protocol.get("kind") == "budget"
+        keys, label = (("estimator", "budget"), "{estimator} @ {budget} s") if budget else (("method", "N"), "{method} @ N={N}")
+        figures = sorted(Path("reports/figures").glob(f"{name}_*.png"))
+        outcome = tracking.log_results(
+            name, protocol.get("dataset"), metrics, keys, label,
+            params={"protocol": {name: protocol}, "estimator": config.get("estimator"), "embedding": config.get("embedding"), "seed": config.get("seed")},
+            artifacts=[path, Path("reports") / name / "summary.md", *figures],
+        )
+        counts[outcome] += 1
+        cells = sum(len(v) for v in metrics.values())
+        print(f"{name}: {outcome} ({cells} nested runs){' for experiment ' + os.environ['DVC_EXP_NAME'] if os.environ.get('DVC_EXP_NAME') else ''}")
+    print("results runs: " + ", ".join(f"{n} {k}" for k, n in counts.items()))
+
+
+if __name__ == "__main__":
+    run(main)
