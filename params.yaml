@@ -165,10 +165,7 @@ protocol:
     predicates: null
     kappa_threshold: 0.95
     bands: ci
-    figure3_embeddings:
-      minilm:
-        backend: minilm
-        device: cpu
+    figure3_embeddings: null
   exp1_random:
     classifier:
       kernel: rbf

@@ -37,9 +37,11 @@ exp1:
   predicates: null
   kappa_threshold: 0.95
   bands: ci
-  # Figure 3: guided exploration with these embeddings too (skipped when not installed).
-  figure3_embeddings:
-    minilm: {backend: minilm, device: cpu}
+  # Figure 3: guided exploration with other embeddings too, e.g.
+  #   -S 'protocol.exp1.figure3_embeddings={minilm: {backend: minilm, device: cpu}}'
+  # (the minilm extra; a backend not installed is skipped). Off by default: the committed
+  # results are what `make repro`'s install produces.
+  figure3_embeddings: null
 
 # Exp 1 with the explored objects drawn as they fall (today's `random` sampling): some
 # runs then hold fewer than 2 positives of the held-out word (counted in its report).
