@@ -62,6 +62,9 @@ stages:
         - src/guided_exploration/exp1.py
         - src/guided_exploration/exp2.py
         - src/guided_exploration/reliability.py
+        - src/guided_exploration/evaluation.py
+        - src/guided_exploration/kappa.py
+        - src/guided_exploration/fidelity.py
         - src/guided_exploration/classifiers.py
         - src/guided_exploration/structure.py
         - src/guided_exploration/projection.py
@@ -84,6 +87,9 @@ stages:
         - stages/surrogate.py
         - src/guided_exploration/surrogate.py
         - src/guided_exploration/similarity.py
+        - src/guided_exploration/reliability.py
+        - src/guided_exploration/fidelity.py
+        - src/guided_exploration/exp2.py
         - data/processed/${key}/contexts
         - data/processed/embedding/${item.dataset}
       params:
@@ -100,6 +106,8 @@ stages:
       deps:
         - stages/policies.py
         - src/guided_exploration/policies.py
+        - src/guided_exploration/exp2.py
+        - src/guided_exploration/fidelity.py
         - data/processed/${key}/surrogate
       params:
         - protocol.${key}
@@ -115,6 +123,9 @@ stages:
         - stages/evaluate.py
         - src/guided_exploration/evaluation.py
         - src/guided_exploration/decision.py
+        - src/guided_exploration/kappa.py
+        - src/guided_exploration/fidelity.py
+        - src/guided_exploration/exp2.py
         - src/guided_exploration/scoring.py
         - data/processed/${key}/contexts
         - data/processed/${key}/policies.parquet
@@ -168,7 +179,12 @@ plots:
       template: linear
       x: n_behaviors
       y: kappa
+  - reports/exp2_authors/series.csv:
+      template: linear
+      x: budget
+      y: kappa_reference
   - reports/figures/exp2_kappa_by_budget.png
+  - reports/figures/exp2_authors_kappa_by_budget.png
   - reports/figures/exp1_kappa_by_behaviors.png
   - reports/figures/exp1_kappa_n1.png
   - reports/figures/ispy32_sensorimotor_mds.png

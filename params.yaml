@@ -130,6 +130,7 @@ estimator:
   - ba
   - ba+lex
   - oracle
+  - oracle_upper
   - random
   k: 3
   epsilon: 0.001
@@ -149,6 +150,7 @@ protocol:
     repetitions: 100
     n_walks: 100
     predicates: null
+    fidelity: paper
   exp1:
     classifier:
       kernel: rbf
@@ -166,6 +168,21 @@ protocol:
       minilm:
         backend: minilm
         device: cpu
+  exp2_authors:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    fidelity: authors
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers

@@ -1,14 +1,15 @@
-"""make bench: time the full Exp 2 protocol and check the fast evaluator on a subset.
+"""make bench: time the full Exp 2 protocol and check the fast evaluator on a subset, in
+each fidelity mode (``--fidelity``, default both: paper and authors; fidelity.py).
 
 Full protocol: every estimator of params.yaml x its budgets x ``--repetitions`` (100, the
 paper's) x every test predicate of the dataset, from the ingested data, through the
-library calls the DVC stages make (exp2.context_weights, surrogate_values,
-sample_policies, evaluate, scores, summary) with exp2.n_jobs() workers.
+library calls the DVC stages make (exp2.context_weights, heldout_weights,
+surrogate_values, sample_policies, evaluate, scores, summary) with exp2.n_jobs() workers.
 
 Subset: the reference evaluator (evaluation.reference_decisions, one trial at a time,
-every classifier fitted from raw features) against the fast one (exp2.evaluate:
-fold_tables + decisions, its fits included) on the same policies; both on the same
-workers. Exits 1 when a decision differs.
+every classifier fitted from raw features, the mode's weight metric) against the fast
+one (exp2.evaluate: fold_tables + decisions, its fits included) on the same policies;
+both on the same workers. Exits 1 when a decision differs in either mode.
 
 Peak memory: a thread samples the resident set (RSS) of this process and all its
 descendants (the loky workers) every ``--sample-seconds`` and keeps the largest sum. The
@@ -43,6 +44,7 @@ from joblib import Parallel, delayed
 from guided_exploration import datasets, exp2
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.evaluation import reference_decisions
+from guided_exploration.fidelity import MODES, Fidelity
 from guided_exploration.io import write_json
 from guided_exploration.progress import progress
 from guided_exploration.reliability import label_vector
@@ -151,7 +153,8 @@ def reference_subset(setup: exp2.Setup, policies: pd.DataFrame, spec: Classifier
         part = part.set_index("object").loc[setup.unexplored]
         trials.append((key, [as_policy(p) for p in part["policy"]]))
     labels = {q: label_vector(setup.ds, q, setup.unexplored) for q in setup.test}
-    tasks = (delayed(reference_decisions)(cubes, labels[key[2]], context_behavior, pols, spec) for key, pols in trials)
+    metric = setup.fidelity.weight_metric
+    tasks = (delayed(reference_decisions)(cubes, labels[key[2]], context_behavior, pols, spec, metric) for key, pols in trials)
     results = Parallel(n_jobs=jobs, return_as="generator")(tasks)
     frames = [
         pd.DataFrame(dict(zip(keys, key)) | {"object": setup.unexplored, "decision": decided})
@@ -160,15 +163,16 @@ def reference_subset(setup: exp2.Setup, policies: pd.DataFrame, spec: Classifier
     return pd.concat(frames, ignore_index=True)
 
 
-def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dict, pd.DataFrame, pd.DataFrame, dict]:
+def full_protocol(args, config, ds, similarity, spec, jobs, memory, fidelity) -> tuple[dict, pd.DataFrame, pd.DataFrame, dict]:
     estimator, protocol = config["estimator"], config["protocol"]["exp2"]
     phases = Phases(memory)
     start = time.perf_counter()
-    setup = phases.run("setup", exp2.Setup.of, ds)
+    setup = phases.run("setup", exp2.Setup.of, ds, None, fidelity)
     weights = phases.run("context_weights", exp2.context_weights, setup, spec, jobs)
+    heldout = phases.run("heldout_weights", exp2.heldout_weights, setup, spec, jobs)
     _, values = phases.run(
         "surrogate_values", exp2.surrogate_values, setup, weights, similarity, estimator["names"], estimator["k"],
-        estimator["epsilon"], estimator["value"], args.repetitions, config["seed"],
+        estimator["epsilon"], estimator["value"], args.repetitions, config["seed"], heldout,
     )
     policies = phases.run(
         "sample_policies", exp2.sample_policies, setup, values, protocol["budgets"], args.repetitions,
@@ -178,6 +182,7 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dic
     metrics = phases.run("scores_summary", lambda d: exp2.summary(exp2.per_predicate(exp2.scores(d))), decided)
     seconds = round(time.perf_counter() - start, 3)
     report = {
+        "primary_metric": fidelity.primary_metric,
         "full_protocol_seconds": seconds,
         "full_protocol_cpu_seconds": round(sum(phases.cpu_seconds.values()), 3),
         "full_protocol": {
@@ -198,12 +203,12 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory) -> tuple[dic
     return report, weights, policies, metrics
 
 
-def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policies) -> tuple[dict, bool]:
+def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policies, fidelity) -> tuple[dict, bool]:
     estimator, protocol = config["estimator"], config["protocol"]["exp2"]
     predicates = args.subset_predicates
     names = args.subset_estimators
     budget = float(args.subset_budget)
-    setup = exp2.Setup.of(ds, predicates)
+    setup = exp2.Setup.of(ds, predicates, fidelity)
     if full_policies is not None:
         chosen = full_policies[
             full_policies["estimator"].isin(names)
@@ -216,7 +221,7 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
         weights = exp2.context_weights(setup, spec, jobs)
         _, values = exp2.surrogate_values(
             setup, weights, similarity, names, estimator["k"], estimator["epsilon"], estimator["value"],
-            args.subset_repetitions, config["seed"],
+            args.subset_repetitions, config["seed"], exp2.heldout_weights(setup, spec, jobs),
         )
         chosen = exp2.sample_policies(setup, values, [budget], args.subset_repetitions, protocol["n_walks"], config["seed"], jobs)
         source = "sampled for the subset"
@@ -260,26 +265,28 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
 
 def table(report: dict) -> str:
     rows = []
-    if "full_protocol_seconds" in report:
-        f = report["full_protocol"]
-        rows.append(("full protocol", f"{len(f['estimators'])} est x {len(f['budgets'])} budgets x {f['repetitions']} reps x {f['n_test_predicates']} predicates = {f['n_policies']:,} policies"))
-        for name, seconds in report["phase_seconds"].items():
-            rows.append((f"  {name}", f"{seconds:8.1f} s   {report['phase_cpu_seconds'][name]:8.1f} CPU s   "
-                         f"tree RSS peak {report['phase_peak_memory_mib'][name]:7.0f} MiB"))
-        ok = "ok" if report["full_protocol_seconds"] < TARGET_SECONDS else "MISSED"
-        rows.append(("  total", f"{report['full_protocol_seconds']:8.1f} s   {report['full_protocol_cpu_seconds']:8.1f} CPU s   "
-                     f"(target < {TARGET_SECONDS} s: {ok})"))
-        ok = "ok" if report["peak_memory_mib"] < TARGET_MIB else "MISSED"
-        rows.append(("  peak memory", f"{report['peak_memory_mib']:8.0f} MiB (sampled tree RSS; target < {TARGET_MIB}: {ok}; "
-                     f"per-process bound {report['memory']['upper_bound_mib']:.0f} MiB)"))
-    if "subset_speedup" in report:
-        s = report["subset"]
-        rows.append(("subset", f"{'+'.join(s['predicates'])} x {'+'.join(s['estimators'])} x {s['budget']:g} s x {s['repetitions']} reps = {s['n_trials']} trials"))
-        rows.append(("  reference", f"{report['subset_reference_seconds']:8.1f} s"))
-        rows.append(("  fast", f"{report['subset_fast_seconds']:8.1f} s"))
-        ok = "ok" if report["subset_speedup"] >= TARGET_SPEEDUP else "MISSED"
-        rows.append(("  speedup", f"{report['subset_speedup']:8.1f} x  (target >= {TARGET_SPEEDUP}: {ok})"))
-        rows.append(("  identical", f"{report['identical_decisions']} ({report['differing_decisions']} differ)"))
+    for mode, entry in report["fidelity"].items():
+        if "full_protocol_seconds" in entry:
+            f = entry["full_protocol"]
+            rows.append((f"[{mode}] full protocol", f"{len(f['estimators'])} est x {len(f['budgets'])} budgets x {f['repetitions']} reps x {f['n_test_predicates']} predicates = {f['n_policies']:,} policies"))
+            for name, seconds in entry["phase_seconds"].items():
+                rows.append((f"  {name}", f"{seconds:8.1f} s   {entry['phase_cpu_seconds'][name]:8.1f} CPU s   "
+                             f"tree RSS peak {entry['phase_peak_memory_mib'][name]:7.0f} MiB"))
+            ok = "ok" if entry["full_protocol_seconds"] < TARGET_SECONDS else "MISSED"
+            rows.append(("  total", f"{entry['full_protocol_seconds']:8.1f} s   {entry['full_protocol_cpu_seconds']:8.1f} CPU s   "
+                         f"(target < {TARGET_SECONDS} s: {ok})"))
+            ok = "ok" if entry["peak_memory_mib"] < TARGET_MIB else "MISSED"
+            rows.append(("  peak memory", f"{entry['peak_memory_mib']:8.0f} MiB (sampled tree RSS; target < {TARGET_MIB}: {ok})"))
+        if "subset_speedup" in entry:
+            s = entry["subset"]
+            rows.append((f"[{mode}] subset", f"{'+'.join(s['predicates'])} x {'+'.join(s['estimators'])} x {s['budget']:g} s x {s['repetitions']} reps = {s['n_trials']} trials"))
+            rows.append(("  reference", f"{entry['subset_reference_seconds']:8.1f} s"))
+            rows.append(("  fast", f"{entry['subset_fast_seconds']:8.1f} s"))
+            ok = "ok" if entry["subset_speedup"] >= TARGET_SPEEDUP else "MISSED"
+            rows.append(("  speedup", f"{entry['subset_speedup']:8.1f} x  (target >= {TARGET_SPEEDUP}: {ok})"))
+            rows.append(("  identical", f"{entry['identical_decisions']} ({entry['differing_decisions']} differ)"))
+    if "memory" in report:
+        rows.append(("memory bound", f"{report['memory']['upper_bound_mib']:8.0f} MiB (parent max + workers x largest worker max)"))
     load = report["machine"]["load_average_1min"]
     rows.append(("workers", f"{report['workers']} of {report['machine']['cpu_count']} cores; "
                  f"1-min load average {load['start']:.1f} at start, {load['end']:.1f} at the end"))
@@ -295,6 +302,7 @@ def main() -> int:
     parser.add_argument("--subset-estimators", nargs="+", default=["ba+lex", "random"])
     parser.add_argument("--subset-budget", type=float, default=212.0)
     parser.add_argument("--subset-repetitions", type=int, default=10)
+    parser.add_argument("--fidelity", nargs="+", choices=MODES, default=list(MODES), help="the fidelity modes to run (default: both)")
     parser.add_argument("--skip-full", action="store_true", help="only the subset check")
     parser.add_argument("--skip-subset", action="store_true", help="only the full protocol")
     parser.add_argument("--sample-seconds", type=float, default=0.05, help="memory sampling interval")
@@ -327,23 +335,29 @@ def main() -> int:
         "load_seconds": round(load_seconds, 3),
     }
     report["machine"]["load_average_1min"] = {"start": round(os.getloadavg()[0], 2)}
-    weights = policies = None
     ok = True
-    if not args.skip_full:
-        warm_up(jobs)
-        memory.reset()
-        full, weights, policies, metrics = full_protocol(args, config, ds, similarity, spec, jobs, memory)
-        report.update(full)
-        report["peak_memory_mib"] = round(max(full["phase_peak_memory_mib"].values()), 1)
-        report["kappa_at_middle_budget"] = {
-            est: cells[sorted(cells, key=float)[len(cells) // 2]]["kappa"] for est, cells in metrics.items()
-        }
-        ok &= full["full_protocol_seconds"] < TARGET_SECONDS and report["peak_memory_mib"] < TARGET_MIB
-    if not args.skip_subset:
-        subset, identical = subset_check(args, config, ds, similarity, spec, jobs, weights, policies)
-        report.update(subset)
-        if not identical:
-            ok = False
+    report["fidelity"] = {}
+    for mode in args.fidelity:
+        fidelity = Fidelity.of(mode, "--fidelity")
+        entry: dict = {}
+        weights = policies = None
+        if not args.skip_full:
+            warm_up(jobs)
+            memory.reset()
+            full, weights, policies, metrics = full_protocol(args, config, ds, similarity, spec, jobs, memory, fidelity)
+            entry.update(full)
+            entry["peak_memory_mib"] = round(max(full["phase_peak_memory_mib"].values()), 1)
+            entry["kappa_at_middle_budget"] = {
+                est: {key: cells[sorted(cells, key=float)[len(cells) // 2]][key] for key in ("kappa", "kappa_reference")}
+                for est, cells in metrics.items()
+            }
+            ok &= full["full_protocol_seconds"] < TARGET_SECONDS and entry["peak_memory_mib"] < TARGET_MIB
+        if not args.skip_subset:
+            subset, identical = subset_check(args, config, ds, similarity, spec, jobs, weights, policies, fidelity)
+            entry.update(subset)
+            ok &= identical
+        report["fidelity"][mode] = entry
+        del weights, policies
     # Reap the workers so that RUSAGE_CHILDREN holds their maxima.
     from joblib.externals.loky import get_reusable_executor
 
@@ -366,7 +380,7 @@ def main() -> int:
     print()
     print(table(report))
     print(f"\nwritten: {Path(args.out).relative_to(ROOT) if Path(args.out).is_relative_to(ROOT) else args.out}")
-    if report.get("identical_decisions") is False:
+    if any(entry.get("identical_decisions") is False for entry in report["fidelity"].values()):
         print("error: the fast evaluator's decisions differ from the reference", file=sys.stderr)
         return 1
     if not ok:

@@ -1,5 +1,6 @@
 """Stage contexts: the reliability weights w_{p,c} an experiment rests on (Exp 2: the
-known predicates on O_E and, for the oracle, the test predicates on O_U; Exp 1: every
+known predicates on O_E, the test predicates on O_U for oracle_upper and, for the
+oracle, per held-out object on the rest of O_U (heldout.parquet); Exp 1: every
 predicate on each run's explored objects, with the test-object predictions), and
 Figure 1b with its shared structure with the word embedding."""
 

@@ -1,8 +1,10 @@
 """The Exp 2 engine on the real data (a fresh fetch, never data/processed): the fast
 evaluator decides as the per-trial reference does, the worker count and the joblib
 backend (loky, Dask) do not change a score, and a budget below the cheapest behavior
-gives empty policies and negative decisions. A tiny profile: 2 test predicates, 2
-repetitions; lex and ba+lex use the glove50 similarity."""
+gives empty policies and negative decisions, the oracle's weights are the evaluator's
+nested ones with full exploration, and the authors' fidelity mode decides alike in both
+evaluators. A tiny profile: 2 test predicates, 2 repetitions; lex and ba+lex use the
+glove50 similarity."""
 
 from __future__ import annotations
 
@@ -15,11 +17,12 @@ from joblib import Parallel, delayed
 from guided_exploration import embeddings, exp2, similarity
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.datasets import UNEXPLORED
-from guided_exploration.evaluation import reference_decisions
-from guided_exploration.reliability import label_vector, reliability_weights
+from guided_exploration.evaluation import fold_tables, reference_decisions
+from guided_exploration.fidelity import Fidelity
+from guided_exploration.reliability import label_vector, reliability_weights, with_weights
 
 PREDICATES = ["heavy", "red"]
-ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "random"]
+ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
 REPETITIONS = 2
 BUDGETS = [108.0, 316.0]
 TRIAL = ["estimator", "budget", "predicate", "repetition"]
@@ -45,12 +48,21 @@ def weights(setup, config) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def values(ispy32, setup, weights, config) -> pd.DataFrame:
+def heldout(setup, config) -> pd.DataFrame:
+    return exp2.heldout_weights(setup, config["spec"], jobs=2)
+
+
+@pytest.fixture(scope="module")
+def poscos(ispy32) -> pd.DataFrame:
     predicates = list(ispy32.predicates["predicate"])
     vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
-    poscos = similarity.poscos_matrix(vectors, predicates)
+    return similarity.poscos_matrix(vectors, predicates)
+
+
+@pytest.fixture(scope="module")
+def values(setup, weights, heldout, poscos, config) -> pd.DataFrame:
     _, behavior_values = exp2.surrogate_values(
-        setup, weights, poscos, ESTIMATORS, config["k"], config["epsilon"], config["value"], REPETITIONS, config["seed"]
+        setup, weights, poscos, ESTIMATORS, config["k"], config["epsilon"], config["value"], REPETITIONS, config["seed"], heldout
     )
     return behavior_values
 
@@ -141,3 +153,38 @@ def test_dask_backend_gives_the_same_scores(setup, values, weights, config, defa
     pd.testing.assert_frame_equal(on_dask, default_scores)
     expected = exp2.wide(weights, UNEXPLORED).loc[setup.test, oracle.columns]
     np.testing.assert_array_equal(oracle.to_numpy(), expected.to_numpy())
+
+
+def test_oracle_weights_are_the_nested_ones_with_full_exploration(setup, heldout, values, config):
+    tables = fold_tables(setup.cubes(), label_vector(setup.ds, "heavy", setup.unexplored), config["spec"])
+    mine = heldout[heldout["predicate"] == "heavy"].pivot(index="context", columns="object", values="weight")
+    np.testing.assert_allclose(mine.loc[list(tables.contexts), setup.unexplored].to_numpy(), tables.nested_kappa[:, tables.n_trials, :])
+    oracle = values[(values["estimator"] == "oracle") & (values["predicate"] == "heavy")]
+    assert sorted(oracle["object"].unique()) == sorted(setup.unexplored)
+    assert (values.loc[values["estimator"] != "oracle", "object"] == -1).all()
+    rows = exp2._value_rows(oracle, setup.behaviors, REPETITIONS, setup.unexplored)
+    assert rows.shape == (REPETITIONS * len(setup.unexplored), len(setup.behaviors))
+    assert len(np.unique(rows, axis=0)) > 1  # each held-out object its own values
+
+
+def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, heldout, poscos, config):
+    """Their weight formula (counts re-weighted, not refitted), A(q,b) unshared, per-second
+    values with their times; nested weights with their formula in both evaluators."""
+    authors = exp2.Setup.of(ispy32, ["heavy"], Fidelity("authors"))
+    metric = authors.fidelity.weight_metric
+    reweighted = with_weights(weights.drop(columns="weight"), metric)
+    _, chosen = exp2.surrogate_values(
+        authors, reweighted, poscos, ["ba+lex", "oracle"], config["k"], config["epsilon"], config["value"], 1, config["seed"],
+        with_weights(heldout[heldout["predicate"] == "heavy"].drop(columns="weight"), metric),
+    )
+    ba = chosen[chosen["estimator"] == "ba+lex"].set_index("behavior")["value"]
+    assert ba["look"] > 0 and authors.seconds["press"] == authors.seconds["push"] == 22.0
+    oracle = chosen[chosen["estimator"] == "oracle"]
+    policies = exp2.sample_policies(authors, oracle, [108.0], 1, config["n_walks"], config["seed"], jobs=1)
+    fast = exp2.evaluate(authors, policies, config["spec"], jobs=1)
+    cubes, context_behavior = authors.cubes(), dict(authors.context_behavior)
+    labels = label_vector(ispy32, "heavy", authors.unexplored)
+    for name, part in fast.groupby("estimator", observed=True):
+        trial = policies[policies["estimator"] == name].set_index("object").loc[authors.unexplored, "policy"].astype(str)
+        reference = reference_decisions(cubes, labels, context_behavior, [tuple(p.split(",")) if p else () for p in trial], config["spec"], metric)
+        np.testing.assert_array_equal(part.set_index("object").loc[authors.unexplored, "decision"].to_numpy(), reference)

@@ -81,14 +81,16 @@ def test_quick_profile_through_dvc_exp_run(repo):
     `dvc exp run -S protocol=quick`."""
     result = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
-        for experiment in ("exp1", "exp2"):
+        for experiment in ("exp1", "exp2", "exp2_authors"):
             # A stage whose inputs come out identical to the committed lock is skipped.
             name = f"{stage}@{experiment}"
             assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
     assert "Running stage 'policies@exp2'" in result.stdout
+    assert "Running stage 'policies@exp2_authors'" in result.stdout
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
-    assert sorted(metrics) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "random"])
-    for cells in metrics.values():
+    authors = json.loads((repo / "reports" / "exp2_authors" / "metrics.json").read_text())
+    assert sorted(metrics) == sorted(authors) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"])
+    for cells in [*metrics.values(), *authors.values()]:
         assert sorted(cells) == ["108", "212", "316"]
         for cell in cells.values():
             assert set(cell) == {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions"}
@@ -100,7 +102,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert set(exp1["random"]["1"]["by_type"]) == {"color", "weight", "contents"}
     reach = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())["reach"]
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == {"guided", "oracle", "random"}
-    for figure in ("exp2_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
+    for figure in ("exp2_kappa_by_budget", "exp2_authors_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
         assert (repo / "reports" / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
     again = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)

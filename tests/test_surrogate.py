@@ -78,7 +78,7 @@ def test_top_k_more_than_candidates():
 
 # the estimators ---------------------------------------------------------------------
 def test_registry_names():
-    assert set(ESTIMATORS) == {"uniform", "lex", "ba", "ba+lex", "oracle", "random"}
+    assert set(ESTIMATORS) == {"uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"}
     assert all(cls.name == name for name, cls in ESTIMATORS.items())
 
 
@@ -172,11 +172,35 @@ def test_known_weights_must_cover_the_contexts():
         make_estimator("lex").fit(SurrogateInputs(CONTEXTS, KNOWN.drop(columns="c__x"), similarity_frame()))
 
 
-def test_oracle(inputs):
-    weights = fitted("oracle", inputs).context_weights("q")
+def test_oracle_upper(inputs):
+    weights = fitted("oracle_upper", inputs).context_weights("q")
     assert weights.to_dict() == ORACLE.loc["q"].to_dict()
     with pytest.raises(ValueError, match="needs oracle_weights"):
+        make_estimator("oracle_upper").fit(SurrogateInputs(CONTEXTS))
+
+
+def test_oracle_reads_one_row_per_held_out_object():
+    heldout = pd.concat({("q", 3): ORACLE.loc["q"], ("q", 7): ORACLE.loc["q"] * 0.5}, axis=1).T
+    oracle = make_estimator("oracle").fit(SurrogateInputs(CONTEXTS, heldout_weights=heldout))
+    assert oracle.per_object and oracle.objects("q") == [3, 7]
+    assert oracle.context_weights("q", None, 7).to_dict() == (ORACLE.loc["q"] * 0.5).to_dict()
+    with pytest.raises(ValueError, match="needs a held-out object"):
+        oracle.context_weights("q")
+    with pytest.raises(ValueError, match="needs heldout_weights"):
         make_estimator("oracle").fit(SurrogateInputs(CONTEXTS))
+
+
+def test_authors_annotations_are_not_shared_among_contexts(inputs):
+    weights = fitted("ba", inputs, share=False).context_weights("q")
+    assert weights.to_dict() == {"a__x": 0.6, "a__y": 0.6, "b__x": 0.3, "c__x": 0.0}
+
+
+def test_top_k_ties_as_the_authors_compare_them():
+    frame = similarity_frame()
+    frame.loc["q", "p3"] = frame.loc["p3", "q"] = 0.8 + 1e-12  # a tie up to rounding
+    exact = top_k_neighbours(frame, "q", list(KNOWN.index), 2)
+    close = top_k_neighbours(frame, "q", list(KNOWN.index), 2, ties="isclose")
+    assert list(exact.index) == ["p1", "p3"] and list(close.index) == ["p1", "p3", "p2"]
 
 
 def test_random_is_seeded(inputs):

@@ -24,7 +24,7 @@ from guided_exploration.tracking import Nested, Tracked
 ROOT = Path(__file__).resolve().parents[1]
 SHOTS = ROOT / "reports" / "ui"
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
-ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "random"]
+ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
 BUDGETS = [108, 212, 316]
 
 pytestmark = pytest.mark.skipif(

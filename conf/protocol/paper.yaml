@@ -4,6 +4,7 @@
 defaults:
   - /classifier@exp2.classifier: linear_svm
   - /classifier@exp1.classifier: rbf_svm
+  - /classifier@exp2_authors.classifier: linear_svm
   - _self_
 
 exp2:
@@ -16,6 +17,19 @@ exp2:
   n_walks: 100
   # null: every test predicate; or a list of predicate names.
   predicates: null
+  # paper: the method as the paper writes it; authors: as the authors' code ran it
+  # (src/guided_exploration/fidelity.py, README "Fidelity modes").
+  fidelity: paper
+
+# Exp 2 as the authors' code ran it: the same stages, budgets and repetitions.
+exp2_authors:
+  kind: budget
+  dataset: ispy32
+  budgets: [108, 212, 316]
+  repetitions: 100
+  n_walks: 100
+  predicates: null
+  fidelity: authors
 
 exp1:
   kind: count  # Exp 1: N distinct behaviors, equal costs, no preconditions

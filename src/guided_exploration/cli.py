@@ -27,8 +27,8 @@ from .surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_we
 PARAMS = Path("params.yaml")
 PROCESSED = Path("data/processed")
 LEXICAL = ("lex", "ba+lex")
-# oracle needs the word's own weights measured on objects: what a new word lacks.
-PLAN_ESTIMATORS = [name for name in ESTIMATORS if name != "oracle"]
+# The oracles need the word's own weights measured on objects: what a new word lacks.
+PLAN_ESTIMATORS = [name for name, cls in ESTIMATORS.items() if not cls.measured]
 DEFAULT_BUDGET = 108.0  # the paper's smallest budget, for an experiment without budgets
 N_WALKS = 100
 TOP_CONTEXTS = 8

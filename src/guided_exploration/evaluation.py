@@ -18,7 +18,7 @@ import numpy as np
 
 from .classifiers import ClassifierSpec, KernelCache, fit_predict
 from .decision import decide
-from .kappa import cohen_kappa_counts, confusion_counts
+from .kappa import confusion_counts, weight_counts
 from .reliability import observation_rows
 
 
@@ -29,64 +29,76 @@ class FoldTables:
 
     contexts: tuple[str, ...]
     outer_mean: np.ndarray  # G_{q,c}(o): mean +-1 prediction over o's first n observations
-    nested_kappa: np.ndarray  # w_{q,c} re-estimated by nested leave-one-object-out on O_U \ {o}
-    oracle: np.ndarray  # [context] kappa of leave-one-object-out over O_U with all observations
+    nested_kappa: np.ndarray  # w_{q,c} re-estimated by nested leave-one-object-out on O_U - {o}
 
     @property
     def n_trials(self) -> int:
         return self.outer_mean.shape[1] - 1
 
 
-def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec):
+def _nested_counts(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int) -> np.ndarray:
+    """[4, object]: (tp, fp, fn, tn) of the nested leave-one-object-out of each outer fold
+    o (over O_U - {o}, each observation of the first ``n`` predicted separately).
+
+    pair[o, i]: predictions of i's observations by G trained on O_U - {o, i}, one fit
+    for both (o, i) and (i, o)."""
+    n_objects = len(labels)
+    rows = observation_rows((n_objects, n_trials), n)
+    others = ~np.eye(n_objects, dtype=bool)
+    pair = np.zeros((n_objects, n_objects, n), dtype=np.int8)
+    for o in range(n_objects):
+        for i in range(o + 1, n_objects):
+            keep = others[o] & others[i]
+            predicted = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), np.concatenate([rows[o], rows[i]]))
+            pair[i, o], pair[o, i] = predicted[:n], predicted[n:]
+    positive = (labels > 0)[None, :, None]
+    said = pair > 0
+    inside = others[:, :, None]
+    return np.stack([
+        (positive & said & inside).sum(axis=(1, 2)),
+        (~positive & said & inside).sum(axis=(1, 2)),
+        (positive & ~said & inside).sum(axis=(1, 2)),
+        (~positive & ~said & inside).sum(axis=(1, 2)),
+    ])
+
+
+def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, metric: str):
     n_objects, n_trials, _ = cube.shape
     cache = KernelCache(spec, cube.reshape(n_objects * n_trials, -1))
     outer = np.zeros((n_trials + 1, n_objects))
     nested = np.zeros((n_trials + 1, n_objects))
-    oracle_predictions = None
     others = ~np.eye(n_objects, dtype=bool)
     for n in range(1, n_trials + 1):
         rows = observation_rows((n_objects, n_trials), n)
-        predictions = []
         for o in range(n_objects):
             keep = others[o]
-            predicted = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), rows[o])
-            outer[n, o] = predicted.mean()
-            predictions.append(predicted)
-        if n == n_trials:
-            oracle_predictions = np.concatenate(predictions)
-        # pair[o, i]: predictions of i's observations by G trained on O_U \ {o, i}
-        pair = np.zeros((n_objects, n_objects, n), dtype=np.int8)
-        for o in range(n_objects):
-            for i in range(o + 1, n_objects):
-                keep = others[o] & others[i]
-                predicted = cache.fit_predict(
-                    rows[keep].ravel(), np.repeat(labels[keep], n), np.concatenate([rows[o], rows[i]])
-                )
-                pair[i, o], pair[o, i] = predicted[:n], predicted[n:]
-        # Nested fold of outer fold o: every i != o, each of its n observations.
-        positive = (labels > 0)[None, :, None]
-        said = pair > 0
-        inside = others[:, :, None]
-        tp = (positive & said & inside).sum(axis=(1, 2))
-        fp = (~positive & said & inside).sum(axis=(1, 2))
-        fn = (positive & ~said & inside).sum(axis=(1, 2))
-        tn = (~positive & ~said & inside).sum(axis=(1, 2))
-        nested[n] = np.maximum(0.0, cohen_kappa_counts(tp, fp, fn, tn))
-    truth = np.repeat(labels, n_trials)
-    oracle = max(0.0, float(cohen_kappa_counts(*confusion_counts(truth, oracle_predictions))))
-    return outer, nested, oracle
+            outer[n, o] = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), rows[o]).mean()
+        nested[n] = weight_counts(*_nested_counts(cache, labels, n_trials, n), metric=metric)
+    return outer, nested
 
 
-def fold_tables(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec) -> FoldTables:
+def fold_tables(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec, metric: str = "cohen") -> FoldTables:
     """Every classifier the protocol can need for one test predicate; ``cubes`` holds per
-    context the O_U observations [object, trial, dimension], ``labels`` L(q, o) in +-1."""
-    parts = [_context_tables(cube, labels, spec) for cube in cubes.values()]
+    context the O_U observations [object, trial, dimension], ``labels`` L(q, o) in +-1;
+    ``metric`` the reliability weight (kappa.weight_counts: cohen or reference)."""
+    parts = [_context_tables(cube, labels, spec, metric) for cube in cubes.values()]
     return FoldTables(
         contexts=tuple(cubes),
         outer_mean=np.stack([p[0] for p in parts]),
         nested_kappa=np.stack([p[1] for p in parts]),
-        oracle=np.array([p[2] for p in parts]),
     )
+
+
+def heldout_counts(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec) -> np.ndarray:
+    """[context, 4, object]: per held-out object o, the confusion counts of q's
+    leave-one-object-out over O_U - {o} with all observations: what the oracle may know
+    of q without seeing o (its weights equal FoldTables.nested_kappa[:, N, o])."""
+    out = []
+    for cube in cubes.values():
+        n_objects, n_trials, _ = cube.shape
+        cache = KernelCache(spec, cube.reshape(n_objects * n_trials, -1))
+        out.append(_nested_counts(cache, labels, n_trials, n_trials))
+    return np.stack(out)
 
 
 def decisions(tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray) -> np.ndarray:
@@ -108,9 +120,10 @@ def reference_decisions(
     context_behavior: dict[str, str],
     policies: list[tuple[str, ...]],
     spec: ClassifierSpec,
+    metric: str = "cohen",
 ) -> np.ndarray:
     """The per-trial evaluator: for each held-out object o and its policy, fit every
-    classifier from raw features, as the protocol reads."""
+    classifier from raw features, as the protocol reads; ``metric`` as in fold_tables."""
     n_objects = len(labels)
     out = np.empty(n_objects, dtype=np.int8)
     for o, policy in enumerate(policies):
@@ -129,6 +142,6 @@ def reference_decisions(
                 predicted.append(fit_predict(spec, cube[inner, :n].reshape(-1, d), np.repeat(labels[inner], n), cube[i, :n]))
                 truth.append(np.full(n, labels[i]))
             counts = confusion_counts(np.concatenate(truth), np.concatenate(predicted))
-            weights[ci] = max(0.0, float(cohen_kappa_counts(*counts)))
+            weights[ci] = float(weight_counts(*counts, metric=metric))
         out[o] = decide(weights[None], means[None])[0]
     return out

@@ -153,7 +153,7 @@ def behavior_value_table(
                 estimator = make_estimator("lex", k=k).fit(inputs)
                 label = "guided" if i == 0 else f"guided[{backend}]"
                 methods[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
-            oracle = make_estimator("oracle").fit(SurrogateInputs(setup.context_behavior, oracle_weights=test))
+            oracle = make_estimator("oracle_upper").fit(SurrogateInputs(setup.context_behavior, oracle_weights=test))
             methods["oracle"] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
             methods["random"] = pd.Series(1.0 / len(setup.behaviors), index=pd.Index(setup.behaviors, name="behavior"))
             for method, wb in methods.items():

@@ -5,7 +5,7 @@ The stage scripts call these; ``make bench`` times them."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -15,10 +15,11 @@ from . import scoring
 from .classifiers import ClassifierSpec
 from .datasets import EXPLORED, UNEXPLORED, Dataset
 from .errors import DataError
-from .evaluation import decisions, fold_tables
+from .evaluation import decisions, fold_tables, heldout_counts
+from .fidelity import Fidelity
 from .policies import BehaviorGraph, choose_policies, task_rng
 from .progress import progress
-from .reliability import label_vector, reliability_weights
+from .reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
 from .surrogate import ESTIMATORS, VALUES, SurrogateInputs, behavior_values, behavior_weights, make_estimator
 
 
@@ -39,9 +40,10 @@ class Setup:
     test: list[str]
     context_behavior: pd.Series  # enabled context -> behavior
     graph: BehaviorGraph
+    fidelity: Fidelity = field(default_factory=Fidelity)
 
     @classmethod
-    def of(cls, ds: Dataset, predicates: list[str] | None = None) -> Setup:
+    def of(cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None) -> Setup:
         objects = ds.objects
         table = ds.predicates
         test = list(table.loc[table["test"], "predicate"])
@@ -51,6 +53,7 @@ class Setup:
                 raise DataError("params.yaml", f"protocol.exp2.predicates: {unknown[0]!r} is not a test predicate of {ds.name}")
             test = [p for p in test if p in set(predicates)]
         contexts = ds.contexts[ds.contexts["enabled"]]
+        fidelity = fidelity or Fidelity()
         return cls(
             ds=ds,
             explored=objects.loc[objects["split"] == EXPLORED, "object"].to_numpy(),
@@ -58,12 +61,18 @@ class Setup:
             known=list(table.loc[table["known"], "predicate"]),
             test=test,
             context_behavior=contexts.set_index("context")["behavior"],
-            graph=BehaviorGraph.from_tables(ds.behaviors, ds.transitions, ds.initial_state, ds.max_uses),
+            graph=BehaviorGraph.from_tables(fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses),
+            fidelity=fidelity,
         )
 
     @property
     def behaviors(self) -> list[str]:
         return list(self.graph.behaviors)
+
+    @property
+    def seconds(self) -> pd.Series:
+        """t(b) as this fidelity mode reads them."""
+        return pd.Series(self.graph.seconds, index=self.graph.behaviors, name="seconds")
 
     def cubes(self) -> dict[str, np.ndarray]:
         """O_U observations per enabled context, [object, trial, dimension]."""
@@ -72,16 +81,40 @@ class Setup:
 
 # contexts ------------------------------------------------------------------------------
 def context_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.DataFrame:
-    """Long table [predicate, context, weight, objects]: w_{p,c} of the known predicates
-    on O_E and, for the oracle, the test predicates' kappas on O_U."""
+    """Long table [predicate, context, tp, fp, fn, tn, weight, objects]: w_{p,c} of the
+    known predicates on O_E and, for oracle_upper, the test predicates' on all of O_U,
+    with the leave-one-object-out confusion counts they come from (the weight metric of
+    the setup's fidelity mode)."""
     parts = []
     for name, predicates, objects in (
         (EXPLORED, setup.known, setup.explored),
         (UNEXPLORED, setup.test, setup.unexplored),
     ):
-        wide = reliability_weights(setup.ds, predicates, objects, spec, n_jobs=jobs)
-        parts.append(wide.reset_index().melt(id_vars="predicate", var_name="context", value_name="weight").assign(objects=name))
+        counts = reliability_counts(setup.ds, predicates, objects, spec, n_jobs=jobs)
+        parts.append(with_weights(counts, setup.fidelity.weight_metric).assign(objects=name))
     return pd.concat(parts, ignore_index=True)
+
+
+def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.DataFrame:
+    """Long table [predicate, object, context, tp, fp, fn, tn, weight]: for each test
+    predicate q and held-out object o of O_U, q's weights by leave-one-object-out over
+    O_U - {o} with every observation (the oracle's; object o never seen)."""
+    cubes = setup.cubes()
+    contexts = list(cubes)
+    jobs_iter = (delayed(heldout_counts)(cubes, label_vector(setup.ds, q, setup.unexplored), spec) for q in setup.test)
+    results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
+    n_objects = len(setup.unexplored)
+    frames = []
+    for q, counts in zip(setup.test, progress(results, total=len(setup.test), desc="held-out weights")):
+        frame = pd.DataFrame({
+            "predicate": q,
+            "object": np.tile(setup.unexplored, len(contexts)),
+            "context": np.repeat(contexts, n_objects),
+        })
+        for i, column in enumerate(COUNTS):
+            frame[column] = counts[:, i, :].reshape(-1)
+        frames.append(frame)
+    return with_weights(pd.concat(frames, ignore_index=True), setup.fidelity.weight_metric)
 
 
 def wide(weights: pd.DataFrame, objects: str) -> pd.DataFrame:
@@ -108,6 +141,17 @@ def check_estimators(names: list[str], k, epsilon, value) -> None:
         raise DataError("params.yaml", f"estimator.value must be one of {', '.join(VALUES)}, got {value!r}")
 
 
+def _weights(estimator, q: str, rng, obj: int) -> pd.Series:
+    return estimator.context_weights(q, rng, obj) if estimator.per_object else estimator.context_weights(q, rng)
+
+
+def _by_object(heldout: pd.DataFrame | None) -> pd.DataFrame | None:
+    """The heldout table as (predicate, object) x context weights."""
+    if heldout is None:
+        return None
+    return heldout.set_index(["predicate", "object", "context"])["weight"].unstack("context")
+
+
 def surrogate_values(
     setup: Setup,
     weights: pd.DataFrame,
@@ -118,42 +162,72 @@ def surrogate_values(
     value: str,
     repetitions: int,
     seed: int,
+    heldout: pd.DataFrame | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per estimator and test predicate q: the context weights w_{q,c} and the behavior
     weights and values v(b). Each q is left out of the known predicates. A stochastic
-    estimator (random) draws one set per repetition (``repetition`` column; -1 otherwise).
-    Returns (context table, behavior table)."""
+    estimator (random) draws one set per repetition (``repetition`` column; -1 otherwise);
+    a per-object one (oracle, from ``heldout``: :func:`heldout_weights`) one set per
+    held-out object (``object`` column; -1 otherwise).
+
+    The setup's fidelity mode decides w_(q,b) (fidelity.py): ``paper`` carries the known
+    predicates' behavior-level kappas (reliability.behavior_kappas) to q with the same
+    estimator, ``authors`` sums q's context weights per behavior; both normalise over
+    behaviors (uniform when all are 0). Returns (context table, behavior table)."""
     annotations = setup.ds.behavior_annotations
     check_estimators(estimators, k, epsilon, value)
+    fidelity = setup.fidelity
+    value = fidelity.value(value)
+    similarity = fidelity.similarity(similarity)
     if annotations is None:
         # A dataset without behavior annotations simply has no ba estimators.
         estimators = [e for e in estimators if e not in ANNOTATION_ESTIMATORS]
-    known = wide(weights, EXPLORED)
+    if heldout is None and any(ESTIMATORS[e].per_object for e in estimators):
+        raise ValueError("the oracle needs the held-out weights (exp2.heldout_weights, contexts/heldout.parquet)")
+    context_behavior = setup.context_behavior
     inputs_all = SurrogateInputs.from_tables(
-        setup.ds.contexts, annotations, similarity=similarity, oracle_weights=wide(weights, UNEXPLORED)
+        setup.ds.contexts, annotations, similarity=similarity, known_weights=wide(weights, EXPLORED),
+        oracle_weights=wide(weights, UNEXPLORED), heldout_weights=_by_object(heldout),
     )
-    seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
+    levels = {"context": inputs_all}
+    if fidelity.behavior_level:
+        behaviors = pd.unique(context_behavior)
+        levels["behavior"] = replace(
+            inputs_all,
+            context_behavior=pd.Series(behaviors, index=pd.Index(behaviors, name="context"), name="behavior"),
+            known_weights=behavior_kappas(weights[weights["objects"] == EXPLORED], context_behavior, ["predicate"]),
+            oracle_weights=behavior_kappas(weights[weights["objects"] == UNEXPLORED], context_behavior, ["predicate"]),
+            heldout_weights=None if heldout is None else behavior_kappas(heldout, context_behavior, ["predicate", "object"]),
+        )
+    seconds = setup.seconds
     context_rows, behavior_rows = [], []
     for name in progress(estimators, desc="surrogate estimators"):
-        params = {"k": k} if name in ("lex", "ba+lex") else {}
+        params = {}
+        if name in ("lex", "ba+lex"):
+            params |= {"k": k, "ties": fidelity.ties}
+        if name in ANNOTATION_ESTIMATORS:
+            params |= {"share": fidelity.annotation_share}
         for q in setup.test:
-            inputs = SurrogateInputs(
-                inputs_all.context_behavior,
-                known_weights=known.drop(index=q, errors="ignore"),
-                similarity=similarity,
-                annotations=inputs_all.annotations,
-                oracle_weights=inputs_all.oracle_weights,
-            )
-            estimator = make_estimator(name, **params).fit(inputs)
+            fitted = {
+                level: make_estimator(name, **params).fit(replace(inputs, known_weights=inputs.known_weights.drop(index=q, errors="ignore")))
+                for level, inputs in levels.items()
+            }
+            estimator = fitted["context"]
             draws = range(repetitions) if estimator.stochastic else [-1]
+            objects = estimator.objects(q) if estimator.per_object else [-1]
+            fallback = estimator.falls_back(q)
             for r in draws:
                 rng = task_rng(seed, "surrogate", name, q, r)
-                w = estimator.context_weights(q, rng)
-                wb = behavior_weights(w, inputs.context_behavior)
-                v = behavior_values(wb, seconds, epsilon, value)
-                fallback = estimator.falls_back(q)
-                context_rows.append(pd.DataFrame({"estimator": name, "predicate": q, "repetition": r, "context": w.index, "weight": w.to_numpy(), "fallback": fallback}))
-                behavior_rows.append(pd.DataFrame({"estimator": name, "predicate": q, "repetition": r, "behavior": wb.index, "weight": wb.to_numpy(), "value": v[wb.index].to_numpy(), "fallback": fallback}))
+                for o in objects:
+                    w = _weights(estimator, q, rng, o)
+                    if fidelity.behavior_level:
+                        wb = behavior_weights(_weights(fitted["behavior"], q, rng, o), levels["behavior"].context_behavior)
+                    else:
+                        wb = behavior_weights(w, context_behavior)
+                    v = behavior_values(wb, seconds, epsilon, value)
+                    keys = {"estimator": name, "predicate": q, "repetition": r, "object": o}
+                    context_rows.append(pd.DataFrame(keys | {"context": w.index, "weight": w.to_numpy(), "fallback": fallback}))
+                    behavior_rows.append(pd.DataFrame(keys | {"behavior": wb.index, "weight": wb.to_numpy(), "value": v[wb.index].to_numpy(), "fallback": fallback}))
     return pd.concat(context_rows, ignore_index=True), pd.concat(behavior_rows, ignore_index=True)
 
 
@@ -166,17 +240,25 @@ def check_protocol(budgets, repetitions, n_walks) -> None:
             raise DataError("params.yaml", f"protocol.exp2.{key} must be an integer >= 1, got {number!r}")
 
 
-def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int) -> np.ndarray:
-    """[repetition, behavior] values of one (estimator, predicate)."""
-    table = values.pivot(index="repetition", columns="behavior", values="value")[behaviors]
-    if list(table.index) == [-1]:
-        return np.repeat(table.to_numpy(), repetitions, axis=0)
-    return table.loc[range(repetitions)].to_numpy()
+def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, objects: np.ndarray) -> np.ndarray:
+    """[repetition x object, behavior] values of one (estimator, predicate), in the
+    policy table's row order (repetition-major); a row with repetition or object -1
+    serves every repetition or object."""
+    if "object" not in values:
+        values = values.assign(object=-1)
+    table = values.set_index(["repetition", "object", "behavior"])["value"].unstack("behavior")[behaviors]
+    reps = table.index.get_level_values("repetition").unique()
+    objs = table.index.get_level_values("object").unique()
+    r = np.full(repetitions, -1) if list(reps) == [-1] else np.arange(repetitions)
+    o = np.full(len(objects), -1) if list(objs) == [-1] else np.asarray(objects)
+    rows = table.reindex(pd.MultiIndex.from_arrays([np.repeat(r, len(o)), np.tile(o, len(r))])).to_numpy()
+    if np.isnan(rows).any():
+        raise ValueError("behavior values miss a repetition or a held-out object")
+    return rows
 
 
-def _policy_task(graph, rows: np.ndarray, budget: float, n_objects: int, n_walks: int, seed: int, key: tuple):
-    per_policy = np.repeat(rows, n_objects, axis=0)
-    chosen = choose_policies(graph, per_policy, budget, task_rng(seed, "policy", *key), len(per_policy), n_walks)
+def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple):
+    chosen = choose_policies(graph, rows, budget, task_rng(seed, "policy", *key), len(rows), n_walks)
     counts = np.array([[p.count(b) for b in graph.behaviors] for p in chosen], dtype=np.int8)
     return [",".join(p) for p in chosen], counts
 
@@ -184,7 +266,8 @@ def _policy_task(graph, rows: np.ndarray, budget: float, n_objects: int, n_walks
 def sample_policies(
     setup: Setup, values: pd.DataFrame, budgets: list[float], repetitions: int, n_walks: int, seed: int, jobs: int = 1
 ) -> pd.DataFrame:
-    """One policy per (estimator, budget, predicate, repetition, held-out object). Each
+    """One policy per (estimator, budget, predicate, repetition, held-out object), each
+    drawn with the values of its repetition and object (:func:`_value_rows`). Each
     (estimator, budget, predicate) is one task with its own Generator from the task key.
 
     A budget below the cheapest behavior gives the empty policy: nothing is explored,
@@ -193,12 +276,12 @@ def sample_policies(
     check_protocol(budgets, repetitions, n_walks)
     behaviors, n_objects = setup.behaviors, len(setup.unexplored)
     tasks = [
-        (name, float(budget), q, _value_rows(group, behaviors, repetitions))
+        (name, float(budget), q, _value_rows(group, behaviors, repetitions, setup.unexplored))
         for (name, q), group in values.groupby(["estimator", "predicate"], sort=False)
         for budget in budgets
     ]
     jobs_iter = (
-        delayed(_policy_task)(setup.graph, rows, budget, n_objects, n_walks, seed, (name, repr(budget), q))
+        delayed(_policy_task)(setup.graph, rows, budget, n_walks, seed, (name, repr(budget), q))
         for name, budget, q, rows in tasks
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
@@ -230,13 +313,14 @@ def policy_counts(policies: pd.DataFrame, behaviors: list[str]) -> np.ndarray:
     return policies[[f"n_{b}" for b in behaviors]].to_numpy(np.int64)
 
 
-def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray):
-    tables = fold_tables(cubes, labels, spec)
+def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str):
+    tables = fold_tables(cubes, labels, spec, metric)
     return decisions(tables, counts, context_behavior)
 
 
 def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1) -> pd.DataFrame:
-    """Decisions for every policy row (one per held-out object), with the truth."""
+    """Decisions for every policy row (one per held-out object), with the truth; the
+    nested weights with the setup's fidelity metric."""
     cubes = setup.cubes()
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
@@ -251,6 +335,7 @@ def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: i
             spec,
             policy_counts(part, behaviors).reshape(-1, n_objects, len(behaviors)),
             context_behavior,
+            setup.fidelity.weight_metric,
         )
         for q, part in groups
     )

@@ -13,6 +13,7 @@ from scipy.spatial.distance import pdist, squareform
 from . import datasets, embeddings, exp1, exp2, figures, projection, scoring, similarity
 from .classifiers import ClassifierSpec
 from .errors import DataError
+from .fidelity import Fidelity
 from .structure import mantel
 
 PROCESSED = Path("data/processed")
@@ -36,6 +37,10 @@ class Experiment:
         self.jobs = exp2.n_jobs(self.config.get("jobs"))
         self.out = PROCESSED / name
         self.reports = Path("reports") / name
+        # fidelity.py: the paper as written, or the authors' code path.
+        self.fidelity = Fidelity.of(self.config.get("fidelity"), f"protocol.{name}.fidelity")
+        # The per-predicate column the report leads with (both kappa and kappa_reference are kept).
+        self.primary = self.fidelity.primary_metric
 
     def similarity(self) -> pd.DataFrame:
         return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
@@ -56,10 +61,13 @@ class BudgetExperiment(Experiment):
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
         self.estimator = params["estimator"]
-        self.setup = exp2.Setup.of(self.ds, self.config.get("predicates"))
+        self.setup = exp2.Setup.of(self.ds, self.config.get("predicates"), self.fidelity)
 
     def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
-        return {"reliability": exp2.context_weights(self.setup, self.spec, jobs)}
+        return {
+            "reliability": exp2.context_weights(self.setup, self.spec, jobs),
+            "heldout": exp2.heldout_weights(self.setup, self.spec, jobs),
+        }
 
     def known_weights(self, tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
         return exp2.wide(tables["reliability"], datasets.EXPLORED)
@@ -68,7 +76,7 @@ class BudgetExperiment(Experiment):
         e = self.estimator
         context_weights, values = exp2.surrogate_values(
             self.setup, tables["reliability"], self.similarity(), e["names"], e["k"], e["epsilon"], e["value"],
-            self.config["repetitions"], self.seed,
+            self.config["repetitions"], self.seed, tables.get("heldout"),
         )
         return {"context_weights": context_weights, "behavior_values": values}
 
@@ -89,7 +97,7 @@ class BudgetExperiment(Experiment):
         """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
         metrics = exp2.summary(per_predicate)
         rows = exp2.plot_rows(metrics)
-        value = self.estimator["value"]
+        value = self.fidelity.value(self.estimator["value"])
         figures.lines_with_bands(
             {n: list(zip(g["budget"], g["kappa"], g["kappa_spread"])) for n, g in rows.groupby("estimator", sort=False)},
             Path("reports/figures") / f"{self.name}_kappa_by_budget.png",
@@ -104,6 +112,8 @@ class CountExperiment(Experiment):
 
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
+        if self.fidelity.authors:
+            raise DataError("params.yaml", f"protocol.{name}.fidelity: 'authors' is defined for Exp 2 (kind budget) only")
         c = self.config
         self.setup = exp1.Setup.of(self.ds, c["runs"], c["n_explored"], self.seed, c.get("predicates"))
         self.counts = c.get("behavior_counts") or list(range(1, len(self.setup.behaviors) + 1))

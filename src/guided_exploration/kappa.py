@@ -71,8 +71,9 @@ def confusion_counts(y_true, y_pred, axis: int = -1) -> tuple[np.ndarray, ...]:
 
 def cohen_kappa_counts(tp, fp, fn, tn) -> np.ndarray:
     """Cohen's kappa of many confusion matrices at once, elementwise over the arrays;
-    the same values as :func:`cohen_kappa` (1.0 in its degenerate case)."""
-    tp, fp, fn, tn = (np.asarray(x, dtype=np.int64) for x in (tp, fp, fn, tn))
+    the same values as :func:`cohen_kappa` (1.0 in its degenerate case). Integer counts
+    are exact; float counts (a weighted sum of confusion matrices) are accepted too."""
+    tp, fp, fn, tn = (_counts(x) for x in (tp, fp, fn, tn))
     n = _total(tp, fp, fn, tn)
     # kappa = (n * agreements - E) / (n^2 - E), E = n^2 * chance agreement: exact in integers.
     chance = (tp + fp) * (tp + fn) + (fn + tn) * (fp + tn)
@@ -89,6 +90,26 @@ def reference_kappa_counts(tp, fp, fn, tn) -> np.ndarray:
     if (n < 2).any():
         raise ValueError("the reference kappa needs at least 2 decisions (1 - 1/n > 0)")
     return ((tp + tn) / n - 1 / n) / (1 - 1 / n)
+
+
+WEIGHT_METRICS = ("cohen", "reference")
+
+
+def weight_counts(tp, fp, fn, tn, metric: str = "cohen") -> np.ndarray:
+    """A reliability weight from confusion counts: Cohen's kappa (``cohen``) or the
+    authors' formula (``reference``), clipped at 0, elementwise."""
+    if metric == "cohen":
+        value = cohen_kappa_counts(tp, fp, fn, tn)
+    elif metric == "reference":
+        value = reference_kappa_counts(tp, fp, fn, tn)
+    else:
+        raise ValueError(f"unknown weight metric {metric!r}; known: {', '.join(WEIGHT_METRICS)}")
+    return np.maximum(0.0, value)
+
+
+def _counts(x) -> np.ndarray:
+    x = np.asarray(x)
+    return x.astype(np.float64) if np.issubdtype(x.dtype, np.floating) else x.astype(np.int64)
 
 
 def _total(tp, fp, fn, tn) -> np.ndarray:

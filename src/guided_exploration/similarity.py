@@ -16,7 +16,10 @@ from gensim.models import KeyedVectors
 from .errors import DataError
 
 
-def top_k_neighbours(similarity: pd.DataFrame, query: str, candidates: list[str], k: int) -> pd.Series:
+TIES = ("exact", "isclose")
+
+
+def top_k_neighbours(similarity: pd.DataFrame, query: str, candidates: list[str], k: int, ties: str = "exact") -> pd.Series:
     """P_q: the ``k`` candidates most similar to ``query`` (Eq. 3), neighbour -> poscos,
     sorted by decreasing poscos (then by name).
 
@@ -24,9 +27,15 @@ def top_k_neighbours(similarity: pd.DataFrame, query: str, candidates: list[str]
     vector. Every candidate tied with the k-th value is kept, so the result can hold
     more than ``k`` (the paper: "allowing more than k in the event of a tie"). The
     query is never its own neighbour; a candidate with no vector (or absent from the
-    frame) is never a neighbour; a query with no vector has none (empty Series)."""
+    frame) is never a neighbour; a query with no vector has none (empty Series).
+
+    ``ties="isclose"`` compares as the authors' code did (leave_one_out_predicate_exp.py,
+    ``max_sims``/``top_k_sims``): take every candidate np.isclose to the largest value,
+    then to the next largest, until there are at least ``k``."""
     if k < 1:
         raise ValueError(f"k must be >= 1, got {k}")
+    if ties not in TIES:
+        raise ValueError(f"ties must be one of {', '.join(TIES)}, got {ties!r}")
     if query not in similarity.index:
         return pd.Series(dtype=float, name=query)
     others = [c for c in dict.fromkeys(candidates) if c != query]
@@ -34,8 +43,15 @@ def top_k_neighbours(similarity: pd.DataFrame, query: str, candidates: list[str]
     if row.empty:
         return row.astype(float).rename(query)
     order = sorted(row.index, key=lambda name: (-row[name], name))
-    row = row[order]
-    return row[row >= row.iloc[min(k, len(row)) - 1]].astype(float).rename(query)
+    row = row[order].astype(float)
+    if ties == "exact":
+        return row[row >= row.iloc[min(k, len(row)) - 1]].rename(query)
+    taken = np.zeros(len(row), dtype=bool)
+    values = row.to_numpy()
+    while taken.sum() < min(k, len(row)):
+        top = values[~taken].max()
+        taken |= ~taken & np.isclose(values, top)
+    return row[taken].rename(query)
 
 
 def poscos_matrix(kv: KeyedVectors, predicates: Sequence[str]) -> pd.DataFrame:

@@ -29,13 +29,19 @@ class SurrogateInputs:
     ``known_weights``: known predicate x context, w_{p,c} (kappa clipped at 0).
     ``similarity``: square poscos frame over predicates (Eq. 2), NaN for no vector.
     ``annotations``: A(p,b), predicate x behavior, or None when the dataset has none.
-    ``oracle_weights``: predicate x context, q's own weights measured on O_U."""
+    ``oracle_weights``: predicate x context, q's own weights measured on all of O_U.
+    ``heldout_weights``: (predicate, object) x context, q's own weights measured on O_U
+    without that held-out object.
+
+    The same inputs with behaviors for contexts (``context_behavior`` the identity, the
+    weights behavior-level kappas) give the behavior weights of fidelity ``paper``."""
 
     context_behavior: pd.Series
     known_weights: pd.DataFrame | None = None
     similarity: pd.DataFrame | None = None
     annotations: pd.DataFrame | None = None
     oracle_weights: pd.DataFrame | None = None
+    heldout_weights: pd.DataFrame | None = None
 
     @classmethod
     def from_tables(
@@ -76,10 +82,15 @@ class SurrogateEstimator:
     """Base class: ``fit(inputs)`` then ``context_weights(q)``.
 
     ``stochastic`` estimators draw their weights from the ``rng`` given at each call;
-    the others ignore it, so their values can be computed once per predicate."""
+    the others ignore it, so their values can be computed once per predicate.
+    ``per_object`` estimators give one set of weights per held-out object
+    (``context_weights(q, rng, obj)``, objects from ``objects(q)``); ``measured`` ones
+    read q's own labels on objects, which a novel word lacks."""
 
     name: ClassVar[str]
     stochastic: ClassVar[bool] = False
+    per_object: ClassVar[bool] = False
+    measured: ClassVar[bool] = False
 
     def fit(self, inputs: SurrogateInputs) -> SurrogateEstimator:
         contexts = inputs.context_behavior
@@ -127,10 +138,11 @@ class Lex(SurrogateEstimator):
     neighbours of q (ties included, q excluded); uniform when q has no neighbour (no
     vector), see :meth:`falls_back`."""
 
-    def __init__(self, k: int = 3):
+    def __init__(self, k: int = 3, ties: str = "exact"):
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
             raise ValueError(f"k must be an integer >= 1, got {k!r}")
         self.k = int(k)
+        self.ties = ties
 
     def _check(self, inputs):
         if inputs.known_weights is None or inputs.similarity is None:
@@ -143,7 +155,7 @@ class Lex(SurrogateEstimator):
     def neighbours(self, q: str) -> pd.Series:
         """P_q: neighbour -> poscos(p, q)."""
         inputs = self._inputs
-        return top_k_neighbours(inputs.similarity, q, list(inputs.known_weights.index), self.k)
+        return top_k_neighbours(inputs.similarity, q, list(inputs.known_weights.index), self.k, self.ties)
 
     def falls_back(self, q):
         return self.neighbours(q).empty
@@ -169,42 +181,80 @@ def _check_annotations(estimator: SurrogateEstimator, inputs: SurrogateInputs) -
         raise ValueError("annotation scores A(p,b) must lie in [0, 1]")
 
 
-def _annotation_weights(estimator: SurrogateEstimator, q: str) -> pd.Series:
-    """Eq. 5: A(q, b_c) / |C_b|."""
+def _annotation_weights(estimator: SurrogateEstimator, q: str, share: bool) -> pd.Series:
+    """Eq. 5: A(q, b_c) / |C_b|; A(q, b_c) when not ``share`` (the authors' code)."""
     inputs = estimator._inputs
     if q not in inputs.annotations.index:
         raise ValueError(f"no behavior annotation for predicate '{q}'")
     behavior = inputs.context_behavior
-    n_contexts = behavior.map(behavior.value_counts())
+    n_contexts = behavior.map(behavior.value_counts()) if share else 1
     return estimator._series(q, behavior.map(inputs.annotations.loc[q]) / n_contexts)
 
 
 @register("ba")
 class BehaviorAnnotations(SurrogateEstimator):
-    """Eq. 5: w_{q,c} = A(q, b_c) / |C_b|."""
+    """Eq. 5: w_{q,c} = A(q, b_c) / |C_b| (``share=False``: A(q, b_c), the authors' code)."""
+
+    def __init__(self, share: bool = True):
+        self.share = bool(share)
 
     def _check(self, inputs):
         _check_annotations(self, inputs)
 
     def context_weights(self, q, rng=None):
-        return _annotation_weights(self, q)
+        return _annotation_weights(self, q, self.share)
 
 
 @register("ba+lex")
 class BehaviorAnnotationsLex(Lex):
     """Eq. 6: the product of Eq. 5 and Eq. 3 (Eq. 3 uniform when q has no vector)."""
 
+    def __init__(self, k: int = 3, ties: str = "exact", share: bool = True):
+        super().__init__(k, ties)
+        self.share = bool(share)
+
     def _check(self, inputs):
         super()._check(inputs)
         _check_annotations(self, inputs)
 
     def context_weights(self, q, rng=None):
-        return _annotation_weights(self, q) * super().context_weights(q)
+        return _annotation_weights(self, q, self.share) * super().context_weights(q)
 
 
 @register("oracle")
 class Oracle(SurrogateEstimator):
-    """q's own weights measured on O_U: an upper reference, not available in practice."""
+    """q's own weights measured on its training objects: for held-out object o,
+    leave-one-object-out over O_U - {o} with every observation (the nested estimate the
+    evaluator re-estimates, with full exploration). Not available in practice (it reads
+    q's labels), but it never sees the object it decides."""
+
+    per_object = True
+    measured = True
+
+    def _check(self, inputs):
+        if inputs.heldout_weights is None:
+            raise ValueError(f"estimator '{self.name}' needs heldout_weights")
+        _check_weights(inputs.heldout_weights, inputs.context_behavior, "heldout_weights")
+
+    def objects(self, q: str) -> list[int]:
+        table = self._inputs.heldout_weights
+        if q not in table.index.get_level_values(0):
+            raise ValueError(f"no held-out weights for predicate '{q}'")
+        return [int(o) for o in table.loc[q].index]
+
+    def context_weights(self, q, rng=None, obj=None):
+        table = self._inputs.heldout_weights
+        if obj is None or (q, obj) not in table.index:
+            raise ValueError(f"estimator '{self.name}' needs a held-out object of '{q}', got {obj!r}")
+        return self._series(q, table.loc[(q, obj), self._inputs.context_behavior.index])
+
+
+@register("oracle_upper")
+class OracleUpper(SurrogateEstimator):
+    """Upper bound: q's own weights measured on all of O_U, the held-out object
+    included (it sees the object it decides), so not a method."""
+
+    measured = True
 
     def _check(self, inputs):
         if inputs.oracle_weights is None:
