@@ -13,7 +13,11 @@
   sum of q's context weights in b, normalised. The report's primary metric is their
   formula, Cohen's kappa beside it.
 
-Decisions stay Eq. 1 over contexts in both modes."""
+Decisions stay Eq. 1 over contexts in both modes. Not carried over from the authors'
+code, as they change no behavior value and no decision: their poscos divided by its sum
+over all predicates (a constant factor per q, gone when w_(q,b) is normalised), and
+their tie search over every predicate rather than the known ones (an untrainable
+predicate, weight 0, tied at the k-th poscos up to np.isclose)."""
 
 from __future__ import annotations
 

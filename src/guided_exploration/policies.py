@@ -167,6 +167,9 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
         # The first behavior whose cumulative value exceeds u * total (u < 1): one of
         # positive value, so available; a stopped walk (total 0) counts all B and stays.
         threshold = (u if going is None else u[going]) * total
+        # u x total can round up to total (subnormal values): keep it below, so a walk
+        # with a behavior of positive value takes one instead of staying until its steps run out.
+        np.minimum(threshold, np.nextafter(total, 0), out=threshold)
         choice = np.less_equal(cumulative, threshold, out=below).sum(axis=0, dtype=np.intp)
         if going is None:
             history[step] = choice

@@ -5,7 +5,9 @@ Each estimator is one small class registered by name (``make_estimator("lex", k=
 ``fit`` takes the :class:`SurrogateInputs` and ``context_weights(q)`` gives w_{q,c}.
 The behavior level follows the authors' code: the weights of a behavior's contexts are
 summed and normalised over behaviors (:func:`behavior_weights`), then Eq. 4 adds
-epsilon, optionally per second (:func:`behavior_values`)."""
+epsilon, optionally per second (:func:`behavior_values`). Fidelity ``paper``
+(fidelity.py) runs the same estimators on behavior-level kappas instead, behaviors
+standing for contexts (exp2.surrogate_values)."""
 
 from __future__ import annotations
 
