@@ -19,7 +19,7 @@ from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.evaluation import fold_tables, reference_decisions
 from guided_exploration.fidelity import Fidelity
-from guided_exploration.reliability import label_vector, reliability_weights, with_weights
+from guided_exploration.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 
 PREDICATES = ["heavy", "red"]
 ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
@@ -165,6 +165,15 @@ def test_oracle_weights_are_the_nested_ones_with_full_exploration(setup, heldout
     rows = exp2._value_rows(oracle, setup.behaviors, REPETITIONS, setup.unexplored)
     assert rows.shape == (REPETITIONS * len(setup.unexplored), len(setup.behaviors))
     assert len(np.unique(rows, axis=0)) > 1  # each held-out object its own values
+
+
+def test_paper_mode_behavior_weights_are_normalised_behavior_kappas(setup, weights, values):
+    """Paper mode: oracle_upper's w_(q,b) = q's behavior-level kappas on O_U, normalised."""
+    mine = weights[(weights["objects"] == UNEXPLORED) & (weights["predicate"] == "heavy")]
+    kappas = behavior_kappas(mine, setup.context_behavior, ["predicate"]).loc["heavy"]
+    upper = values[(values["estimator"] == "oracle_upper") & (values["predicate"] == "heavy")].set_index("behavior")["weight"]
+    assert kappas.sum() > 0
+    np.testing.assert_allclose(upper[kappas.index].to_numpy(), (kappas / kappas.sum()).to_numpy())
 
 
 def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, heldout, poscos, config):
