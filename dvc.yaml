@@ -149,6 +149,7 @@ stages:
       - reports/exp1/summary.json
       - reports/exp1_random/summary.json
       - reports/exp2/summary.json
+      - reports/exp2_authors/summary.json
     params:
       - protocol
     outs:
@@ -197,7 +198,12 @@ plots:
       template: linear
       x: n_behaviors
       y: kappa
+  - reports/exp2_authors/series.csv:
+      template: linear
+      x: budget
+      y: kappa_reference
   - reports/figures/exp2_kappa_by_budget.png
+  - reports/figures/exp2_authors_kappa_by_budget.png
   - reports/figures/exp1_kappa_by_behaviors.png
   - reports/figures/exp1_kappa_n1.png
   - reports/figures/exp1_random_kappa_by_behaviors.png

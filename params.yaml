@@ -130,6 +130,7 @@ estimator:
   - ba
   - ba+lex
   - oracle
+  - oracle_upper
   - random
   k: 3
   epsilon: 0.001
@@ -150,6 +151,7 @@ protocol:
     n_walks: 100
     predicates: null
     bands: ci
+    fidelity: paper
   exp1:
     classifier:
       kernel: rbf
@@ -182,6 +184,22 @@ protocol:
     kappa_threshold: 0.95
     bands: ci
     figure3_embeddings: null
+  exp2_authors:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: authors
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers

@@ -81,14 +81,16 @@ def test_quick_profile_through_dvc_exp_run(repo):
     `dvc exp run -S protocol=quick`."""
     result = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
-        for experiment in ("exp1", "exp2"):
+        for experiment in ("exp1", "exp2", "exp2_authors"):
             # A stage whose inputs come out identical to the committed lock is skipped.
             name = f"{stage}@{experiment}"
             assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
     assert "Running stage 'policies@exp2'" in result.stdout
+    assert "Running stage 'policies@exp2_authors'" in result.stdout
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
-    assert {"uniform", "lex", "ba", "ba+lex", "oracle", "random", "majority"} <= set(metrics)
-    for name, cells in metrics.items():
+    authors = json.loads((repo / "reports" / "exp2_authors" / "metrics.json").read_text())
+    assert sorted(metrics) == sorted(authors) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random", "majority"])
+    for name, cells in [*metrics.items(), *authors.items()]:
         assert sorted(cells) == ["108", "212", "316"]
         for cell in cells.values():
             assert {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions",
@@ -108,10 +110,12 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)
     assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
     assert "| guided reaches kappa > 0.95" in (repo / "reports" / "claims.md").read_text()
-    for figure in ("exp2_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
+    assert json.loads((repo / "reports" / "exp2_authors" / "summary.json").read_text())["setting"]["primary"] == "kappa_reference"
+    for figure in ("exp2_kappa_by_budget", "exp2_authors_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
         assert (repo / "reports" / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
     again = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
-    assert "Running stage" not in again.stdout
+    # Only the tracking stage runs again (always), and it logs nothing twice.
+    assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == ["Running stage 'track':"]
     shown = run(["dvc", "metrics", "show", "--json"], repo).stdout
     assert "kappa_reference" in shown

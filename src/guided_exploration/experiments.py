@@ -13,10 +13,10 @@ from scipy.spatial.distance import pdist, squareform
 from . import claims, datasets, embeddings, exp1, exp2, figures, projection, scoring, similarity, stats
 from .classifiers import ClassifierSpec
 from .errors import DataError
+from .fidelity import Fidelity
 from .structure import mantel
 
 PROCESSED = Path("data/processed")
-FIDELITIES = ("paper", "authors")
 
 
 class Experiment:
@@ -37,12 +37,10 @@ class Experiment:
         self.jobs = exp2.n_jobs(self.config.get("jobs"))
         self.out = PROCESSED / name
         self.reports = Path("reports") / name
-        # The paper as written, or the authors' code path (README: fidelity modes); in the
-        # latter their formula is the primary metric, Cohen's kappa beside it.
-        self.fidelity = self.config.get("fidelity", "paper")
-        if self.fidelity not in FIDELITIES:
-            raise DataError("params.yaml", f"protocol.{name}.fidelity must be one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
-        self.primary = "kappa_reference" if self.fidelity == "authors" else "kappa"
+        # fidelity.py: the paper as written, or the authors' code path; in the latter their
+        # formula is the primary metric, Cohen's kappa beside it (both columns are kept).
+        self.fidelity = Fidelity.of(self.config.get("fidelity"), f"protocol.{name}.fidelity")
+        self.primary = self.fidelity.primary_metric
         # Figure bands: the 95% interval of the mean over predicates, or the authors' error bar.
         self.bands = self.config.get("bands", "ci")
         if self.bands not in figures.BANDS:
@@ -74,10 +72,13 @@ class BudgetExperiment(Experiment):
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
         self.estimator = params["estimator"]
-        self.setup = exp2.Setup.of(self.ds, self.config.get("predicates"))
+        self.setup = exp2.Setup.of(self.ds, self.config.get("predicates"), self.fidelity)
 
     def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
-        return {"reliability": exp2.context_weights(self.setup, self.spec, jobs)}
+        return {
+            "reliability": exp2.context_weights(self.setup, self.spec, jobs),
+            "heldout": exp2.heldout_weights(self.setup, self.spec, jobs),
+        }
 
     def known_weights(self, tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
         return exp2.wide(tables["reliability"], datasets.EXPLORED)
@@ -86,7 +87,7 @@ class BudgetExperiment(Experiment):
         e = self.estimator
         context_weights, values = exp2.surrogate_values(
             self.setup, tables["reliability"], self.similarity(), e["names"], e["k"], e["epsilon"], e["value"],
-            self.config["repetitions"], self.seed,
+            self.config["repetitions"], self.seed, tables.get("heldout"),
         )
         return {"context_weights": context_weights, "behavior_values": values}
 
@@ -109,16 +110,16 @@ class BudgetExperiment(Experiment):
         """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
         metrics = exp2.summary(per_predicate, self.seed, self.primary)
         rows = exp2.plot_rows(metrics)
-        value = self.estimator["value"]
+        value = self.fidelity.value(self.estimator["value"])
         figures.lines_with_bands(
             figures.band_series(rows, "estimator", "budget", self.primary, self.bands),
             Path("reports/figures") / f"{self.name}_kappa_by_budget.png",
-            f"{self.name} ({self.dataset_name}, fidelity {self.fidelity}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
+            f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
             "time budget per object (s)",
             ylabel=scoring.METRIC_NAMES[self.primary],
         )
         found = claims.budget_claims(per_predicate, self.primary, self.seed)
-        summary = exp2.summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity})")
+        summary = exp2.summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})")
         summary += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
         return metrics, {"series": rows, "claims": found, "setting": self.setting()}, summary
 
@@ -128,6 +129,8 @@ class CountExperiment(Experiment):
 
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
+        if self.fidelity.authors:
+            raise DataError("params.yaml", f"protocol.{name}.fidelity: 'authors' is defined for Exp 2 (kind budget) only")
         c = self.config
         self.setup = exp1.Setup.of(self.ds, c["runs"], c["n_explored"], self.seed, c.get("predicates"), c.get("explored_sampling", "stratified"))
         self.counts = c.get("behavior_counts") or list(range(1, len(self.setup.behaviors) + 1))
