@@ -115,6 +115,8 @@ stages:
         - stages/evaluate.py
         - src/guided_exploration/evaluation.py
         - src/guided_exploration/decision.py
+        - src/guided_exploration/combine.py
+        - src/guided_exploration/classifiers.py
         - src/guided_exploration/scoring.py
         - data/processed/${key}/contexts
         - data/processed/${key}/policies.parquet
@@ -146,6 +148,27 @@ stages:
         - reports/${key}/series.csv:
             cache: false
 
+  classifiers:
+    # The Exp 2 classifier study (README "Classifier options"): candidates x combinations,
+    # chosen on O_E's known predicates only; the O_U ceiling reported beside.
+    cmd: python stages/classifiers.py
+    deps:
+      - stages/classifiers.py
+      - src/guided_exploration
+      - data/processed/${protocol.exp2.dataset}
+    params:
+      - classifier_study
+      - protocol.exp2.dataset
+      - protocol.exp2.predicates
+    outs:
+      - reports/exp2/classifiers.md:
+          cache: false
+      - reports/figures/exp2_classifiers.png:
+          cache: false
+    metrics:
+      - reports/exp2/classifiers.json:
+          cache: false
+
   synthesize:
     cmd: python stages/synthesize.py
     deps:
@@ -169,6 +192,7 @@ plots:
       x: n_behaviors
       y: kappa
   - reports/figures/exp2_kappa_by_budget.png
+  - reports/figures/exp2_classifiers.png
   - reports/figures/exp1_kappa_by_behaviors.png
   - reports/figures/exp1_kappa_n1.png
   - reports/figures/ispy32_sensorimotor_mds.png

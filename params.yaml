@@ -166,6 +166,26 @@ protocol:
       minilm:
         backend: minilm
         device: cpu
+  exp2_balanced:
+    classifier:
+      model: svc
+      kernel: linear
+      C: 1.0
+      gamma: scale
+      scale: none
+      class_weight: balanced
+      combine: eq1
+      combine_param: null
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    sensorimotor_figure: ispy32_exp2_balanced_sensorimotor_mds
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers
@@ -177,3 +197,78 @@ sources:
     repository: shiqizhang6/perception_pomdp
     commit: 1caf4093fef1b3834f5417bfca91af8585dc2d91
 seed: 0
+classifier_study:
+  candidates:
+    reference:
+      model: svc
+      kernel: linear
+      C: 1.0
+      scale: none
+      class_weight: null
+    linear_balanced:
+      model: svc
+      kernel: linear
+      C: 1.0
+      scale: none
+      class_weight: balanced
+    linear_std:
+      model: svc
+      kernel: linear
+      C: 1.0
+      scale: standard
+      class_weight: null
+    linear_std_balanced:
+      model: svc
+      kernel: linear
+      C: 1.0
+      scale: standard
+      class_weight: balanced
+    linear_std_balanced_C0p1:
+      model: svc
+      kernel: linear
+      C: 0.1
+      scale: standard
+      class_weight: balanced
+    rbf_std_balanced:
+      model: svc
+      kernel: rbf
+      C: 1.0
+      gamma: scale
+      scale: standard
+      class_weight: balanced
+    rbf_std_balanced_C10:
+      model: svc
+      kernel: rbf
+      C: 10.0
+      gamma: scale
+      scale: standard
+      class_weight: balanced
+    logreg_std_balanced:
+      model: logreg
+      C: 1.0
+      scale: standard
+      class_weight: balanced
+  context_only:
+  - logreg_std_balanced
+  combines:
+    eq1:
+      combine: eq1
+    power2:
+      combine: power
+      combine_param: 2
+    power4:
+      combine: power
+      combine_param: 4
+    threshold0p2:
+      combine: threshold
+      combine_param: 0.2
+    threshold0p4:
+      combine: threshold
+      combine_param: 0.4
+    top1:
+      combine: top
+      combine_param: 1
+    top3:
+      combine: top
+      combine_param: 3
+  known: null

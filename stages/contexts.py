@@ -4,7 +4,6 @@ predicate on each run's explored objects, with the test-object predictions), and
 Figure 1b with its shared structure with the word embedding."""
 
 import argparse
-from pathlib import Path
 
 from _common import params, run
 
@@ -25,7 +24,7 @@ def main() -> Tracked:
     write_json({"dataset": experiment.dataset_name, "structure": shared}, experiment.reports / "contexts.json")
     print(f"{experiment.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
           f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
-    figure = Path("reports/figures") / f"{experiment.dataset_name}_sensorimotor_mds.png"
+    figure = experiment.sensorimotor_figure
     return Tracked(f"contexts@{experiment.name}", experiment.dataset_name, {"structure": shared}, [experiment.reports / "contexts.json", figure])
 
 

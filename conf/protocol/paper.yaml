@@ -4,6 +4,7 @@
 defaults:
   - /classifier@exp2.classifier: linear_svm
   - /classifier@exp1.classifier: rbf_svm
+  - /classifier@exp2_balanced.classifier: linear_svm_balanced
   - _self_
 
 exp2:
@@ -16,6 +17,18 @@ exp2:
   n_walks: 100
   # null: every test predicate; or a list of predicate names.
   predicates: null
+
+# Exp 2 again under the classifier the `classifiers` stage chose on O_E
+# (reports/exp2/classifiers.md): linear SVC with class_weight balanced.
+exp2_balanced:
+  kind: budget
+  dataset: ispy32
+  budgets: [108, 212, 316]
+  repetitions: 100
+  n_walks: 100
+  predicates: null
+  # Figure 1b of this protocol (exp2's is ispy32_sensorimotor_mds).
+  sensorimotor_figure: ispy32_exp2_balanced_sensorimotor_mds
 
 exp1:
   kind: count  # Exp 1: N distinct behaviors, equal costs, no preconditions

@@ -8,6 +8,10 @@ exp2:
   repetitions: 3
   predicates: [heavy, red, empty, tall]
 
+exp2_balanced:
+  repetitions: 3
+  predicates: [heavy, red, empty, tall]
+
 exp1:
   runs: 3
   figure3_embeddings: null

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .classifiers import ClassifierSpec, KernelCache, fit_predict
-from .decision import decide
+from .combine import combine_decide
 from .kappa import cohen_kappa_counts, confusion_counts
 from .reliability import observation_rows
 
@@ -89,17 +89,20 @@ def fold_tables(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: Classifi
     )
 
 
-def decisions(tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray) -> np.ndarray:
+def decisions(
+    tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray, combine: str = "eq1", combine_param: float | None = None
+) -> np.ndarray:
     """Decisions for many trials at once: ``counts`` [..., object, behavior] holds how often
     each policy used each behavior; ``context_behavior`` [context] the behavior index of
-    each context. Returns decisions shaped [..., object]."""
+    each context; ``combine`` (Eq. 1 by default) as in :mod:`guided_exploration.combine`.
+    Returns decisions shaped [..., object]."""
     n = np.minimum(counts[..., context_behavior], tables.n_trials)  # [..., object, context]
     n_objects = counts.shape[-2]
     c = np.arange(len(tables.contexts))
     o = np.arange(n_objects)[:, None]
     weights = tables.nested_kappa[c, n, o]
     means = tables.outer_mean[c, n, o]
-    return decide(weights, means)
+    return combine_decide(weights, means, combine, combine_param)
 
 
 def reference_decisions(
@@ -130,5 +133,5 @@ def reference_decisions(
                 truth.append(np.full(n, labels[i]))
             counts = confusion_counts(np.concatenate(truth), np.concatenate(predicted))
             weights[ci] = max(0.0, float(cohen_kappa_counts(*counts)))
-        out[o] = decide(weights[None], means[None])[0]
+        out[o] = combine_decide(weights[None], means[None], spec.combine, spec.combine_param)[0]
     return out

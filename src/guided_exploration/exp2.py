@@ -232,7 +232,7 @@ def policy_counts(policies: pd.DataFrame, behaviors: list[str]) -> np.ndarray:
 
 def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray):
     tables = fold_tables(cubes, labels, spec)
-    return decisions(tables, counts, context_behavior)
+    return decisions(tables, counts, context_behavior, spec.combine, spec.combine_param)
 
 
 def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1) -> pd.DataFrame:

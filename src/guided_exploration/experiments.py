@@ -30,12 +30,19 @@ class Experiment:
         if self.dataset_name not in params.get("dataset", {}):
             raise DataError("params.yaml", f"protocol.{name}.dataset: {self.dataset_name!r} is not among the datasets {sorted(params.get('dataset', {}))}")
         self.ds = datasets.load(PROCESSED / self.dataset_name)
-        self.spec = ClassifierSpec.from_params(self.config["classifier"])
+        self.spec = ClassifierSpec.from_params(self.config.get("classifier") or {}, where=f"protocol.{name}.classifier")
         self.seed = int(params["seed"])
         # Worker processes (results do not depend on them): the protocol's `jobs` or every core.
         self.jobs = exp2.n_jobs(self.config.get("jobs"))
         self.out = PROCESSED / name
         self.reports = Path("reports") / name
+
+    @property
+    def sensorimotor_figure(self) -> Path:
+        """Figure 1b's file: ``<dataset>_sensorimotor_mds.png``, or the protocol's
+        ``sensorimotor_figure`` (a second protocol on the same dataset names its own)."""
+        stem = self.config.get("sensorimotor_figure") or f"{self.dataset_name}_sensorimotor_mds"
+        return Path("reports/figures") / f"{stem}.png"
 
     def similarity(self) -> pd.DataFrame:
         return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
@@ -45,7 +52,7 @@ class Experiment:
         structure it shares with the word embedding (Spearman, Mantel p)."""
         distances = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
         coords = projection.mds(distances, seed=self.seed)
-        path = Path("reports/figures") / f"{self.dataset_name}_sensorimotor_mds.png"
+        path = self.sensorimotor_figure
         projection.plot(coords, path, f"{self.dataset_name}: predicates by their context kappas (Euclidean), MDS", self.ds.predicate_types)
         return mantel(1.0 - self.similarity(), distances, permutations=999, seed=self.seed)
 
