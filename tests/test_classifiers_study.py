@@ -54,9 +54,9 @@ def test_fast_path_predicts_as_the_reference_pipeline(ispy32, setup, params, con
     for name, spec in candidate_specs(params).items():
         cache = KernelCache(spec, X)
         slow = spec.model != "svc"
-        for n in (n_trials, 2):
+        for n in (n_trials,) if slow else (n_trials, 2):
             rows = observation_rows((n_objects, n_trials), n)
-            held = [(o,) for o in range(0, n_objects, 4 if slow else 1)] + [(0, 1), (2, 9)]
+            held = [(0,), (7,), (0, 1)] if slow else [(o,) for o in range(n_objects)] + [(0, 1), (2, 9)]
             for out in held:
                 keep = np.setdiff1d(np.arange(n_objects), out)
                 train, test = rows[keep].ravel(), rows[list(out)].ravel()

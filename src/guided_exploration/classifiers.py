@@ -224,8 +224,9 @@ class KernelCache:
 
     def fit_predict(self, train: np.ndarray, y_train: np.ndarray, test: np.ndarray) -> np.ndarray:
         """Fit on rows ``train`` and predict rows ``test`` (row indices into X)."""
-        if _constant(y_train, len(test)) is not None:
-            return _constant(y_train, len(test))
+        constant = _constant(y_train, len(test))
+        if constant is not None:
+            return constant
         return self.predict(self.fold(train, test), y_train)
 
 
