@@ -150,6 +150,8 @@ stages:
       - reports/exp1_random/summary.json
       - reports/exp2/summary.json
       - reports/exp2_authors/summary.json
+      - reports/exp2_balanced/summary.json
+      - reports/exp2_authors_balanced/summary.json
     params:
       - protocol
     outs:
@@ -170,6 +172,28 @@ stages:
       - reports/claims.json
     params:
       - protocol
+
+  classifiers:
+    # The Exp 2 classifier study (README "Classifier options"): candidates x combinations,
+    # chosen on O_E's known predicates only; the O_U ceiling reported beside.
+    cmd: python stages/classifiers.py
+    deps:
+      - stages/classifiers.py
+      - stages/_common.py
+      - src/guided_exploration
+      - data/processed/${protocol.exp2.dataset}
+    params:
+      - classifier_study
+      - protocol.exp2.dataset
+      - protocol.exp2.predicates
+    outs:
+      - reports/exp2/classifiers.md:
+          cache: false
+      - reports/figures/exp2_classifiers.png:
+          cache: false
+    metrics:
+      - reports/exp2/classifiers.json:
+          cache: false
 
   synthesize:
     cmd: python stages/synthesize.py
@@ -202,8 +226,19 @@ plots:
       template: linear
       x: budget
       y: kappa_reference
+  - reports/exp2_balanced/series.csv:
+      template: linear
+      x: budget
+      y: kappa
+  - reports/exp2_authors_balanced/series.csv:
+      template: linear
+      x: budget
+      y: kappa_reference
   - reports/figures/exp2_kappa_by_budget.png
   - reports/figures/exp2_authors_kappa_by_budget.png
+  - reports/figures/exp2_balanced_kappa_by_budget.png
+  - reports/figures/exp2_authors_balanced_kappa_by_budget.png
+  - reports/figures/exp2_classifiers.png
   - reports/figures/exp1_kappa_by_behaviors.png
   - reports/figures/exp1_kappa_n1.png
   - reports/figures/exp1_random_kappa_by_behaviors.png

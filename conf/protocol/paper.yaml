@@ -6,6 +6,8 @@ defaults:
   - /classifier@exp1.classifier: rbf_svm
   - /classifier@exp1_random.classifier: rbf_svm
   - /classifier@exp2_authors.classifier: linear_svm
+  - /classifier@exp2_balanced.classifier: linear_svm_balanced
+  - /classifier@exp2_authors_balanced.classifier: linear_svm_balanced
   - _self_
 
 exp2:
@@ -35,6 +37,32 @@ exp2_authors:
   predicates: null
   bands: ci
   fidelity: authors
+
+# Exp 2 again under the classifier the `classifiers` stage chose on O_E
+# (reports/exp2/classifiers.md): linear SVC with class_weight balanced.
+exp2_balanced:
+  kind: budget
+  dataset: ispy32
+  budgets: [108, 212, 316]
+  repetitions: 100
+  n_walks: 100
+  predicates: null
+  bands: ci
+  fidelity: paper
+  # Figure 1b of this protocol (exp2's is ispy32_sensorimotor_mds).
+  sensorimotor_figure: ispy32_exp2_balanced_sensorimotor_mds
+
+# The authors' code path under the chosen classifier.
+exp2_authors_balanced:
+  kind: budget
+  dataset: ispy32
+  budgets: [108, 212, 316]
+  repetitions: 100
+  n_walks: 100
+  predicates: null
+  bands: ci
+  fidelity: authors
+  sensorimotor_figure: ispy32_exp2_authors_balanced_sensorimotor_mds
 
 exp1:
   kind: count  # Exp 1: N distinct behaviors, equal costs, no preconditions

@@ -12,6 +12,14 @@ exp2_authors:
   repetitions: 3
   predicates: [heavy, red, empty, tall]
 
+exp2_balanced:
+  repetitions: 3
+  predicates: [heavy, red, empty, tall]
+
+exp2_authors_balanced:
+  repetitions: 3
+  predicates: [heavy, red, empty, tall]
+
 exp1:
   runs: 3
   figure3_embeddings: null

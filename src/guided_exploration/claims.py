@@ -144,13 +144,12 @@ def cell_text(row: dict) -> str:
 
 def setting(config: dict, reference: dict) -> tuple[str, str]:
     """(fidelity, classifier) of a protocol: the classifier is 'reference' when it is the
-    reference classifier of its kind (``reference``), else its ``name``."""
-    fidelity = config.get("fidelity", "paper")
-    classifier = dict(config.get("classifier") or {})
-    name = classifier.pop("name", None)
-    plain = {k: v for k, v in classifier.items() if k in reference}
-    same = plain == reference and all(v in (None, "none", False) for k, v in classifier.items() if k not in reference)
-    return fidelity, "reference" if same else (name or "custom")
+    reference classifier of its kind (``reference``, METHOD.md), else its label."""
+    from .classifiers import ClassifierSpec
+
+    fidelity = config.get("fidelity") or "paper"
+    spec = ClassifierSpec.from_params(config.get("classifier") or {})
+    return fidelity, "reference" if spec == ClassifierSpec.from_params(reference) else spec.label()
 
 
 def markdown(results: dict[str, dict]) -> str:
