@@ -65,6 +65,8 @@ stages:
         - seed
       outs:
         - data/processed/${key}/contexts
+        - reports/${key}/sensorimotor_mds.png:
+            cache: false
       metrics:
         - reports/${key}/contexts.json:
             cache: false
@@ -130,6 +132,8 @@ stages:
         - protocol.${key}
       outs:
         - reports/${key}/summary.md:
+            cache: false
+        - reports/${key}/figures:
             cache: false
       metrics:
         - reports/${key}/metrics.json:
@@ -214,14 +218,6 @@ plots:
       template: linear
       x: budget
       y: kappa
-  - reports/exp1/series.csv:
-      template: linear
-      x: n_behaviors
-      y: kappa
-  - reports/exp1_random/series.csv:
-      template: linear
-      x: n_behaviors
-      y: kappa
   - reports/exp2_authors/series.csv:
       template: linear
       x: budget
@@ -234,16 +230,22 @@ plots:
       template: linear
       x: budget
       y: kappa_reference
-  - reports/figures/exp2_kappa_by_budget.png
-  - reports/figures/exp2_authors_kappa_by_budget.png
-  - reports/figures/exp2_balanced_kappa_by_budget.png
-  - reports/figures/exp2_authors_balanced_kappa_by_budget.png
+  - reports/exp1/series.csv:
+      template: linear
+      x: n_behaviors
+      y: kappa
+  - reports/exp1_random/series.csv:
+      template: linear
+      x: n_behaviors
+      y: kappa
+  - reports/exp2/figures
+  - reports/exp2_authors/figures
+  - reports/exp2_balanced/figures
+  - reports/exp2_authors_balanced/figures
+  - reports/exp1/figures
+  - reports/exp1_random/figures
   - reports/figures/exp2_classifiers.png
-  - reports/figures/exp1_kappa_by_behaviors.png
-  - reports/figures/exp1_kappa_n1.png
-  - reports/figures/exp1_random_kappa_by_behaviors.png
-  - reports/figures/exp1_random_kappa_n1.png
-  - reports/figures/ispy32_sensorimotor_mds.png
-  - reports/figures/icra2014_sensorimotor_mds.png
+  - reports/exp2/sensorimotor_mds.png
+  - reports/exp1/sensorimotor_mds.png
   - reports/figures/ispy32_embedding_mds.png
   - reports/figures/icra2014_embedding_mds.png

@@ -23,7 +23,7 @@ def main() -> Tracked:
         extra["series"].to_csv(handle, index=False)
     write_text(summary, experiment.reports / "summary.md")
     print(summary)
-    figures = sorted(Path("reports/figures").glob(f"{experiment.name}_*.png"))
+    figures = sorted(experiment.figures.glob("*.png"))
     return Tracked(
         f"report@{experiment.name}",
         experiment.dataset_name,

@@ -24,7 +24,7 @@ def main() -> None:
         metrics = json.loads(path.read_text())
         budget = protocol.get("kind") == "budget"
         keys, label = (("estimator", "budget"), "{estimator} @ {budget} s") if budget else (("method", "N"), "{method} @ N={N}")
-        figures = sorted(Path("reports/figures").glob(f"{name}_*.png"))
+        figures = sorted((Path("reports") / name / "figures").glob("*.png"))
         outcome = tracking.log_results(
             name, protocol.get("dataset"), metrics, keys, label,
             params={"protocol": {name: protocol}, "estimator": config.get("estimator"), "embedding": config.get("embedding"), "seed": config.get("seed")},

@@ -76,10 +76,14 @@ def test_exp_run_on_a_custom_dataset(repo, tmp_path):
     assert "ingest@custom" in shown or "custom" in shown
 
 
+# The quick profile, with the classifier study on a few known predicates.
+QUICK = ["-S", "protocol=quick", "-S", "classifier_study.known=[blue,brown,can,cup,bottle,container]"]
+
+
 def test_quick_profile_through_dvc_exp_run(repo):
     """Both experiments through the same stages on the reduced profile, as
     `dvc exp run -S protocol=quick`."""
-    result = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
+    result = run(["dvc", "exp", "run", *QUICK], repo)
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
         for experiment in ("exp1", "exp2", "exp2_authors"):
             # A stage whose inputs come out identical to the committed lock is skipped.
@@ -97,7 +101,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
                     "ci_low", "ci_high"} <= set(cell)
             assert set(cell["vs_random" if name != "random" else "vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "p_holm", "wins", "ties", "losses"}
             assert cell["n_predicates"] == 4 and cell["repetitions"] == (1 if name == "majority" else 3)
-            assert -1 <= cell["ci_low"] <= cell["kappa"] <= cell["ci_high"] <= 1
+            assert -1 <= cell["ci_low"] <= cell[cell["primary"]] <= cell["ci_high"] <= 1
             assert cell["kappa_reference"] >= cell["kappa"] - 1e-9
     assert all(abs(c["kappa"]) < 1e-9 for c in metrics["majority"].values())
     exp1 = json.loads((repo / "reports" / "exp1" / "metrics.json").read_text())
@@ -111,10 +115,18 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
     assert "| guided reaches kappa > 0.95" in (repo / "reports" / "claims.md").read_text()
     assert json.loads((repo / "reports" / "exp2_authors" / "summary.json").read_text())["setting"]["primary"] == "kappa_reference"
-    for figure in ("exp2_kappa_by_budget", "exp2_authors_kappa_by_budget", "exp1_kappa_by_behaviors", "exp1_kappa_n1", "ispy32_sensorimotor_mds", "icra2014_sensorimotor_mds"):
-        assert (repo / "reports" / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
+    for figure in ("exp2/figures/kappa_by_budget", "exp2_authors/figures/kappa_by_budget", "exp1/figures/kappa_by_behaviors",
+                   "exp1/figures/kappa_n1", "exp2/sensorimotor_mds", "exp1/sensorimotor_mds", "figures/exp2_classifiers"):
+        assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure
+    # Every file the pipeline wrote under reports/ and data/processed/ lies in a declared output.
+    lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]
+    outs = [repo / o["path"] for stage in lock.values() for o in stage.get("outs", [])]
+    written = [f for top in ("reports", "data/processed") for f in (repo / top).rglob("*") if f.is_file()]
+    undeclared = sorted(str(f.relative_to(repo)) for f in written if not any(f == o or f.is_relative_to(o) for o in outs))
+    committed = set(run(["git", "ls-files", "reports"], repo).stdout.split())
+    assert [f for f in undeclared if f not in committed or "figures" in f] == [], undeclared
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
-    again = run(["dvc", "exp", "run", "-S", "protocol=quick"], repo)
+    again = run(["dvc", "exp", "run", *QUICK], repo)
     # Only the tracking stage runs again (always), and it logs nothing twice.
     assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == ["Running stage 'track':"]
     shown = run(["dvc", "metrics", "show", "--json"], repo).stdout

@@ -49,8 +49,6 @@ exp2_balanced:
   predicates: null
   bands: ci
   fidelity: paper
-  # Figure 1b of this protocol (exp2's is ispy32_sensorimotor_mds).
-  sensorimotor_figure: ispy32_exp2_balanced_sensorimotor_mds
 
 # The authors' code path under the chosen classifier.
 exp2_authors_balanced:
@@ -62,7 +60,6 @@ exp2_authors_balanced:
   predicates: null
   bands: ci
   fidelity: authors
-  sensorimotor_figure: ispy32_exp2_authors_balanced_sensorimotor_mds
 
 exp1:
   kind: count  # Exp 1: N distinct behaviors, equal costs, no preconditions

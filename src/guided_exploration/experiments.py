@@ -55,10 +55,14 @@ class Experiment:
 
     @property
     def sensorimotor_figure(self) -> Path:
-        """Figure 1b's file: ``<dataset>_sensorimotor_mds.png``, or the protocol's
-        ``sensorimotor_figure`` (a second protocol on the same dataset names its own)."""
-        stem = self.config.get("sensorimotor_figure") or f"{self.dataset_name}_sensorimotor_mds"
-        return Path("reports/figures") / f"{stem}.png"
+        """Figure 1b of this protocol (its weights depend on the protocol's classifier and
+        fidelity): ``reports/<protocol>/sensorimotor_mds.png``, written by the contexts stage."""
+        return self.reports / "sensorimotor_mds.png"
+
+    @property
+    def figures(self) -> Path:
+        """The report stage's figures (one folder per protocol, a declared DVC output)."""
+        return self.reports / "figures"
 
     def similarity(self) -> pd.DataFrame:
         return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
@@ -120,7 +124,7 @@ class BudgetExperiment(Experiment):
         value = self.fidelity.value(self.estimator["value"])
         figures.lines_with_bands(
             figures.band_series(rows, "estimator", "budget", self.primary, self.bands),
-            Path("reports/figures") / f"{self.name}_kappa_by_budget.png",
+            self.figures / "kappa_by_budget.png",
             f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
             "time budget per object (s)",
             ylabel=scoring.METRIC_NAMES[self.primary],
@@ -211,12 +215,12 @@ class CountExperiment(Experiment):
             method: {t: next((int(n) for n, cell in sorted(cells.items(), key=lambda kv: int(kv[0])) if cell["by_type"][t] > threshold), None) for t in types}
             for method, cells in metrics.items()
         }
-        figures.panels(panels, Path("reports/figures") / f"{self.name}_kappa_by_behaviors.png",
+        figures.panels(panels, self.figures / "kappa_by_behaviors.png",
                        f"{self.name} ({self.dataset_name}): {scoring.METRIC_NAMES[primary]} by number of behaviors", "behaviors N",
                        ylabel=scoring.METRIC_NAMES[primary], bands=self.bands)
         first = per_predicate[per_predicate["n_behaviors"] == min(self.counts)]
         bars = {m: dict(zip(g["predicate"], g[primary])) for m, g in first.groupby("method", sort=False) if m.startswith("guided") or m == "random"}
-        figures.grouped_bars(bars, Path("reports/figures") / f"{self.name}_kappa_n1.png", f"{self.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(self.counts)}")
+        figures.grouped_bars(bars, self.figures / "kappa_n1.png", f"{self.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(self.counts)}")
         rows = pd.DataFrame([{"method": m, "n_behaviors": int(n), "kappa": c["kappa"], "kappa_reference": c["kappa_reference"], "kappa_spread": c["kappa_spread"],
                               "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
         n1 = first.pivot(index="predicate", columns="method", values=primary)
