@@ -131,3 +131,28 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == ["Running stage 'track':"]
     shown = run(["dvc", "metrics", "show", "--json"], repo).stdout
     assert "kappa_reference" in shown
+
+
+def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
+    """Caching that cannot go stale: the committed dvc.lock matches the committed code
+    (no stage's code dependencies changed: commit the lock `make repro` wrote), and an
+    edit to a library module a stage runs makes `dvc status` report that stage changed."""
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    dest = tmp_path / "repo"
+    for rel in files:
+        if (ROOT / rel).is_file():
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, dest / rel)
+    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"]):
+        run(cmd, dest)
+
+    def changed_deps() -> set[str]:
+        status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
+        return {stage for stage, entries in status.items()
+                if any("changed deps" in e and "src/guided_exploration" in e["changed deps"] for e in entries if isinstance(e, dict))}
+
+    assert changed_deps() == set()
+    with (dest / "src" / "guided_exploration" / "policies.py").open("a") as handle:
+        handle.write("\n# an edit\n")
+    stale = changed_deps()
+    assert {"policies@exp2", "evaluate@exp2", "report@exp1", "contexts@exp2_authors"} <= stale, sorted(stale)
