@@ -33,10 +33,12 @@ def repo(tmp_path_factory, mirror) -> Path:
     """A fresh git repository holding the project's files (as a clean clone would)."""
     if mirror is None:
         pytest.skip("needs the local mirror")
-    dest = tmp_path_factory.mktemp("clone") / "repo"
-    files = subprocess.run(
-        ["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True, text=True, check=True
-    ).stdout.split()
+    return copy_repository(tmp_path_factory.mktemp("clone") / "repo", ["-co", "--exclude-standard"])
+
+
+def copy_repository(dest: Path, which: list[str]) -> Path:
+    """The files `git ls-files <which>` lists, committed in a new git repository at ``dest``."""
+    files = subprocess.run(["git", "ls-files", *which], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
     for rel in files:
         if (ROOT / rel).is_file():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
@@ -137,14 +139,7 @@ def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
     """Caching that cannot go stale: the committed dvc.lock matches the committed code
     (no stage's code dependencies changed: commit the lock `make repro` wrote), and an
     edit to a library module a stage runs makes `dvc status` report that stage changed."""
-    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    dest = tmp_path / "repo"
-    for rel in files:
-        if (ROOT / rel).is_file():
-            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / rel, dest / rel)
-    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"]):
-        run(cmd, dest)
+    dest = copy_repository(tmp_path / "repo", [])
 
     def changed_deps() -> set[str]:
         status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
