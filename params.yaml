@@ -221,7 +221,6 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
-    sensorimotor_figure: ispy32_exp2_balanced_sensorimotor_mds
   exp2_authors_balanced:
     classifier:
       model: svc
@@ -243,7 +242,6 @@ protocol:
     predicates: null
     bands: ci
     fidelity: authors
-    sensorimotor_figure: ispy32_exp2_authors_balanced_sensorimotor_mds
 sources:
   perception_classifiers:
     repository: thomason-jesse/perception_classifiers
