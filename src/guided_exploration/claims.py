@@ -152,11 +152,6 @@ def setting(config: dict, reference: dict) -> tuple[str, str]:
     return fidelity, "reference" if spec == ClassifierSpec.from_params(reference) else spec.label()
 
 
-def _cell(text: str) -> str:
-    """Text fit for a markdown table cell (a classifier's label holds a '|')."""
-    return text.replace("|", "\\|")
-
-
 def markdown(results: dict[str, dict]) -> str:
     """``results``: protocol -> {"fidelity", "classifier", "claims": [rows]}. One row per
     (claim, level), one column per (fidelity, classifier) setting."""
@@ -170,9 +165,9 @@ def markdown(results: dict[str, dict]) -> str:
             if key not in order:
                 order.append(key)
             cells.setdefault(key, {})[(r["fidelity"], r["classifier"])] = row
-    head = "| claim | level | " + " | ".join(_cell(f"{f}, {c} classifier") for f, c in settings) + " |"
+    head = "| claim | level | " + " | ".join(f"{f}, {c} classifier" for f, c in settings) + " |"
     lines = [head, "|---|---|" + "---|" * len(settings)]
     for key in order:
-        row = [_cell(cell_text(cells[key][s])) if s in cells[key] else NOT_RUN for s in settings]
+        row = [cell_text(cells[key][s]) if s in cells[key] else NOT_RUN for s in settings]
         lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"

@@ -230,7 +230,7 @@ def markdown(results: dict) -> str:
     ]
     for name, r in results.items():
         p = r["params"]
-        label = ClassifierSpec(kernel=p["kernel"], C=p["C"], gamma=p["gamma"], model=p["model"], scale=p["scale"], class_weight=p["class_weight"]).label().split(" | ")[0]
+        label = ClassifierSpec(kernel=p["kernel"], C=p["C"], gamma=p["gamma"], model=p["model"], scale=p["scale"], class_weight=p["class_weight"]).label().split(" · ")[0]
         combination = p["combine"] if p["combine"] == "eq1" else f"{p['combine']} {p['combine_param']:g}"
         if r["selection_score"] is None:
             lines.append(

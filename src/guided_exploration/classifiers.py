@@ -112,7 +112,8 @@ class ClassifierSpec:
         return Pipeline([*steps, (self.model, self.estimator())])
 
     def label(self) -> str:
-        """A short readable name: e.g. ``svc-linear C=1 std balanced | eq1``."""
+        """A short readable name: e.g. ``svc-linear C=1 std balanced · eq1`` (no '|', so it
+        fits a markdown table cell as it is)."""
         model = "logreg" if self.model == "logreg" else f"svc-{self.kernel}"
         parts = [model, f"C={self.C:g}"]
         if self.scale != "none":
@@ -120,7 +121,7 @@ class ClassifierSpec:
         if self.class_weight:
             parts.append(self.class_weight)
         combine = self.combine if self.combine == "eq1" else f"{self.combine}={self.combine_param:g}"
-        return " ".join(parts) + f" | {combine}"
+        return " ".join(parts) + f" · {combine}"
 
 
 def _constant(y_train: np.ndarray, n: int) -> np.ndarray | None:

@@ -56,15 +56,15 @@ def band_series(
 
 def lines_with_bands(
     series: dict[str, list[tuple[float, float, float, float]]], path: str | Path, title: str, xlabel: str,
-    ylabel: str = "Cohen's kappa", bands: str = "ci", limits: tuple[float, float] = (-1.0, 1.0),
+    ylabel: str = "Cohen's kappa", bands: str = "ci",
 ) -> None:
     """``series`` maps a method to (x, mean, low, high) points: a line through the means
-    and a band from low to high, kept inside ``limits`` (kappa: [-1, 1]); ``bands``
-    says what the band is (``ci`` or ``spread``, :data:`BANDS`) in the caption."""
+    and a band from low to high, drawn as given (:func:`band_series` and
+    :func:`band_limits` already keep it inside the metric's range); ``bands`` says what
+    the band is (``ci`` or ``spread``, :data:`BANDS`) in the caption."""
     fig, ax = plt.subplots(figsize=(6.5, 4.7))
     for name, points in series.items():
         x, mean, low, high = (list(v) for v in zip(*sorted(points)))
-        low, high = (list(v) for v in zip(*(band_limits(m, lo, hi, limits) for m, lo, hi in zip(mean, low, high))))
         line = ax.plot(x, mean, marker="o", label=name, ls="--" if name.endswith("_upper") else "-")[0]
         _band(ax, x, low, high, line.get_color(), bands)
     ax.set_xlabel(xlabel)
@@ -80,14 +80,14 @@ def lines_with_bands(
 
 def panels(
     panels: dict[str, dict[str, list[tuple[float, float, float, float]]]], path: str | Path, title: str, xlabel: str,
-    ylabel: str = "Cohen's kappa", bands: str = "ci", limits: tuple[float, float] = (-1.0, 1.0),
+    ylabel: str = "Cohen's kappa", bands: str = "ci",
 ) -> None:
-    """Side-by-side panels (e.g. one per predicate type), each like :func:`lines_with_bands`."""
+    """Side-by-side panels (e.g. one per predicate type), each like :func:`lines_with_bands`
+    (bands drawn as given, already kept inside the metric's range)."""
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.2), sharey=True, squeeze=False)
     for ax, (name, series) in zip(axes[0], panels.items()):
         for method, points in series.items():
             x, mean, low, high = (list(v) for v in zip(*sorted(points)))
-            low, high = (list(v) for v in zip(*(band_limits(m, lo, hi, limits) for m, lo, hi in zip(mean, low, high))))
             line = ax.plot(x, mean, marker="o", ms=3, label=method, ls="--" if method.endswith("_upper") else "-")[0]
             _band(ax, x, low, high, line.get_color(), bands)
         ax.set_title(name, fontsize=10)

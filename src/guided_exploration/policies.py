@@ -15,13 +15,13 @@ one call (:func:`choose_policies`) is several times faster per policy than one b
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+
+from .seeding import task_rng  # noqa: F401  (re-exported: exp1, exp2 and cli import it from here)
 
 # A behavior fits when t(b) <= remaining + TOLERANCE: the remaining time is a running
 # difference of floats, and a budget spent exactly must not be refused by rounding.
@@ -279,22 +279,4 @@ def choose_policy(
     The order of the returned sequence is the order taken: the k-th use of b reads
     observation k of b. A budget below the cheapest behavior gives the empty policy ()."""
     return choose_policies(graph, values, budget, rng, 1, n_walks)[0]
-
-
-def task_rng(seed: int, *key: str | int) -> np.random.Generator:
-    """A Generator that depends only on ``seed`` and the task ``key`` (strings and ints,
-    e.g. ("lex", 108, "heavy", 3, 17)), never on worker count or task order."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    parts = []
-    for part in key:
-        if isinstance(part, str):
-            parts.append(["s", part])
-        elif isinstance(part, int | np.integer) and not isinstance(part, bool):
-            parts.append(["i", int(part)])
-        else:
-            raise TypeError(f"task key parts must be str or int, got {part!r}")
-    digest = hashlib.sha256(json.dumps(parts).encode()).digest()
-    words = np.frombuffer(digest, dtype="<u4").tolist()
-    return np.random.default_rng(np.random.SeedSequence([int(seed), *words]))
 

@@ -73,7 +73,7 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
     statistics = stats.table(per_predicate, method, level, primary, seed)
     metrics: dict = {}
     for (name, lvl), group in per_predicate.groupby(keys, observed=True, sort=False):
-        label = stats._level(lvl)
+        label = stats.level(lvl)
         entry = cell(group)
         st = statistics[str(name)][label]
         entry.update(primary=primary, ci_low=st["ci_low"], ci_high=st["ci_high"])

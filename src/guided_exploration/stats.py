@@ -20,6 +20,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from .seeding import task_rng
+
 CONFIDENCE = 0.95
 N_RESAMPLES = 9999
 ALPHA = 0.05
@@ -29,8 +31,6 @@ BASELINES = ("uniform", "random")
 
 
 def _rng(seed: int, *key) -> np.random.Generator:
-    from .policies import task_rng
-
     return task_rng(int(seed), "stats", *(str(k) for k in key))
 
 
@@ -105,19 +105,19 @@ def verdict(comparison: dict, alpha: float = ALPHA) -> str:
 
 
 def table(
-    per_predicate: pd.DataFrame, method: str, level: str, value: str = "kappa", seed: int = 0,
+    per_predicate: pd.DataFrame, method: str, level_column: str, value: str = "kappa", seed: int = 0,
     baselines: Sequence[str] = BASELINES,
 ) -> dict:
     """Statistics of every (method, level) cell of a per-predicate table (columns
-    ``method``, ``level``, ``predicate`` and ``value``): {method: {level: {"mean",
+    ``method``, ``level_column``, ``predicate`` and ``value``): {method: {level: {"mean",
     "ci_low", "ci_high", "vs_<baseline>": paired(...) + "p_holm"}}}, levels as strings
-    (``f"{level:g}"``). Comparisons pair the predicates both rows share; Holm's
+    (:func:`level`). Comparisons pair the predicates both rows share; Holm's
     adjustment runs over every comparison of the table."""
-    wide = per_predicate.pivot_table(index="predicate", columns=[method, level], values=value, aggfunc="mean", observed=True)
+    wide = per_predicate.pivot_table(index="predicate", columns=[method, level_column], values=value, aggfunc="mean", observed=True)
     out: dict = {}
     comparisons = []
     for (name, lvl), column in wide.items():
-        label = _level(lvl)
+        label = level(lvl)
         values = column.dropna()
         mean, low, high = mean_interval(values.to_numpy(), seed, (value, name, label))
         cell = out.setdefault(str(name), {})[label] = {"mean": mean, "ci_low": low, "ci_high": high, "n": int(len(values))}
@@ -135,8 +135,10 @@ def table(
     return out
 
 
-def _level(level) -> str:
-    return f"{level:g}" if isinstance(level, (int, float, np.integer, np.floating)) else str(level)
+def level(value) -> str:
+    """A level's key in a :func:`table` (and metrics.json): numbers as ``f"{value:g}"``
+    (1.0 and 1 are both "1"), anything else as ``str(value)``."""
+    return f"{value:g}" if isinstance(value, (int, float, np.integer, np.floating)) else str(value)
 
 
 def rounded(tree, digits: int = 6):
