@@ -1,15 +1,18 @@
 stages:
+  # One stage per upstream source of the selected datasets (none for custom, raw, synthetic).
   fetch:
-    cmd: python stages/fetch.py
-    deps:
-      - stages/fetch.py
-      - stages/_common.py
-      - src/guided_exploration
-      - data/manifests
-    params:
-      - sources
-    outs:
-      - data/raw
+    foreach: ${sources}
+    do:
+      cmd: python stages/fetch.py ${key}
+      deps:
+        - stages/fetch.py
+        - stages/_common.py
+        - src/guided_exploration
+        - data/manifests/${key}.sha256
+      params:
+        - sources.${key}
+      outs:
+        - data/raw/${key}
 
   ingest:
     foreach: ${dataset}
@@ -44,6 +47,7 @@ stages:
         - seed
       outs:
         - data/processed/embedding/${key}
+      plots:
         - reports/figures/${key}_embedding_mds.png:
             cache: false
       metrics:
@@ -62,9 +66,11 @@ stages:
         - data/processed/embedding/${item.dataset}
       params:
         - protocol.${key}
+        - profile
         - seed
       outs:
-        - data/processed/${key}/contexts
+        - data/processed/protocols/${key}/contexts
+      plots:
         - reports/${key}/sensorimotor_mds.png:
             cache: false
       metrics:
@@ -79,14 +85,15 @@ stages:
         - stages/surrogate.py
         - stages/_common.py
         - src/guided_exploration
-        - data/processed/${key}/contexts
+        - data/processed/protocols/${key}/contexts
         - data/processed/embedding/${item.dataset}
       params:
         - estimator
         - protocol.${key}
+        - profile
         - seed
       outs:
-        - data/processed/${key}/surrogate
+        - data/processed/protocols/${key}/surrogate
 
   policies:
     foreach: ${protocol}
@@ -96,12 +103,13 @@ stages:
         - stages/policies.py
         - stages/_common.py
         - src/guided_exploration
-        - data/processed/${key}/surrogate
+        - data/processed/protocols/${key}/surrogate
       params:
         - protocol.${key}
+        - profile
         - seed
       outs:
-        - data/processed/${key}/policies.parquet
+        - data/processed/protocols/${key}/policies.parquet
 
   evaluate:
     foreach: ${protocol}
@@ -111,12 +119,13 @@ stages:
         - stages/evaluate.py
         - stages/_common.py
         - src/guided_exploration
-        - data/processed/${key}/contexts
-        - data/processed/${key}/policies.parquet
+        - data/processed/protocols/${key}/contexts
+        - data/processed/protocols/${key}/policies.parquet
       params:
         - protocol.${key}
+        - profile
       outs:
-        - data/processed/${key}/results
+        - data/processed/protocols/${key}/results
 
   report:
     foreach: ${protocol}
@@ -126,14 +135,16 @@ stages:
         - stages/report.py
         - stages/_common.py
         - src/guided_exploration
-        - data/processed/${key}/results
+        - data/processed/protocols/${key}/results
       params:
-        - estimator.value
+        - estimator
         - protocol.${key}
+        - profile
+        - seed
       outs:
         - reports/${key}/summary.md:
             cache: false
-        - reports/${key}/figures:
+        - reports/verdicts/${key}.json:
             cache: false
       metrics:
         - reports/${key}/metrics.json:
@@ -141,23 +152,23 @@ stages:
         - reports/${key}/summary.json:
             cache: false
       plots:
+        # `value`: the protocol's primary metric (Cohen's kappa, or the authors' formula).
         - reports/${key}/series.csv:
             cache: false
+            x: budget
+            y: value
+        - reports/${key}/figures:
+            cache: false
 
+  # The paper's claims side by side, from every reported protocol (reports/verdicts/ holds
+  # one file per protocol, written by its report stage).
   claims:
     cmd: python stages/claims.py
     deps:
       - stages/claims.py
       - stages/_common.py
       - src/guided_exploration
-      - reports/exp1/summary.json
-      - reports/exp1_random/summary.json
-      - reports/exp2/summary.json
-      - reports/exp2_authors/summary.json
-      - reports/exp2_balanced/summary.json
-      - reports/exp2_authors_balanced/summary.json
-    params:
-      - protocol
+      - reports/verdicts
     outs:
       - reports/claims.md:
           cache: false
@@ -176,76 +187,43 @@ stages:
       - reports/claims.json
     params:
       - protocol
+      - profile
 
+  # The classifier study of a budget protocol (README "Classifier options"): candidates x
+  # combinations, chosen on O_E's known predicates only; the O_U ceiling reported beside.
   classifiers:
-    # The Exp 2 classifier study (README "Classifier options"): candidates x combinations,
-    # chosen on O_E's known predicates only; the O_U ceiling reported beside.
-    cmd: python stages/classifiers.py
-    deps:
-      - stages/classifiers.py
-      - stages/_common.py
-      - src/guided_exploration
-      - data/processed/${protocol.exp2.dataset}
-    params:
-      - classifier_study
-      - protocol.exp2.dataset
-      - protocol.exp2.predicates
-    outs:
-      - reports/exp2/classifiers.md:
-          cache: false
-      - reports/figures/exp2_classifiers.png:
-          cache: false
-    metrics:
-      - reports/exp2/classifiers.json:
-          cache: false
+    foreach: ${classifier_study}
+    do:
+      cmd: python stages/classifiers.py ${key}
+      deps:
+        - stages/classifiers.py
+        - stages/_common.py
+        - src/guided_exploration
+        - data/processed/${item.dataset}
+      params:
+        - classifier_study.${key}
+        - protocol.${key}.dataset
+        - protocol.${key}.predicates
+      outs:
+        - reports/${key}/classifiers.md:
+            cache: false
+      plots:
+        - reports/figures/${key}_classifiers.png:
+            cache: false
+      metrics:
+        - reports/${key}/classifiers.json:
+            cache: false
 
+  # The synthetic recordings (only when dataset=synthetic is selected).
   synthesize:
-    cmd: python stages/synthesize.py
-    deps:
-      - stages/synthesize.py
-      - stages/_common.py
-      - src/guided_exploration
-      - conf/dataset/synthetic.yaml
-    params:
-      - dataset
-    outs:
-      - data/synthetic
-
-# The figures (written by the stages above) and the CSV series, for `dvc plots show/diff`.
-
-plots:
-  - reports/exp2/series.csv:
-      template: linear
-      x: budget
-      y: kappa
-  - reports/exp2_authors/series.csv:
-      template: linear
-      x: budget
-      y: kappa_reference
-  - reports/exp2_balanced/series.csv:
-      template: linear
-      x: budget
-      y: kappa
-  - reports/exp2_authors_balanced/series.csv:
-      template: linear
-      x: budget
-      y: kappa_reference
-  - reports/exp1/series.csv:
-      template: linear
-      x: n_behaviors
-      y: kappa
-  - reports/exp1_random/series.csv:
-      template: linear
-      x: n_behaviors
-      y: kappa
-  - reports/exp2/figures
-  - reports/exp2_authors/figures
-  - reports/exp2_balanced/figures
-  - reports/exp2_authors_balanced/figures
-  - reports/exp1/figures
-  - reports/exp1_random/figures
-  - reports/figures/exp2_classifiers.png
-  - reports/exp2/sensorimotor_mds.png
-  - reports/exp1/sensorimotor_mds.png
-  - reports/figures/ispy32_embedding_mds.png
-  - reports/figures/icra2014_embedding_mds.png
+    foreach: ${synthesize}
+    do:
+      cmd: python stages/synthesize.py ${key}
+      deps:
+        - stages/synthesize.py
+        - stages/_common.py
+        - src/guided_exploration
+      params:
+        - dataset.${key}.generator
+      outs:
+        - ${item.path}

@@ -1,3 +1,238 @@
+sources:
+  perception_classifiers:
+    repository: thomason-jesse/perception_classifiers
+    commit: 15321f73b571daf5fb1d6091870116f04d3ccb08
+  object_exploration:
+    repository: thomason-jesse/object_exploration
+    commit: 20ff1c4575ab271602e70b076889c5f79bd53dfa
+  perception_pomdp:
+    repository: shiqizhang6/perception_pomdp
+    commit: 1caf4093fef1b3834f5417bfca91af8585dc2d91
+protocol:
+  exp2:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: paper
+    profiles:
+      quick:
+        repetitions: 3
+        predicates:
+        - heavy
+        - red
+        - empty
+        - tall
+  exp2_authors:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: authors
+    profiles:
+      quick:
+        repetitions: 3
+        predicates:
+        - heavy
+        - red
+        - empty
+        - tall
+  exp2_balanced:
+    classifier:
+      model: svc
+      kernel: linear
+      C: 1.0
+      gamma: scale
+      scale: none
+      class_weight: balanced
+      combine: eq1
+      combine_param: null
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: paper
+    profiles:
+      quick:
+        repetitions: 3
+        predicates:
+        - heavy
+        - red
+        - empty
+        - tall
+  exp2_authors_balanced:
+    classifier:
+      model: svc
+      kernel: linear
+      C: 1.0
+      gamma: scale
+      scale: none
+      class_weight: balanced
+      combine: eq1
+      combine_param: null
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: authors
+    profiles:
+      quick:
+        repetitions: 3
+        predicates:
+        - heavy
+        - red
+        - empty
+        - tall
+  exp1:
+    classifier:
+      kernel: rbf
+      C: 1.0
+      gamma: scale
+    kind: count
+    dataset: icra2014
+    runs: 75
+    n_explored: 12
+    explored_sampling: stratified
+    behavior_counts: null
+    k: 7
+    predicates: null
+    kappa_threshold: 0.95
+    bands: ci
+    figure3_embeddings: null
+    profiles:
+      quick:
+        runs: 3
+  exp1_random:
+    classifier:
+      kernel: rbf
+      C: 1.0
+      gamma: scale
+    kind: count
+    dataset: icra2014
+    runs: 75
+    n_explored: 12
+    explored_sampling: random
+    behavior_counts: null
+    k: 7
+    predicates: null
+    kappa_threshold: 0.95
+    bands: ci
+    figure3_embeddings: null
+    profiles:
+      quick:
+        runs: 3
+classifier_study:
+  exp2:
+    dataset: ispy32
+    candidates:
+      reference:
+        model: svc
+        kernel: linear
+        C: 1.0
+        scale: none
+        class_weight: null
+      linear_balanced:
+        model: svc
+        kernel: linear
+        C: 1.0
+        scale: none
+        class_weight: balanced
+      linear_std:
+        model: svc
+        kernel: linear
+        C: 1.0
+        scale: standard
+        class_weight: null
+      linear_std_balanced:
+        model: svc
+        kernel: linear
+        C: 1.0
+        scale: standard
+        class_weight: balanced
+      linear_std_balanced_C0p1:
+        model: svc
+        kernel: linear
+        C: 0.1
+        scale: standard
+        class_weight: balanced
+      rbf_std_balanced:
+        model: svc
+        kernel: rbf
+        C: 1.0
+        gamma: scale
+        scale: standard
+        class_weight: balanced
+      rbf_std_balanced_C10:
+        model: svc
+        kernel: rbf
+        C: 10.0
+        gamma: scale
+        scale: standard
+        class_weight: balanced
+      logreg_std_balanced:
+        model: logreg
+        C: 1.0
+        scale: standard
+        class_weight: balanced
+    context_only:
+    - logreg_std_balanced
+    combines:
+      eq1:
+        combine: eq1
+      power2:
+        combine: power
+        combine_param: 2
+      power4:
+        combine: power
+        combine_param: 4
+      threshold0p2:
+        combine: threshold
+        combine_param: 0.2
+      threshold0p4:
+        combine: threshold
+        combine_param: 0.4
+      top1:
+        combine: top
+        combine_param: 1
+      top3:
+        combine: top
+        combine_param: 3
+    known: null
+synthesize: {}
+seed: 0
+profile: paper
 dataset:
   ispy32:
     path: data/raw
@@ -135,196 +370,3 @@ estimator:
   k: 3
   epsilon: 0.001
   value: paper
-protocol:
-  exp2:
-    classifier:
-      kernel: linear
-      C: 1.0
-      gamma: scale
-    kind: budget
-    dataset: ispy32
-    budgets:
-    - 108
-    - 212
-    - 316
-    repetitions: 100
-    n_walks: 100
-    predicates: null
-    bands: ci
-    fidelity: paper
-  exp1:
-    classifier:
-      kernel: rbf
-      C: 1.0
-      gamma: scale
-    kind: count
-    dataset: icra2014
-    runs: 75
-    n_explored: 12
-    explored_sampling: stratified
-    behavior_counts: null
-    k: 7
-    predicates: null
-    kappa_threshold: 0.95
-    bands: ci
-    figure3_embeddings: null
-  exp1_random:
-    classifier:
-      kernel: rbf
-      C: 1.0
-      gamma: scale
-    kind: count
-    dataset: icra2014
-    runs: 75
-    n_explored: 12
-    explored_sampling: random
-    behavior_counts: null
-    k: 7
-    predicates: null
-    kappa_threshold: 0.95
-    bands: ci
-    figure3_embeddings: null
-  exp2_authors:
-    classifier:
-      kernel: linear
-      C: 1.0
-      gamma: scale
-    kind: budget
-    dataset: ispy32
-    budgets:
-    - 108
-    - 212
-    - 316
-    repetitions: 100
-    n_walks: 100
-    predicates: null
-    bands: ci
-    fidelity: authors
-  exp2_balanced:
-    classifier:
-      model: svc
-      kernel: linear
-      C: 1.0
-      gamma: scale
-      scale: none
-      class_weight: balanced
-      combine: eq1
-      combine_param: null
-    kind: budget
-    dataset: ispy32
-    budgets:
-    - 108
-    - 212
-    - 316
-    repetitions: 100
-    n_walks: 100
-    predicates: null
-    bands: ci
-    fidelity: paper
-  exp2_authors_balanced:
-    classifier:
-      model: svc
-      kernel: linear
-      C: 1.0
-      gamma: scale
-      scale: none
-      class_weight: balanced
-      combine: eq1
-      combine_param: null
-    kind: budget
-    dataset: ispy32
-    budgets:
-    - 108
-    - 212
-    - 316
-    repetitions: 100
-    n_walks: 100
-    predicates: null
-    bands: ci
-    fidelity: authors
-sources:
-  perception_classifiers:
-    repository: thomason-jesse/perception_classifiers
-    commit: 15321f73b571daf5fb1d6091870116f04d3ccb08
-  object_exploration:
-    repository: thomason-jesse/object_exploration
-    commit: 20ff1c4575ab271602e70b076889c5f79bd53dfa
-  perception_pomdp:
-    repository: shiqizhang6/perception_pomdp
-    commit: 1caf4093fef1b3834f5417bfca91af8585dc2d91
-seed: 0
-classifier_study:
-  candidates:
-    reference:
-      model: svc
-      kernel: linear
-      C: 1.0
-      scale: none
-      class_weight: null
-    linear_balanced:
-      model: svc
-      kernel: linear
-      C: 1.0
-      scale: none
-      class_weight: balanced
-    linear_std:
-      model: svc
-      kernel: linear
-      C: 1.0
-      scale: standard
-      class_weight: null
-    linear_std_balanced:
-      model: svc
-      kernel: linear
-      C: 1.0
-      scale: standard
-      class_weight: balanced
-    linear_std_balanced_C0p1:
-      model: svc
-      kernel: linear
-      C: 0.1
-      scale: standard
-      class_weight: balanced
-    rbf_std_balanced:
-      model: svc
-      kernel: rbf
-      C: 1.0
-      gamma: scale
-      scale: standard
-      class_weight: balanced
-    rbf_std_balanced_C10:
-      model: svc
-      kernel: rbf
-      C: 10.0
-      gamma: scale
-      scale: standard
-      class_weight: balanced
-    logreg_std_balanced:
-      model: logreg
-      C: 1.0
-      scale: standard
-      class_weight: balanced
-  context_only:
-  - logreg_std_balanced
-  combines:
-    eq1:
-      combine: eq1
-    power2:
-      combine: power
-      combine_param: 2
-    power4:
-      combine: power
-      combine_param: 4
-    threshold0p2:
-      combine: threshold
-      combine_param: 0.2
-    threshold0p4:
-      combine: threshold
-      combine_param: 0.4
-    top1:
-      combine: top
-      combine_param: 1
-    top3:
-      combine: top
-      combine_param: 3
-  known: null

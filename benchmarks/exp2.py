@@ -4,7 +4,7 @@ each fidelity mode (``--fidelity``, default both: paper and authors; fidelity.py
 Full protocol: every estimator of params.yaml x its budgets x ``--repetitions`` (100, the
 paper's) x every test predicate of the dataset, from the ingested data, through the
 library calls the DVC stages make (exp2.context_weights, heldout_weights,
-surrogate_values, sample_policies, evaluate, scores, summary) with exp2.n_jobs() workers.
+surrogate_values, sample_policies, evaluate, scores, summary) with n_jobs() workers.
 
 Subset: the reference evaluator (evaluation.reference_decisions, one trial at a time,
 every classifier fitted from raw features, the mode's weight metric) against the fast
@@ -41,7 +41,9 @@ import sklearn
 import yaml
 from joblib import Parallel, delayed
 
-from guided_exploration import datasets, exp2
+from guided_exploration import datasets
+from guided_exploration.parallel import n_jobs
+from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.evaluation import reference_decisions
 from guided_exploration.fidelity import MODES, Fidelity
@@ -312,7 +314,7 @@ def main() -> int:
     os.chdir(ROOT)
     config = yaml.safe_load(Path(args.params).read_text())
     name = config["protocol"]["exp2"]["dataset"]
-    jobs = exp2.n_jobs()
+    jobs = n_jobs()
     spec = ClassifierSpec.from_params(config["protocol"]["exp2"].get("classifier") or config["classifier"])
     memory = TreeMemory(args.sample_seconds)
     memory.start()

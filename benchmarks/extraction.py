@@ -106,7 +106,7 @@ def main() -> None:
     parser.add_argument("--end-to-end", action="store_true", help="also time the synthetic profile's whole pipeline")
     parser.add_argument("--out", type=Path, default=ROOT / "reports" / "extraction_bench.json")
     args = parser.parse_args()
-    config = yaml.safe_load(PROFILE.read_text())
+    config = yaml.safe_load(PROFILE.read_text())["dataset"]["synthetic"]
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         synthetic.generate(Path(tmp) / "recordings", **config["generator"])

@@ -1,6 +1,6 @@
 """Stage claims: the paper's claims, each protocol's verdicts side by side by (fidelity,
-classifier), from reports/<protocol>/summary.json into reports/claims.md (which the
-README quotes) and reports/claims.json."""
+classifier), from reports/verdicts/<protocol>.json (written by each report stage) into
+reports/claims.md (which the README quotes) and reports/claims.json."""
 
 import json
 from pathlib import Path
@@ -16,19 +16,15 @@ from guided_exploration.tracking import Tracked
 def main() -> Tracked:
     results, skipped = {}, []
     for name in params()["protocol"]:
-        path = Path("reports") / name / "summary.json"
+        path = Path("reports/verdicts") / f"{name}.json"
         if not path.exists():
             skipped.append(name)
             continue
-        summary = json.loads(path.read_text())
-        if "claims" not in summary:
-            skipped.append(name)
-            continue
-        results[name] = {**summary["setting"], "claims": summary["claims"]}
+        results[name] = json.loads(path.read_text())
     if not results:
-        raise DataError("reports/<protocol>/summary.json", "no protocol has been reported; run `dvc repro report` first")
+        raise DataError("reports/verdicts/", "no protocol has been reported; run `dvc repro report` first")
     table = claims.markdown(results)
-    note = "" if not skipped else f"\nNot reported yet (no summary.json with claims): {', '.join(skipped)}.\n"
+    note = "" if not skipped else f"\nNot reported yet (no reports/verdicts/<protocol>.json): {', '.join(skipped)}.\n"
     write_text(table + note, Path("reports/claims.md"))
     write_json(results, Path("reports/claims.json"))
     print(table + note)

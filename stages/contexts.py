@@ -1,4 +1,4 @@
-"""Stage contexts: the reliability weights w_{p,c} an experiment rests on (Exp 2: the
+"""Stage contexts: the reliability weights w_{p,c} an protocol rests on (Exp 2: the
 known predicates on O_E, the test predicates on O_U for oracle_upper and, for the
 oracle, per held-out object on the rest of O_U (heldout.parquet); Exp 1: every
 predicate on each run's explored objects, with the test-object predictions), and
@@ -8,25 +8,25 @@ import argparse
 
 from _common import params, run
 
-from guided_exploration import experiments
+from guided_exploration import protocols
 from guided_exploration.tracking import Tracked
 from guided_exploration.io import atomic_dir, write_json, write_parquet
 
 
 def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("experiment")
-    experiment = experiments.load(parser.parse_args().experiment, params())
-    tables = experiment.contexts(experiment.jobs)
-    with atomic_dir(experiment.out / "contexts") as out:
+    parser.add_argument("protocol")
+    protocol = protocols.load(parser.parse_args().protocol, params())
+    tables = protocol.contexts(protocol.jobs)
+    with atomic_dir(protocol.out / "contexts") as out:
         for name, table in tables.items():
             write_parquet(table, out / f"{name}.parquet")
-    shared = experiment.figure1(experiment.known_weights(tables))
-    write_json({"dataset": experiment.dataset_name, "structure": shared}, experiment.reports / "contexts.json")
-    print(f"{experiment.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
+    shared = protocol.figure1(protocol.known_weights(tables))
+    write_json({"dataset": protocol.dataset_name, "structure": shared}, protocol.reports / "contexts.json")
+    print(f"{protocol.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
           f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
-    figure = experiment.sensorimotor_figure
-    return Tracked(f"contexts@{experiment.name}", experiment.dataset_name, {"structure": shared}, [experiment.reports / "contexts.json", figure])
+    figure = protocol.sensorimotor_figure
+    return Tracked(f"contexts@{protocol.name}", protocol.dataset_name, {"structure": shared}, [protocol.reports / "contexts.json", figure])
 
 
 if __name__ == "__main__":

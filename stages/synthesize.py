@@ -1,24 +1,29 @@
-"""Stage synthesize: the synthetic raw recordings (guided_exploration.synthetic) under
-data/synthetic/, read by ingest@synthetic. Generated from `dataset.synthetic.generator`
-when that dataset is selected, else from conf/dataset/synthetic.yaml as it stands."""
+"""Stage synthesize@<dataset>: the synthetic raw recordings (guided_exploration.synthetic)
+under ``synthesize.<dataset>.path``, from ``dataset.<dataset>.generator``; read by
+ingest@<dataset>. Runs only when that dataset is selected (`-S dataset=synthetic`)."""
 
+import argparse
 from pathlib import Path
 
-import yaml
 from _common import params, run
 
 from guided_exploration import synthetic
+from guided_exploration.errors import DataError
 from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:
-    config = params()["dataset"].get("synthetic") or yaml.safe_load(Path("conf/dataset/synthetic.yaml").read_text())
-    objects = synthetic.generate(Path("data/synthetic"), **config["generator"])
-    print(
-        f"data/synthetic: {len(objects)} objects x {len(synthetic.BEHAVIORS)} behaviors"
-        f" x {config['generator']['trials']} trials"
-    )
-    return Tracked("synthesize", "synthetic", {"n_objects": len(objects)})
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("dataset")
+    name = parser.parse_args().dataset
+    config = params()
+    target = (config.get("synthesize") or {}).get(name)
+    generator = (config["dataset"].get(name) or {}).get("generator")
+    if target is None or generator is None:
+        raise DataError("params.yaml", f"synthesize.{name} needs dataset.{name}.generator (select it with `-S dataset={name}`)")
+    objects = synthetic.generate(Path(target["path"]), **generator)
+    print(f"{target['path']}: {len(objects)} objects x {len(synthetic.BEHAVIORS)} behaviors x {generator['trials']} trials")
+    return Tracked(f"synthesize@{name}", name, {"n_objects": len(objects)})
 
 
 if __name__ == "__main__":

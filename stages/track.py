@@ -1,8 +1,8 @@
 """Stage track: every protocol's results in the MLflow store, one `results@<protocol>`
-run with a nested run per estimator x budget (Exp 2) or method x N (Exp 1), from
-reports/<protocol>/metrics.json. It always runs (DVC may have skipped the stages that
-made the results: their outputs matched the lock), and logs nothing twice: results
-already in the store under the same experiment are left as they are."""
+run with a nested run per estimator x budget (seconds for kind budget, N behaviors for
+kind count), from reports/<protocol>/metrics.json. It always runs (DVC may have skipped
+the stages that made the results: their outputs matched the lock), and logs nothing
+twice: results already in the store under the same experiment are left as they are."""
 
 import json
 import os
@@ -10,24 +10,24 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import tracking
+from guided_exploration import protocols, tracking
 
 
 def main() -> None:
     config = params()
     counts = {"logged": 0, "present": 0, "not tracked": 0}
-    for name, protocol in config["protocol"].items():
+    for name in config["protocol"]:
         path = Path("reports") / name / "metrics.json"
         if not path.is_file():
             print(f"{name}: no {path} (run `dvc repro report@{name}`)")
             continue
         metrics = json.loads(path.read_text())
-        budget = protocol.get("kind") == "budget"
-        keys, label = (("estimator", "budget"), "{estimator} @ {budget} s") if budget else (("method", "N"), "{method} @ N={N}")
+        protocol = protocols.protocol_config(name, config)
         figures = sorted((Path("reports") / name / "figures").glob("*.png"))
         outcome = tracking.log_results(
-            name, protocol.get("dataset"), metrics, keys, label,
-            params={"protocol": {name: protocol}, "estimator": config.get("estimator"), "embedding": config.get("embedding"), "seed": config.get("seed")},
+            name, protocol.get("dataset"), metrics, ("estimator", "budget"), protocols.kind_of(name, config).cell_label(),
+            params={"protocol": {name: protocol}, "estimator": config.get("estimator"), "embedding": config.get("embedding"),
+                    "seed": config.get("seed"), "profile": config.get("profile")},
             artifacts=[path, Path("reports") / name / "summary.md", *figures],
         )
         counts[outcome] += 1

@@ -142,7 +142,8 @@ def test_checksum_mismatch_leaves_nothing(tmp_path, mirror):
     (fake / "uni.csv").unlink()
     with pytest.raises(DataError, match=r"uni\.csv: file of pinned commit 0000000000 missing from mirror"):
         fetch([source], ROOT / "data" / "manifests", tmp_path / "raw", mirror=tmp_path / "mirror")
-    assert not (tmp_path / "raw").exists() and not list(tmp_path.glob(".raw*"))
+    # The source's folder is written whole or not at all: nothing of it, no temporary folder.
+    assert not (tmp_path / "raw" / "object_exploration").exists() and not list((tmp_path / "raw").glob(".*"))
 
 
 def test_ispy32_layout_errors(tmp_path):

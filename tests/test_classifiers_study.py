@@ -15,7 +15,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from guided_exploration import classifier_study, exp2
+from guided_exploration import classifier_study
+from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec, KernelCache, fit_predict
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.errors import DataError
@@ -27,7 +28,7 @@ REPORT = ROOT / "reports" / "exp2" / "classifiers.json"
 
 
 def candidate_specs(params) -> dict[str, ClassifierSpec]:
-    specs, _ = classifier_study.parse_study(params["classifier_study"])
+    specs, _ = classifier_study.parse_study(params["classifier_study"]["exp2"])
     specs["protocol.exp2_chosen"] = ClassifierSpec.from_params(chosen_protocol(params)["classifier"])
     return specs
 
@@ -108,7 +109,7 @@ def scrambled_unexplored(ds):
 
 
 def test_the_choice_never_reads_the_unexplored_objects(ispy32, params):
-    config = dict(params["classifier_study"])
+    config = dict(params["classifier_study"]["exp2"])
     config["candidates"] = {k: config["candidates"][k] for k in ("reference", "linear_std_balanced")}
     config["context_only"] = []
     original = exp2.Setup.of(ispy32, ["heavy"])
@@ -155,8 +156,8 @@ def test_every_conf_classifier_option_parses():
 
 def test_classifiers_json_schema(params):
     results = json.loads(REPORT.read_text())
-    specs, combines = classifier_study.parse_study(params["classifier_study"])
-    context_only = set(params["classifier_study"].get("context_only") or ())
+    specs, combines = classifier_study.parse_study(params["classifier_study"]["exp2"])
+    context_only = set(params["classifier_study"]["exp2"].get("context_only") or ())
     assert set(r["classifier"] for r in results.values()) == set(specs)
     chosen = [n for n, r in results.items() if r["chosen"]]
     assert len(chosen) == 1

@@ -6,8 +6,19 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from guided_exploration import embeddings, exp1, scoring, similarity
+from guided_exploration import embeddings, scoring, similarity
+from guided_exploration.protocols import count as exp1
+from guided_exploration.protocols.base import TRIAL
 from guided_exploration.classifiers import ClassifierSpec
+
+# The count kind runs the estimators of estimator.names its dataset supports (icra2014
+# has no behavior annotations: no ba, no ba+lex).
+ESTIMATORS = ["uniform", "lex", "oracle", "oracle_upper", "random"]
+
+
+def settings(k: int) -> dict:
+    return {"k": k, "epsilon": 0.001, "value": "paper", "ties": "exact"}
+
 
 RUNS = 3
 COLORS = ["brown", "green", "blue"]
@@ -23,11 +34,11 @@ def poscos(icra2014) -> pd.DataFrame:
 def _protocol(ds, poscos, seed: int, k: int = 7):
     setup = exp1.Setup.of(ds, runs=RUNS, n_explored=12, seed=seed)
     weights, means = exp1.run_tables(setup, ClassifierSpec(kernel="rbf"), jobs=2)
-    values = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, k, 0.001, "paper")
+    values = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(k))
     policies = exp1.sample_behaviors(setup, values, list(range(1, 12)))
     decided = exp1.evaluate(setup, weights, means, policies)
-    per_trial = scoring.scores(decided, ["method", "n_behaviors", "predicate", "run"])
-    return setup, weights, values, policies, scoring.per_predicate(per_trial, ["method", "n_behaviors", "predicate"], "run")
+    per_trial = scoring.scores(decided, TRIAL)
+    return setup, weights, values, policies, scoring.per_predicate(per_trial, TRIAL[:3], "repetition")
 
 
 @pytest.fixture(scope="module")
@@ -57,9 +68,9 @@ def test_guided_puts_most_mass_on_look_for_a_color_word(icra2014, poscos, protoc
     With the paper's k = 7 of 9 known words, lex averages over nearly every known word;
     look is then still above its uniform share (1/11) for each color word."""
     setup, weights = protocol[0], protocol[1]
-    narrow = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, 2, 0.001, "paper")
+    narrow = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(2))
     for values, floor in ((narrow, 0.5), (protocol[2], 1 / 11)):
-        guided = values[values["method"] == "guided"].groupby(["predicate", "behavior"])["weight"].mean()
+        guided = values[values["estimator"] == "lex"].groupby(["predicate", "behavior"])["weight"].mean()
         for color in COLORS:
             assert guided[color, "look"] > floor, (color, guided[color].round(3).to_dict())
         if floor == 0.5:
@@ -69,23 +80,23 @@ def test_guided_puts_most_mass_on_look_for_a_color_word(icra2014, poscos, protoc
 def test_every_method_draws_n_distinct_behaviors(protocol):
     policies = protocol[3]
     chosen = policies["behaviors"].str.split(",")
-    assert (chosen.map(len) == policies["n_behaviors"]).all()
-    assert (chosen.map(lambda b: len(set(b))) == policies["n_behaviors"]).all()
-    assert set(policies["method"]) == {"guided", "random", "oracle", "oracle_upper"}
+    assert (chosen.map(len) == policies["budget"]).all()
+    assert (chosen.map(lambda b: len(set(b))) == policies["budget"]).all()
+    assert set(policies["estimator"]) == {"uniform", "lex", "random", "oracle", "oracle_upper"}
 
 
 def test_oracle_is_never_below_random_on_average(protocol):
     per_predicate = protocol[4]
-    mean = per_predicate.groupby("method")["kappa"].mean()
+    mean = per_predicate.groupby("estimator")["kappa"].mean()
     assert mean["oracle"] >= mean["random"]
-    at_all = per_predicate[(per_predicate["n_behaviors"] == 11) & (per_predicate["method"] != "majority")].groupby("method")["kappa"].mean()
+    at_all = per_predicate[(per_predicate["budget"] == 11) & (per_predicate["estimator"] != "majority")].groupby("estimator")["kappa"].mean()
     assert at_all.max() - at_all.min() < 1e-12  # with every behavior, every method is the same classifier
 
 
 def test_majority_scores_no_skill(protocol):
     """The majority row predicts one class for every test object: Cohen's kappa 0."""
     per_predicate = protocol[4]
-    majority = per_predicate[per_predicate["method"] == "majority"]
+    majority = per_predicate[per_predicate["estimator"] == "majority"]
     assert len(majority) == 11 * 10
     assert np.allclose(majority["kappa"], 0.0)
     assert (majority["kappa_reference"] > 0.5).all()  # the authors' formula still rewards "no"
@@ -122,11 +133,11 @@ def test_oracle_reads_only_the_explored_objects(protocol, poscos):
     tampered = weights.copy()
     test = tampered["objects"] == "test"
     tampered.loc[test, "weight"] = 1.0 - tampered.loc[test, "weight"]
-    before = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, 7, 0.001, "paper")
-    after = exp1.behavior_value_table(setup, tampered, {"glove50": poscos}, 7, 0.001, "paper")
-    for method, same in (("oracle", True), ("oracle_upper", False), ("guided", True)):
-        a = before[before["method"] == method]["value"].to_numpy()
-        b = after[after["method"] == method]["value"].to_numpy()
+    before = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(7))
+    after = exp1.behavior_value_table(setup, tampered, {"glove50": poscos}, ESTIMATORS, settings(7))
+    for method, same in (("oracle", True), ("oracle_upper", False), ("lex", True)):
+        a = before[before["estimator"] == method]["value"].to_numpy()
+        b = after[after["estimator"] == method]["value"].to_numpy()
         assert np.array_equal(a, b) == same, method
 
 

@@ -14,7 +14,9 @@ import pandas as pd
 import pytest
 from joblib import Parallel, delayed
 
-from guided_exploration import embeddings, exp2, similarity
+from guided_exploration import embeddings, similarity
+from guided_exploration.parallel import n_jobs
+from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.evaluation import fold_tables, reference_decisions
@@ -113,8 +115,8 @@ def test_fast_evaluator_decides_as_the_reference(ispy32, values, config):
 
 def test_worker_count_does_not_change_scores(setup, values, config, default_scores, monkeypatch):
     monkeypatch.setenv("GUIDED_EXPLORATION_JOBS", "1")
-    assert exp2.n_jobs() == 1
-    serial = run_profile(setup, values, config, exp2.n_jobs())
+    assert n_jobs() == 1
+    serial = run_profile(setup, values, config, n_jobs())
     pd.testing.assert_frame_equal(serial, default_scores)
     assert len(default_scores) == len(ESTIMATORS) * len(BUDGETS) * len(PREDICATES) * REPETITIONS
     assert default_scores["kappa"].between(-1, 1).all()

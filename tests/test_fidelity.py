@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from guided_exploration import exp2
+from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.errors import DataError
 from guided_exploration.evaluation import heldout_counts

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from guided_exploration import cli, datasets, exp2
+from guided_exploration import cli, datasets
+from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.io import write_parquet
 from guided_exploration.reliability import reliability_weights
@@ -30,7 +31,7 @@ def workspace(tmp_path_factory, ispy32, params) -> Path:
     setup = exp2.Setup.of(ispy32)
     wide = reliability_weights(ispy32, setup.known, setup.explored, ClassifierSpec.from_params(params["protocol"]["exp2"]["classifier"]), n_jobs=2)
     long = wide.reset_index().melt(id_vars="predicate", var_name="context", value_name="weight").assign(objects=datasets.EXPLORED)
-    write_parquet(long, root / "data" / "processed" / "exp2" / "contexts" / "reliability.parquet")
+    write_parquet(long, root / "data" / "processed" / "protocols" / "exp2" / "contexts" / "reliability.parquet")
     return root
 
 

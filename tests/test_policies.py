@@ -35,7 +35,7 @@ AUTHORS_SECONDS = {
 
 @pytest.fixture(scope="module")
 def ispy32() -> BehaviorGraph:
-    spec = yaml.safe_load((ROOT / "conf" / "dataset" / "ispy32.yaml").read_text())
+    spec = yaml.safe_load((ROOT / "conf" / "dataset" / "ispy32.yaml").read_text())["dataset"]["ispy32"]
     behaviors, transitions, initial = behaviors_from_config(spec, AUTHORS_SECONDS)
     return BehaviorGraph.from_tables(behaviors, transitions, initial, spec["max_uses"])
 

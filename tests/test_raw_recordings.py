@@ -381,11 +381,11 @@ def test_ingest_stage_exits_2_and_writes_nothing(tmp_path, synthetic_root):
 def test_synthesize_and_ingest_stages(tmp_path):
     work = tmp_path / "work"
     work.mkdir()
-    config = {**yaml.safe_load((ROOT / "conf" / "dataset" / "synthetic.yaml").read_text()), "modalities": CORE}
+    config = {**yaml.safe_load((ROOT / "conf" / "dataset" / "synthetic.yaml").read_text())["dataset"]["synthetic"], "modalities": CORE}
     config["generator"] = {**config["generator"], **SMALL}
-    (work / "params.yaml").write_text(yaml.safe_dump({"dataset": {"synthetic": config}}))
+    (work / "params.yaml").write_text(yaml.safe_dump({"dataset": {"synthetic": config}, "synthesize": {"synthetic": {"path": "data/synthetic"}}}))
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
-    for cmd in (["synthesize.py"], ["ingest.py", "synthetic"]):
+    for cmd in (["synthesize.py", "synthetic"], ["ingest.py", "synthetic"]):
         result = subprocess.run(
             [sys.executable, str(ROOT / "stages" / cmd[0]), *cmd[1:]], cwd=work, env=env, capture_output=True, text=True
         )
@@ -397,10 +397,12 @@ def test_synthesize_and_ingest_stages(tmp_path):
 
 def test_profiles_compose(tmp_path):
     config = yaml.safe_load(
-        compose(ROOT, ["dataset=synthetic", "protocol=synthetic"], output=tmp_path / "p.yaml").read_text()
+        compose(ROOT, ["dataset=synthetic"], output=tmp_path / "p.yaml").read_text()
     )
+    # Selecting a dataset brings its protocol, and nothing of the paper's data.
     assert list(config["dataset"]) == ["synthetic"] and config["dataset"]["synthetic"]["format"] == "raw"
-    assert list(config["protocol"]) == ["exp2"] and config["protocol"]["exp2"]["dataset"] == "synthetic"
+    assert list(config["protocol"]) == ["synthetic"] and config["protocol"]["synthetic"]["dataset"] == "synthetic"
+    assert config["sources"] == {} and config["classifier_study"] == {} and list(config["synthesize"]) == ["synthetic"]
     raw = yaml.safe_load(
         compose(ROOT, ["dataset=raw", "dataset.raw.path=/mine"], output=tmp_path / "r.yaml").read_text()
     )

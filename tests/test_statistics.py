@@ -103,9 +103,7 @@ def test_committed_figure_series_bands_stay_in_range():
         rows = pd.read_csv(path)
         if "ci_low" not in rows:
             continue
-        method = "estimator" if "estimator" in rows else "method"
-        x = "budget" if "budget" in rows else "n_behaviors"
-        for points in figures.band_series(rows, method, x, "kappa", "ci").values():
+        for points in figures.band_series(rows, "estimator", "budget", "kappa", "ci").values():
             assert all(-1.0 <= low <= high <= 1.0 for _, _, low, high in points), path
 
 

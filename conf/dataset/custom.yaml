@@ -1,12 +1,34 @@
-# @package dataset.custom
-# Your own pre-extracted features in the generic layout (README, "Your own data"):
+# @package _global_
+# Your own pre-extracted features in the generic layout (README, "Your own data"), and the
+# budget protocol `custom` on them (reports/custom/):
 #   dvc exp run -S dataset=custom -S dataset.custom.path=/path/to/folder
-format: custom
-experiment: exp2
-path: data/custom  # the folder holding your layout
-# Seed of the random half split when objects.csv has no split column.
-split_seed: 0
-max_uses: 5
-exclude_contexts: []
-min_examples: 2
-min_annotator_kappa: 0.4
+defaults:
+  - /classifier@protocol.custom.classifier: linear_svm
+  - _self_
+
+dataset:
+  custom:
+    format: custom
+    experiment: exp2
+    path: data/custom  # the folder holding your layout
+    # Seed of the random half split when objects.csv has no split column.
+    split_seed: 0
+    max_uses: 5
+    exclude_contexts: []
+    min_examples: 2
+    min_annotator_kappa: 0.4
+
+protocol:
+  custom:
+    kind: budget
+    dataset: custom
+    # null: the paper's rule, each behavior once, twice, three times (the sum of the
+    # behavior times x1 x2 x3).
+    budgets: null
+    repetitions: 20
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: paper
+    profiles:
+      quick: {repetitions: 3}

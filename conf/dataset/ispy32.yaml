@@ -1,32 +1,146 @@
-# @package dataset.ispy32
-# Experiment 2: the 32 "I Spy" objects, 8 behaviors, 81 predicates.
-path: data/raw  # the fetched upstream sources
-format: ispy32
-experiment: exp2
-# Times in seconds: column 3 of action_costs.txt (the paper's Figure 4). A `seconds:`
-# key under a behavior below overrides it (the authors' code used 22 for push and press).
-costs:
-  file: perception_pomdp/data/ijcai2016/action_costs.txt
-  column: 2
-# Preconditions (Figure 7): the state graph over (held, raised).
-initial_state: table
-behaviors:
-  look: {from: table, to: table}
-  press: {from: table, to: table}
-  push: {from: table, to: table}
-  grasp: {from: table, to: grasped}
-  drop: {from: grasped, to: table}
-  lift: {from: grasped, to: lifted}
-  hold: {from: lifted, to: lifted}
-  lower: {from: lifted, to: grasped}
-max_uses: 5
-# grasp/finger is in the data but not among the paper's 17 contexts.
-exclude_contexts: [grasp__finger]
-# The fixed split of the authors' code (object ids = oidx).
-split:
-  explored: [10, 3, 27, 7, 18, 2, 20, 17, 5, 14, 8, 15, 1, 30, 29, 31]
-  unexplored: [21, 24, 19, 23, 16, 0, 4, 9, 22, 28, 12, 25, 11, 6, 26, 13]
-# A predicate is known (test) with >= min_examples positive and negative labels in O_E (O_U).
-min_examples: 2
-# Behavior annotators are kept when their mean pairwise Cohen's kappa is >= this.
-min_annotator_kappa: 0.4
+# @package _global_
+# Experiment 2: the 32 "I Spy" objects, 8 behaviors, 81 predicates; its protocols, its
+# upstream sources and the classifier study.
+defaults:
+  - /classifier@protocol.exp2.classifier: linear_svm
+  - /classifier@protocol.exp2_authors.classifier: linear_svm
+  - /classifier@protocol.exp2_balanced.classifier: linear_svm_balanced
+  - /classifier@protocol.exp2_authors_balanced.classifier: linear_svm_balanced
+  - _self_
+
+dataset:
+  ispy32:
+    path: data/raw  # the fetched upstream sources
+    format: ispy32
+    experiment: exp2
+    # Times in seconds: column 3 of action_costs.txt (the paper's Figure 4). A `seconds:`
+    # key under a behavior below overrides it (the authors' code used 22 for push and press).
+    costs:
+      file: perception_pomdp/data/ijcai2016/action_costs.txt
+      column: 2
+    # Preconditions (Figure 7): the state graph over (held, raised).
+    initial_state: table
+    behaviors:
+      look: {from: table, to: table}
+      press: {from: table, to: table}
+      push: {from: table, to: table}
+      grasp: {from: table, to: grasped}
+      drop: {from: grasped, to: table}
+      lift: {from: grasped, to: lifted}
+      hold: {from: lifted, to: lifted}
+      lower: {from: lifted, to: grasped}
+    max_uses: 5
+    # grasp/finger is in the data but not among the paper's 17 contexts.
+    exclude_contexts: [grasp__finger]
+    # The fixed split of the authors' code (object ids = oidx).
+    split:
+      explored: [10, 3, 27, 7, 18, 2, 20, 17, 5, 14, 8, 15, 1, 30, 29, 31]
+      unexplored: [21, 24, 19, 23, 16, 0, 4, 9, 22, 28, 12, 25, 11, 6, 26, 13]
+    # A predicate is known (test) with >= min_examples positive and negative labels in O_E (O_U).
+    min_examples: 2
+    # Behavior annotators are kept when their mean pairwise Cohen's kappa is >= this.
+    min_annotator_kappa: 0.4
+
+# The upstream sources of this dataset, each pinned at a commit; data/manifests/<name>.sha256
+# lists the files taken from each and their checksums.
+sources:
+  perception_classifiers:
+    repository: thomason-jesse/perception_classifiers
+    commit: 15321f73b571daf5fb1d6091870116f04d3ccb08
+  object_exploration:
+    repository: thomason-jesse/object_exploration
+    commit: 20ff1c4575ab271602e70b076889c5f79bd53dfa
+  perception_pomdp:
+    repository: shiqizhang6/perception_pomdp
+    commit: 1caf4093fef1b3834f5417bfca91af8585dc2d91
+
+# The protocols on this dataset (stages contexts..report, one `<stage>@<name>` each).
+protocol:
+  exp2:
+    kind: budget  # Exp 2: time budgets per object, preconditions, nested re-estimation
+    dataset: ispy32
+    # Time budgets per object in seconds: each behavior once, twice, three times (null:
+    # computed by that rule from the behavior times).
+    budgets: [108, 212, 316]
+    repetitions: 100
+    # Monte-Carlo walks sampled per policy choice.
+    n_walks: 100
+    # null: every test predicate; or a list of predicate names.
+    predicates: null
+    # Figure bands: ci (95% bootstrap interval of the mean over predicates) or spread
+    # (the authors' error bar: the per-predicate std over repetitions, averaged).
+    bands: ci
+    # paper: the method as the paper writes it; authors: as the authors' code ran it
+    # (src/guided_exploration/fidelity.py, README "Fidelity modes").
+    fidelity: paper
+    # `-S profile=quick`: a reduced run for a quick look and the tests.
+    profiles:
+      quick: &quick {repetitions: 3, predicates: [heavy, red, empty, tall]}
+
+  # Exp 2 as the authors' code ran it: the same stages, budgets and repetitions.
+  exp2_authors:
+    kind: budget
+    dataset: ispy32
+    budgets: [108, 212, 316]
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: authors
+    profiles: {quick: *quick}
+
+  # Exp 2 again under the classifier the `classifiers` stage chose on O_E
+  # (reports/exp2/classifiers.md): linear SVC with class_weight balanced.
+  exp2_balanced:
+    kind: budget
+    dataset: ispy32
+    budgets: [108, 212, 316]
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: paper
+    profiles: {quick: *quick}
+
+  # The authors' code path under the chosen classifier.
+  exp2_authors_balanced:
+    kind: budget
+    dataset: ispy32
+    budgets: [108, 212, 316]
+    repetitions: 100
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: authors
+    profiles: {quick: *quick}
+
+# The Exp 2 classifier study (stage `classifiers`, src/guided_exploration/classifier_study.py):
+# each candidate classifier (keys as conf/classifier/*.yaml) with each combination of
+# context decisions, chosen on O_E's known predicates only (nested leave-one-object-out);
+# the ceiling on O_U's test predicates (protocol.exp2.predicates) is reported, never used.
+classifier_study:
+  exp2:
+    dataset: ispy32  # the dataset of protocol.exp2
+    candidates:
+      reference: {model: svc, kernel: linear, C: 1.0, scale: none, class_weight: null}
+      linear_balanced: {model: svc, kernel: linear, C: 1.0, scale: none, class_weight: balanced}
+      linear_std: {model: svc, kernel: linear, C: 1.0, scale: standard, class_weight: null}
+      linear_std_balanced: {model: svc, kernel: linear, C: 1.0, scale: standard, class_weight: balanced}
+      linear_std_balanced_C0p1: {model: svc, kernel: linear, C: 0.1, scale: standard, class_weight: balanced}
+      rbf_std_balanced: {model: svc, kernel: rbf, C: 1.0, gamma: scale, scale: standard, class_weight: balanced}
+      rbf_std_balanced_C10: {model: svc, kernel: rbf, C: 10.0, gamma: scale, scale: standard, class_weight: balanced}
+      logreg_std_balanced: {model: logreg, C: 1.0, scale: standard, class_weight: balanced}
+    # Candidates scored on their O_E context kappas only (no nested selection score, no
+    # ceiling): logistic regression cannot use the kernel cache and its full study would
+    # take about 20 minutes on 2 cores.
+    context_only: [logreg_std_balanced]
+    combines:
+      eq1: {combine: eq1}
+      power2: {combine: power, combine_param: 2}
+      power4: {combine: power, combine_param: 4}
+      threshold0p2: {combine: threshold, combine_param: 0.2}
+      threshold0p4: {combine: threshold, combine_param: 0.4}
+      top1: {combine: top, combine_param: 1}
+      top3: {combine: top, combine_param: 3}
+    # null: every known predicate of O_E.
+    known: null

@@ -80,30 +80,36 @@ def budget_claims(per_predicate: pd.DataFrame, value: str = "kappa", seed: int =
     return rows
 
 
+# Exp 1's claim compares guided exploration (the estimator lex) with the random policy.
+GUIDED_VS_RANDOM = {"guided": "lex", "random": "random"}
+
+
 def count_claims(
     per_predicate: pd.DataFrame, types: dict[str, str], threshold: float, value: str = "kappa", seed: int = 0, sampling: str = "stratified"
 ) -> list[dict]:
-    """The Exp 1 claim per predicate type, from a per-predicate table [method,
-    n_behaviors, predicate, <value>] and the predicates' types; the level names the
-    type and, unless stratified, the sampling of the explored objects."""
+    """The Exp 1 claim per predicate type, from a per-predicate table [estimator, budget
+    (= N), predicate, <value>] and the predicates' types; the level names the type and,
+    unless stratified, the sampling of the explored objects. Guided exploration is the
+    estimator ``lex``."""
     table = per_predicate.assign(type=per_predicate["predicate"].map(types))
     pending = []
     for t in sorted(set(types.values())):
         part = table[table["type"] == t]
-        means = part.groupby(["method", "n_behaviors"])[value].mean()
+        means = part.groupby(["estimator", "budget"])[value].mean()
         reach = {}
-        for method in ("guided", "random"):
-            if method not in means.index.get_level_values(0):
+        for method, estimator in GUIDED_VS_RANDOM.items():
+            if estimator not in means.index.get_level_values(0):
                 reach[method] = "missing"
                 continue
-            above = means.loc[method][means.loc[method] > threshold]
+            above = means.loc[estimator][means.loc[estimator] > threshold]
             reach[method] = int(above.index.min()) if len(above) else None
         if "missing" in reach.values():
             pending.append((t, reach, None, None))
             continue
         reached = [n for n in reach.values() if n is not None]
-        n_star = min(reached) if reached else int(part["n_behaviors"].max())
-        at = part[part["n_behaviors"] == n_star].pivot_table(index="predicate", columns="method", values=value, aggfunc="mean")
+        n_star = min(reached) if reached else int(part["budget"].max())
+        at = part[part["budget"] == n_star].pivot_table(index="predicate", columns="estimator", values=value, aggfunc="mean")
+        at = at.rename(columns={v: k for k, v in GUIDED_VS_RANDOM.items()})
         pending.append((t, reach, n_star, _comparison(at, "guided", "random", seed, ("claim", value, t, n_star))))
     _adjust([c for *_, c in pending if c is not None])
     rows = []

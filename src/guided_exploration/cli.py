@@ -19,17 +19,17 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from . import datasets, embeddings, exp2, similarity, tracking
+from . import datasets, embeddings, protocols, similarity, tracking
 from .errors import DataError
 from .policies import BehaviorGraph, choose_policy, task_rng
-from .surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, make_estimator
+from .surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, needing
 
 PARAMS = Path("params.yaml")
 PROCESSED = Path("data/processed")
-LEXICAL = ("lex", "ba+lex")
+LEXICAL = needing("similarity")
+ANNOTATED = needing("annotations")
 # The oracles need the word's own weights measured on objects: what a new word lacks.
 PLAN_ESTIMATORS = [name for name, cls in ESTIMATORS.items() if not cls.measured]
-DEFAULT_BUDGET = 108.0  # the paper's smallest budget, for an experiment without budgets
 N_WALKS = 100
 TOP_CONTEXTS = 8
 
@@ -47,12 +47,12 @@ def read_params(path: Path = PARAMS) -> dict:
 def experiment_of(dataset: str | None, config: dict) -> tuple[str, dict]:
     """The experiment (protocol.<name>) whose known predicates the plan uses: the first
     on ``dataset``, time budgets first; without ``dataset`` the first with budgets."""
-    protocols = sorted(config.get("protocol", {}).items(), key=lambda item: "budgets" not in item[1])
-    for name, protocol in protocols:
+    protocols_ = sorted(((n, protocols.protocol_config(n, config)) for n in config.get("protocol") or {}), key=lambda item: item[1].get("kind") != "budget")
+    for name, protocol in protocols_:
         if dataset is None or protocol.get("dataset") == dataset:
             return name, protocol
     ingested = sorted(p.parent.name for p in PROCESSED.glob("*/dataset.json"))
-    trained = ", ".join(sorted({p.get("dataset") for _, p in protocols})) or "none"
+    trained = ", ".join(sorted({p.get("dataset") for _, p in protocols_})) or "none"
     if dataset in ingested:
         raise UsageError(f"no experiment of params.yaml runs on dataset {dataset!r}, so none trained its known predicates; they run on: {trained}")
     raise UsageError(
@@ -71,7 +71,7 @@ def load_dataset(name: str) -> datasets.Dataset:
 def known_weights(ds: datasets.Dataset, experiment: str) -> pd.DataFrame:
     """w_{p,c} of the known predicates, measured on explored objects by the contexts
     stage (Exp 1: averaged over its runs)."""
-    path = PROCESSED / experiment / "contexts" / "reliability.parquet"
+    path = protocols.base.PROTOCOLS / experiment / "contexts" / "reliability.parquet"
     if not path.is_file():
         raise DataError(path, f"no reliability weights of the known predicates: run `dvc repro contexts@{experiment}`")
     weights = pd.read_parquet(path)
@@ -124,11 +124,11 @@ def plan(
     annotations = None
     if annotation is not None:
         annotations = pd.DataFrame([[float(b in annotation) for b in behaviors]], index=[word], columns=behaviors)
-        if estimator not in exp2.ANNOTATION_ESTIMATORS:
+        if estimator not in ANNOTATED:
             notes.append(f"--annotation is not used by estimator {estimator}")
     context_behavior = ds.contexts[ds.contexts["enabled"]].set_index("context")["behavior"]
     inputs = SurrogateInputs(context_behavior, known_weights=known, similarity=poscos, annotations=annotations)
-    fitted = make_estimator(estimator, **({"k": k} if estimator in LEXICAL else {})).fit(inputs)
+    fitted = build(estimator, {"k": k}).fit(inputs)
     neighbours = similarity.top_k_neighbours(poscos, word, list(known.index), k)
     if neighbours.empty:
         falls_back = {"lex": ": lex falls back to uniform context weights", "ba+lex": ": ba+lex uses the annotation alone"}
@@ -180,13 +180,16 @@ def run_plan(args: argparse.Namespace) -> dict:
     config = read_params()
     experiment, protocol = experiment_of(args.dataset, config)
     settings = config["estimator"]
-    budget = float(args.budget if args.budget is not None else (protocol.get("budgets") or [DEFAULT_BUDGET])[0])
+    ds = load_dataset(protocol["dataset"])
+    # Without --budget: the protocol's first budget in seconds, or (none configured, or a
+    # count protocol) the paper's rule's first: each behavior once.
+    default = (protocol.get("budgets") or [None])[0] if protocol.get("kind") == "budget" else None
+    budget = float(args.budget if args.budget is not None else default if default is not None else ds.behaviors["seconds"].sum())
     if not (math.isfinite(budget) and budget >= 0):
         raise UsageError(f"--budget must be a number of seconds >= 0, got {args.budget}")
-    ds = load_dataset(protocol["dataset"])
     annotation = parse_annotation(args.annotation, list(ds.behaviors["behavior"]), ds.name)
     estimator = args.estimator or ("ba+lex" if annotation else "lex")
-    if estimator in exp2.ANNOTATION_ESTIMATORS and annotation is None:
+    if estimator in ANNOTATED and annotation is None:
         raise UsageError(
             f"estimator {estimator} needs --annotation: the behaviors a person would use to tell "
             f"whether an object is {args.word!r}, e.g. --annotation look,grasp"

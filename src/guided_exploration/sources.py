@@ -110,20 +110,19 @@ def _download(source: Source, files: list[str], dest: Path, timeout: float = 60.
 def fetch(
     sources: list[Source], manifests: Path, out: Path, mirror: Path | None = None
 ) -> dict:
-    """Materialise every source under ``out/<name>/`` and write ``out/manifest.json``.
+    """Materialise each source under ``out/<name>/`` (one folder each, written whole or
+    not at all) with its ``out/<name>/manifest.json``.
 
     Returns per source the number of files fetched and of files skipped (present
     upstream or in the mirror but outside the pinned file list). The manifest itself
     does not depend on where the files came from."""
     if mirror is not None and not mirror.is_dir():
         raise DataError(mirror, f"mirror folder named by {MIRROR_ENV} does not exist")
-    manifest: dict = {"sources": {}}
     summary: dict = {}
-    with atomic_dir(out) as tmp:
-        for source in sources:
-            expected = read_manifest(manifests / f"{source.name}.sha256")
-            files = sorted(expected)
-            dest = tmp / source.name
+    for source in sources:
+        expected = read_manifest(manifests / f"{source.name}.sha256")
+        files = sorted(expected)
+        with atomic_dir(Path(out) / source.name) as dest:
             if mirror is not None:
                 skipped = _copy_from_mirror(source, mirror, files, dest)
             else:
@@ -135,11 +134,7 @@ def fetch(
                         f"{source.name}/{rel}",
                         f"checksum mismatch: expected {expected[rel][:12]}..., got {got[:12]}...",
                     )
-            manifest["sources"][source.name] = {
-                "repository": source.repository,
-                "commit": source.commit,
-                "files": {rel: expected[rel] for rel in files},
-            }
-            summary[source.name] = {"n_files": len(files), "n_skipped": skipped}
-        write_json(manifest, tmp / "manifest.json")
+            manifest = {"repository": source.repository, "commit": source.commit, "files": {rel: expected[rel] for rel in files}}
+            write_json(manifest, dest / "manifest.json")
+        summary[source.name] = {"n_files": len(files), "n_skipped": skipped}
     return summary

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from sklearn.exceptions import NotFittedError
 
+from .errors import DataError
 from .similarity import top_k_neighbours
 
 VALUES = ("paper", "per_second")
@@ -80,6 +81,33 @@ def make_estimator(name: str, **params) -> SurrogateEstimator:
     return ESTIMATORS[name](**params)
 
 
+def build(name: str, settings: dict) -> SurrogateEstimator:
+    """The estimator ``name`` with the parameters it declares, read from ``settings``
+    (the ``estimator`` config with the fidelity mode's ``ties`` and ``share``)."""
+    cls = ESTIMATORS[name]
+    return cls(**{p: settings[p] for p in cls.parameters if p in settings})
+
+
+def needing(requirement: str) -> list[str]:
+    """The registered estimators that need ``requirement`` (e.g. ``annotations``)."""
+    return [name for name, cls in ESTIMATORS.items() if requirement in cls.needs]
+
+
+def check_estimators(names: list[str], k, epsilon, value) -> None:
+    """The estimator config, checked before any work: errors name the parameter."""
+    unknown = [n for n in names if n not in ESTIMATORS]
+    if unknown:
+        raise DataError("params.yaml", f"estimator.names: unknown estimator {unknown[0]!r}; known: {', '.join(ESTIMATORS)}")
+    if not names:
+        raise DataError("params.yaml", "estimator.names is empty")
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise DataError("params.yaml", f"estimator.k must be an integer >= 1, got {k!r}")
+    if not isinstance(epsilon, (int, float)) or epsilon < 0:
+        raise DataError("params.yaml", f"estimator.epsilon must be a number >= 0, got {epsilon!r}")
+    if value not in VALUES:
+        raise DataError("params.yaml", f"estimator.value must be one of {', '.join(VALUES)}, got {value!r}")
+
+
 class SurrogateEstimator:
     """Base class: ``fit(inputs)`` then ``context_weights(q)``.
 
@@ -93,6 +121,12 @@ class SurrogateEstimator:
     stochastic: ClassVar[bool] = False
     per_object: ClassVar[bool] = False
     measured: ClassVar[bool] = False
+    # What the estimator reads beyond the known predicates' weights: ``similarity`` (a
+    # word embedding), ``annotations`` (A(p,b)), ``labels`` (q's own labels on objects).
+    # A protocol runs an estimator of ``estimator.names`` only when its dataset has them.
+    needs: ClassVar[frozenset[str]] = frozenset()
+    # Its constructor parameters, taken from the ``estimator`` config (and fidelity mode).
+    parameters: ClassVar[tuple[str, ...]] = ()
 
     def fit(self, inputs: SurrogateInputs) -> SurrogateEstimator:
         contexts = inputs.context_behavior
@@ -139,6 +173,9 @@ class Lex(SurrogateEstimator):
     """Eq. 3: w_{q,c} = (1/|P_q|) sum_{p in P_q} poscos(p,q) w_{p,c}, P_q the top-k known
     neighbours of q (ties included, q excluded); uniform when q has no neighbour (no
     vector), see :meth:`falls_back`."""
+
+    needs = frozenset({"similarity"})
+    parameters = ("k", "ties")
 
     def __init__(self, k: int = 3, ties: str = "exact"):
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
@@ -197,6 +234,9 @@ def _annotation_weights(estimator: SurrogateEstimator, q: str, share: bool) -> p
 class BehaviorAnnotations(SurrogateEstimator):
     """Eq. 5: w_{q,c} = A(q, b_c) / |C_b| (``share=False``: A(q, b_c), the authors' code)."""
 
+    needs = frozenset({"annotations"})
+    parameters = ("share",)
+
     def __init__(self, share: bool = True):
         self.share = bool(share)
 
@@ -210,6 +250,9 @@ class BehaviorAnnotations(SurrogateEstimator):
 @register("ba+lex")
 class BehaviorAnnotationsLex(Lex):
     """Eq. 6: the product of Eq. 5 and Eq. 3 (Eq. 3 uniform when q has no vector)."""
+
+    needs = frozenset({"similarity", "annotations"})
+    parameters = ("k", "ties", "share")
 
     def __init__(self, k: int = 3, ties: str = "exact", share: bool = True):
         super().__init__(k, ties)
@@ -232,6 +275,7 @@ class Oracle(SurrogateEstimator):
 
     per_object = True
     measured = True
+    needs = frozenset({"labels"})
 
     def _check(self, inputs):
         if inputs.heldout_weights is None:
@@ -257,6 +301,7 @@ class OracleUpper(SurrogateEstimator):
     included (it sees the object it decides), so not a method."""
 
     measured = True
+    needs = frozenset({"labels"})
 
     def _check(self, inputs):
         if inputs.oracle_weights is None:

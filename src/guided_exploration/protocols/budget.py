@@ -1,32 +1,28 @@
-"""Experiment 2 end to end, as pure functions over tables: known and test predicates,
-surrogate values per estimator, sampled policies, evaluation, and the summary metrics.
-The stage scripts call these; ``make bench`` times them."""
+"""The ``budget`` protocol kind (Experiment 2): a fixed split, time budgets per object,
+the behaviors' preconditions, nested re-estimation. Pure functions over tables (known
+and test predicates, surrogate values per estimator, sampled policies, evaluation, the
+summary metrics; ``make bench`` times them) and :class:`BudgetProtocol`, the stages'
+interface to them."""
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from . import scoring
-from .classifiers import ClassifierSpec
-from .datasets import EXPLORED, UNEXPLORED, Dataset
-from .errors import DataError
-from .evaluation import decisions, fold_tables, heldout_counts
-from .fidelity import Fidelity
-from .policies import BehaviorGraph, choose_policies, task_rng
-from .progress import progress
-from .reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
-from .surrogate import ESTIMATORS, VALUES, SurrogateInputs, behavior_values, behavior_weights, make_estimator
-
-
-def n_jobs(configured: int | None = None) -> int:
-    """Worker processes: GUIDED_EXPLORATION_JOBS, else ``configured`` (a protocol's
-    ``jobs``), else every core. Results do not depend on it."""
-    return int(os.environ.get("GUIDED_EXPLORATION_JOBS") or configured or os.cpu_count() or 1)
+from .. import claims, datasets, figures, scoring
+from ..classifiers import ClassifierSpec
+from ..datasets import EXPLORED, UNEXPLORED, Dataset
+from ..errors import DataError
+from ..evaluation import decisions, fold_tables, heldout_counts
+from ..fidelity import Fidelity
+from ..policies import BehaviorGraph, choose_policies, task_rng
+from ..progress import progress
+from ..reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
+from ..surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build
+from .base import Protocol, register
 
 
 @dataclass(frozen=True)
@@ -43,14 +39,14 @@ class Setup:
     fidelity: Fidelity = field(default_factory=Fidelity)
 
     @classmethod
-    def of(cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None) -> Setup:
+    def of(cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None, where: str = "protocol.exp2") -> Setup:
         objects = ds.objects
         table = ds.predicates
         test = list(table.loc[table["test"], "predicate"])
         if predicates:
             unknown = sorted(set(predicates) - set(test))
             if unknown:
-                raise DataError("params.yaml", f"protocol.exp2.predicates: {unknown[0]!r} is not a test predicate of {ds.name}")
+                raise DataError("params.yaml", f"{where}.predicates: {unknown[0]!r} is not a test predicate of {ds.name}")
             test = [p for p in test if p in set(predicates)]
         contexts = ds.contexts[ds.contexts["enabled"]]
         fidelity = fidelity or Fidelity()
@@ -123,24 +119,6 @@ def wide(weights: pd.DataFrame, objects: str) -> pd.DataFrame:
 
 
 # surrogate -----------------------------------------------------------------------------
-ANNOTATION_ESTIMATORS = ("ba", "ba+lex")
-
-
-def check_estimators(names: list[str], k, epsilon, value) -> None:
-    """The estimator config, checked before any work: errors name the parameter."""
-    unknown = [n for n in names if n not in ESTIMATORS]
-    if unknown:
-        raise DataError("params.yaml", f"estimator.names: unknown estimator {unknown[0]!r}; known: {', '.join(ESTIMATORS)}")
-    if not names:
-        raise DataError("params.yaml", "estimator.names is empty")
-    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-        raise DataError("params.yaml", f"estimator.k must be an integer >= 1, got {k!r}")
-    if not isinstance(epsilon, (int, float)) or epsilon < 0:
-        raise DataError("params.yaml", f"estimator.epsilon must be a number >= 0, got {epsilon!r}")
-    if value not in VALUES:
-        raise DataError("params.yaml", f"estimator.value must be one of {', '.join(VALUES)}, got {value!r}")
-
-
 def _weights(estimator, q: str, rng, obj: int) -> pd.Series:
     return estimator.context_weights(q, rng, obj) if estimator.per_object else estimator.context_weights(q, rng)
 
@@ -180,8 +158,8 @@ def surrogate_values(
     value = fidelity.value(value)
     similarity = fidelity.similarity(similarity)
     if annotations is None:
-        # A dataset without behavior annotations simply has no ba estimators.
-        estimators = [e for e in estimators if e not in ANNOTATION_ESTIMATORS]
+        # A dataset without behavior annotations has no ba estimators (the protocol says so).
+        estimators = [e for e in estimators if "annotations" not in ESTIMATORS[e].needs]
     if heldout is None and any(ESTIMATORS[e].per_object for e in estimators):
         raise ValueError("the oracle needs the held-out weights (exp2.heldout_weights, contexts/heldout.parquet)")
     context_behavior = setup.context_behavior
@@ -202,14 +180,10 @@ def surrogate_values(
     seconds = setup.seconds
     context_rows, behavior_rows = [], []
     for name in progress(estimators, desc="surrogate estimators"):
-        params = {}
-        if name in ("lex", "ba+lex"):
-            params |= {"k": k, "ties": fidelity.ties}
-        if name in ANNOTATION_ESTIMATORS:
-            params |= {"share": fidelity.annotation_share}
+        settings = {"k": k, "ties": fidelity.ties, "share": fidelity.annotation_share}
         for q in setup.test:
             fitted = {
-                level: make_estimator(name, **params).fit(replace(inputs, known_weights=inputs.known_weights.drop(index=q, errors="ignore")))
+                level: build(name, settings).fit(replace(inputs, known_weights=inputs.known_weights.drop(index=q, errors="ignore")))
                 for level, inputs in levels.items()
             }
             estimator = fitted["context"]
@@ -232,12 +206,20 @@ def surrogate_values(
 
 
 # policies ------------------------------------------------------------------------------
-def check_protocol(budgets, repetitions, n_walks) -> None:
-    if not budgets or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and b >= 0 for b in budgets):
-        raise DataError("params.yaml", f"protocol.exp2.budgets must be numbers of seconds >= 0, got {budgets!r}")
+def paper_budgets(setup: Setup) -> list[float]:
+    """The paper's rule for a dataset without configured budgets: time for each behavior
+    once, twice and three times (the sum of the behavior times, x1 x2 x3)."""
+    total = float(setup.seconds.sum())
+    return [round(total * m, 6) for m in (1, 2, 3)]
+
+
+def check_protocol(budgets, repetitions, n_walks, where: str = "protocol.exp2") -> None:
+    """``budgets`` None: the paper's rule, checked once computed."""
+    if budgets is not None and (not budgets or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and b >= 0 for b in budgets)):
+        raise DataError("params.yaml", f"{where}.budgets must be numbers of seconds >= 0, got {budgets!r}")
     for key, number in (("repetitions", repetitions), ("n_walks", n_walks)):
         if isinstance(number, bool) or not isinstance(number, int) or number < 1:
-            raise DataError("params.yaml", f"protocol.exp2.{key} must be an integer >= 1, got {number!r}")
+            raise DataError("params.yaml", f"{where}.{key} must be an integer >= 1, got {number!r}")
 
 
 def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, objects: np.ndarray) -> np.ndarray:
@@ -398,10 +380,10 @@ def summary(predicates: pd.DataFrame, seed: int = 0, primary: str = "kappa") -> 
 
 
 def plot_rows(metrics: dict) -> pd.DataFrame:
-    """The metrics as a long CSV series for DVC plots: estimator, budget, the metrics,
-    the spread and the interval of the primary metric."""
+    """The metrics as a long CSV series for DVC plots: estimator, budget, ``value`` (the
+    primary metric), the metrics, the spread and the interval of the primary metric."""
     rows = [
-        {"estimator": name, "budget": float(budget), **{k: cell[k] for k in ("kappa", "kappa_reference", "kappa_spread", "kappa_reference_spread", "ci_low", "ci_high")}}
+        {"estimator": name, "budget": float(budget), "value": cell[cell["primary"]], **{k: cell[k] for k in ("kappa", "kappa_reference", "kappa_spread", "kappa_reference_spread", "ci_low", "ci_high")}}
         for name, budgets in metrics.items()
         for budget, cell in budgets.items()
     ]
@@ -433,3 +415,77 @@ def summary_markdown(metrics: dict, value: str, title: str = "Experiment 2") -> 
     lines += ["", *scoring.comparison_markdown(metrics, "estimator", budgets, " s")]
     lines += ["", f"{any_cell['n_predicates']} test predicates, {any_cell['repetitions']} repetitions."]
     return "\n".join(lines) + "\n"
+
+
+@register("budget")
+class BudgetProtocol(Protocol):
+    """Exp 2: fixed split, time budgets, the state graph, nested re-estimation."""
+
+    budget_label = "{budget} s"
+
+    def __init__(self, name: str, params: dict):
+        super().__init__(name, params)
+        self.estimator = params["estimator"]
+        self.setup = Setup.of(self.ds, self.config.get("predicates"), self.fidelity, f"protocol.{name}")
+        # null: the paper's rule, each behavior once, twice and three times.
+        self.budgets = self.config.get("budgets") or paper_budgets(self.setup)
+
+    def check(self, config: dict) -> None:
+        check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), f"protocol.{self.name}")
+
+    def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
+        return {
+            "reliability": context_weights(self.setup, self.spec, jobs),
+            "heldout": heldout_weights(self.setup, self.spec, jobs),
+        }
+
+    def known_weights(self, tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
+        return wide(tables["reliability"], datasets.EXPLORED)
+
+    def surrogate(self, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+        e = self.estimator
+        context_weights, values = surrogate_values(
+            self.setup, tables["reliability"], self.similarity(), self.estimators, e["k"], e["epsilon"], e["value"],
+            self.config["repetitions"], self.seed, tables.get("heldout"),
+        )
+        return {"context_weights": context_weights, "behavior_values": values}
+
+    def policies(self, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
+        c = self.config
+        return sample_policies(self.setup, surrogate["behavior_values"], self.budgets, c["repetitions"], c["n_walks"], self.seed, jobs)
+
+    def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
+        empty = policies.groupby("budget")["seconds"].apply(lambda s: int((s == 0).sum()))
+        used = policies.groupby("budget")["seconds"].mean()
+        text = ("\n  mean seconds used: " + ", ".join(f"{b:g} s budget: {s:.1f}" for b, s in used.items())
+                + "; empty policies (budget below every behavior): " + ", ".join(f"{b:g}: {n}" for b, n in empty.items()))
+        return text, {"empty_policies": {f"{b:g}": int(n) for b, n in empty.items()}}
+
+    def evaluate(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> pd.DataFrame:
+        return evaluate(self.setup, policies, self.spec, jobs)
+
+    def scores(self, decided: pd.DataFrame) -> pd.DataFrame:
+        return scores(decided)
+
+    def per_predicate(self, scores: pd.DataFrame) -> pd.DataFrame:
+        return per_predicate(scores)
+
+    REFERENCE_CLASSIFIER = {"kernel": "linear", "C": 1.0, "gamma": "scale"}
+
+    def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
+        """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
+        metrics = summary(per_predicate, self.seed, self.primary)
+        rows = plot_rows(metrics)
+        value = self.fidelity.value(self.estimator["value"])
+        figures.lines_with_bands(
+            figures.band_series(rows, "estimator", "budget", self.primary, self.bands),
+            self.figures / "kappa_by_budget.png",
+            f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
+            "time budget per object (s)",
+            ylabel=scoring.METRIC_NAMES[self.primary],
+        )
+        found = claims.budget_claims(per_predicate, self.primary, self.seed)
+        text = summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})") + self.skipped_markdown()
+        text += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
+        extra = {"series": rows, "claims": found, "setting": self.setting(), "budgets": self.budgets, "skipped": self.skipped}
+        return metrics, extra, text

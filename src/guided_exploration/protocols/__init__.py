@@ -1,0 +1,9 @@
+"""The protocol engine (README "Protocols"): :mod:`.base` holds the interface the stages
+call and the registry of kinds; each kind is one module that registers itself:
+:mod:`.budget` (Exp 2, time budgets and preconditions) and :mod:`.count` (Exp 1, N
+distinct behaviors). A new kind is a new module here plus its config."""
+
+from . import budget, count
+from .base import KINDS, TRIAL, Protocol, kind_of, load, protocol_config, read_tables
+
+__all__ = ["KINDS", "TRIAL", "Protocol", "budget", "count", "kind_of", "load", "protocol_config", "read_tables"]

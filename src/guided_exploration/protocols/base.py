@@ -1,0 +1,187 @@
+"""The protocol engine's interface: every protocol kind (``protocol.<name>.kind``)
+subclasses :class:`Protocol` in its own module and registers itself with
+:func:`register`; the DVC stages (contexts, surrogate, policies, evaluate, report,
+track) call only this interface. Both kinds speak one column vocabulary, :data:`TRIAL`:
+``estimator`` (an estimator of ``estimator.names``, or a baseline), ``budget`` (seconds
+per object for ``budget``, the number of distinct behaviors for ``count``),
+``predicate`` and ``repetition``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import ClassVar
+
+import pandas as pd
+from scipy.spatial.distance import pdist, squareform
+
+from .. import claims, datasets, figures, projection, similarity, surrogate
+from ..classifiers import ClassifierSpec
+from ..errors import DataError
+from ..fidelity import Fidelity
+from ..parallel import n_jobs
+from ..structure import mantel
+
+PROCESSED = Path("data/processed")
+# Each protocol's tables (contexts, surrogate, policies, results), apart from the datasets.
+PROTOCOLS = PROCESSED / "protocols"
+TRIAL = ["estimator", "budget", "predicate", "repetition"]
+# Baselines every kind adds beside the estimators: each fold's training majority label.
+BASELINES = ("majority",)
+KINDS: dict[str, type[Protocol]] = {}
+
+
+def register(kind: str):
+    """Class decorator: make a :class:`Protocol` subclass the protocol kind ``kind``."""
+
+    def add(cls: type[Protocol]) -> type[Protocol]:
+        if kind in KINDS:
+            raise ValueError(f"protocol kind {kind!r} is already registered")
+        cls.kind = kind
+        KINDS[kind] = cls
+        return cls
+
+    return add
+
+
+def protocol_config(name: str, params: dict) -> dict:
+    """``protocol.<name>`` with the selected ``profile``'s overrides applied (e.g.
+    ``-S profile=quick``: the protocol's ``profiles.quick``)."""
+    protocols = params.get("protocol") or {}
+    if not isinstance(protocols, dict):
+        raise DataError("params.yaml", f"protocol is {protocols!r}, not a table of protocols: each dataset brings its own "
+                        f"protocols now (`-S dataset=<name>`), and `-S profile=quick` reduces them")
+    if name not in protocols:
+        datasets_ = ", ".join(sorted(params.get("dataset") or {})) or "none"
+        raise DataError("params.yaml", f"no protocol {name!r}; the selected datasets ({datasets_}) configure: "
+                        f"{', '.join(sorted(protocols)) or 'none'} (a dataset is selected with `dvc exp run -S dataset=<name>`)")
+    config = dict(protocols[name])
+    profile = params.get("profile") or "paper"
+    overrides = (config.pop("profiles", None) or {}).get(profile)
+    return config | (overrides or {})
+
+
+def kind_of(name: str, params: dict) -> type[Protocol]:
+    kind = protocol_config(name, params).get("kind")
+    if kind not in KINDS:
+        raise DataError("params.yaml", f"protocol.{name}.kind must be one of {sorted(KINDS)}, got {kind!r}")
+    return KINDS[kind]
+
+
+def load(name: str, params: dict) -> Protocol:
+    return kind_of(name, params)(name, params)
+
+
+def read_tables(folder: Path) -> dict[str, pd.DataFrame]:
+    return {p.stem: pd.read_parquet(p) for p in sorted(Path(folder).glob("*.parquet"))}
+
+
+def ingested(name: str, params: dict) -> datasets.Dataset:
+    """The ingested dataset ``name``, or a message naming it and the command that makes it."""
+    if name not in (params.get("dataset") or {}):
+        raise DataError("params.yaml", f"dataset {name!r} is not selected (selected: {', '.join(sorted(params.get('dataset') or {})) or 'none'}); "
+                        f"select it with `dvc exp run -S dataset={name}`")
+    folder = PROCESSED / name
+    if not (folder / "dataset.json").is_file():
+        raise DataError(folder, f"dataset {name!r} is not ingested yet: run `dvc repro ingest@{name}`")
+    return datasets.load(folder)
+
+
+class Protocol:
+    """What every stage asks of a protocol; outputs land under data/processed/<name>/
+    and reports/<name>/. A kind implements contexts, surrogate, policies, evaluate,
+    scores, per_predicate and report."""
+
+    kind: ClassVar[str]
+    # How a budget reads in labels: "{budget} s" (seconds) or "N={budget}" (behaviors).
+    budget_label: ClassVar[str] = "{budget}"
+
+    def __init__(self, name: str, params: dict):
+        self.name = name
+        self.params = params
+        self.config = protocol_config(name, params)
+        self.dataset_name = self.config.get("dataset")
+        # The configuration is checked before any data is read: errors name the parameter.
+        e = params["estimator"]
+        surrogate.check_estimators(e["names"], e["k"], e["epsilon"], e["value"])
+        self.check(self.config)
+        self.spec = ClassifierSpec.from_params(self.config.get("classifier") or {}, where=f"protocol.{name}.classifier")
+        self.seed = int(params["seed"])
+        # Worker processes (results do not depend on them): the protocol's `jobs` or every core.
+        self.jobs = n_jobs(self.config.get("jobs"))
+        self.out = PROTOCOLS / name
+        self.reports = Path("reports") / name
+        # fidelity.py: the paper as written, or the authors' code path; in the latter their
+        # formula is the primary metric, Cohen's kappa beside it (both columns are kept).
+        self.fidelity = Fidelity.of(self.config.get("fidelity"), f"protocol.{name}.fidelity")
+        self.primary = self.fidelity.primary_metric
+        # Figure bands: the 95% interval of the mean over predicates, or the authors' error bar.
+        self.bands = self.config.get("bands", "ci")
+        if self.bands not in figures.BANDS:
+            raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(figures.BANDS)}, got {self.bands!r}")
+        self.ds = ingested(self.dataset_name, params)
+        self.estimators, self.skipped = self.applicable(e["names"])
+
+    def check(self, config: dict) -> None:
+        """Raise DataError naming ``protocol.<name>.<key>`` for a bad value (before any data is read)."""
+
+    def provides(self) -> set[str]:
+        """What this protocol's dataset gives the estimators (see ``SurrogateEstimator.needs``)."""
+        return {"similarity", "labels"} | ({"annotations"} if self.ds.behavior_annotations is not None else set())
+
+    def applicable(self, names: list[str]) -> tuple[list[str], dict[str, str]]:
+        """The estimators of ``names`` this protocol runs, and those it skips with why."""
+        provides = self.provides()
+        run, skipped = [], {}
+        for name in names:
+            missing = sorted(surrogate.ESTIMATORS[name].needs - provides)
+            if missing:
+                skipped[name] = f"{self.dataset_name} has no {' or '.join('behavior annotations' if m == 'annotations' else m for m in missing)}"
+            else:
+                run.append(name)
+        return run, skipped
+
+    def skipped_markdown(self) -> str:
+        if not self.skipped:
+            return ""
+        return "\nNot run: " + "; ".join(f"`{n}` ({why})" for n, why in self.skipped.items()) + ".\n"
+
+    def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
+        """A line about the sampled policies for the stage's log, and metrics to track."""
+        return "", {}
+
+    @classmethod
+    def cell_label(cls) -> str:
+        """The MLflow name of one nested run (estimator x budget)."""
+        return "{estimator} @ " + cls.budget_label
+
+    REFERENCE_CLASSIFIER: dict = {}
+
+    def setting(self) -> dict:
+        """(fidelity, classifier) for the claims table."""
+        fidelity, classifier = claims.setting(self.config, self.REFERENCE_CLASSIFIER)
+        return {"fidelity": fidelity, "classifier": classifier, "primary": self.primary}
+
+    @property
+    def sensorimotor_figure(self) -> Path:
+        """Figure 1b of this protocol (its weights depend on the protocol's classifier and
+        fidelity): ``reports/<protocol>/sensorimotor_mds.png``, written by the contexts stage."""
+        return self.reports / "sensorimotor_mds.png"
+
+    @property
+    def figures(self) -> Path:
+        """The report stage's figures (one folder per protocol, a declared DVC output)."""
+        return self.reports / "figures"
+
+    def similarity(self) -> pd.DataFrame:
+        return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
+
+    def figure1(self, known: pd.DataFrame) -> dict:
+        """Figure 1b: MDS of the predicates' vectors of context kappas (Euclidean), and the
+        structure it shares with the word embedding (Spearman, Mantel p)."""
+        distances = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
+        coords = projection.mds(distances, seed=self.seed)
+        path = self.sensorimotor_figure
+        projection.plot(coords, path, f"{self.dataset_name}: predicates by their context kappas (Euclidean), MDS", self.ds.predicate_types)
+        return mantel(1.0 - self.similarity(), distances, permutations=999, seed=self.seed)
+
+
