@@ -14,6 +14,22 @@ stages:
       outs:
         - data/raw/${key}
 
+  # The configuration, before any data is read: clear errors instead of missing paths.
+  check:
+    cmd: python stages/check.py
+    deps:
+      - stages/check.py
+      - stages/_common.py
+      - src/guided_exploration
+    params:
+      - dataset
+      - protocol
+      - sources
+      - synthesize
+      - estimator
+    outs:
+      - data/processed/checked.json
+
   ingest:
     foreach: ${dataset}
     do:
@@ -22,6 +38,7 @@ stages:
         - stages/ingest.py
         - stages/_common.py
         - src/guided_exploration
+        - data/processed/checked.json
         - ${item.path}
       params:
         - dataset.${key}
@@ -62,6 +79,7 @@ stages:
         - stages/contexts.py
         - stages/_common.py
         - src/guided_exploration
+        - data/processed/checked.json
         - data/processed/${item.dataset}
         - data/processed/embedding/${item.dataset}
       params:

@@ -1,7 +1,7 @@
 """Extraction time per observation for each modality, on synthetic raw recordings
 (guided_exploration.synthetic, the `synthetic` profile's generator settings), and with
-``--end-to-end`` the synthetic profile's whole pipeline (`dvc exp run report -S
-dataset=synthetic -S protocol=synthetic`) in a fresh git copy of the repository.
+``--end-to-end`` the synthetic profile's whole pipeline (`dvc exp run -S
+dataset=synthetic`) in a fresh git copy of the repository.
 
 Each extractor runs on every file of its modality once, in this process; cnn's first
 call (importing torch, loading the network) is reported apart from the per-image time.
@@ -60,7 +60,7 @@ def time_extractors(root: Path, config: dict) -> dict[str, dict]:
 
 
 def end_to_end() -> dict:
-    """Seconds of `dvc exp run report -S dataset=synthetic -S protocol=synthetic` in a
+    """Seconds of `dvc exp run -S dataset=synthetic` in a
     fresh git repository holding the project's files, as a clean clone would."""
     listed = subprocess.run(
         ["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True, text=True, check=True
@@ -84,7 +84,7 @@ def end_to_end() -> dict:
             subprocess.run(cmd, cwd=repo, env=env, check=True, capture_output=True)
         start = time.perf_counter()
         run = subprocess.run(
-            ["dvc", "exp", "run", "report", "-S", "dataset=synthetic", "-S", "protocol=synthetic"],
+            ["dvc", "exp", "run", "-S", "dataset=synthetic"],
             cwd=repo,
             env=env,
             capture_output=True,

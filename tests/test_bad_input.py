@@ -236,3 +236,23 @@ def test_state_graph_naming_an_unknown_behavior(tmp_path):
     _edit(root / "behaviors.yaml", "  lift:", "  shake: {seconds: 2.0}\n  lift:")
     with pytest.raises(DataError, match=r"behaviors\.yaml: behavior 'shake' has no observations in the dataset"):
         read_custom(root)
+
+
+def test_configuration_names_what_is_missing_and_the_command(tmp_path):
+    """A protocol on a dataset that is not selected, or a dataset folder that does not
+    exist, stops at the check stage with the key and the command, not a missing path."""
+    from guided_exploration.configuration import check
+    from guided_exploration.params import compose
+
+    custom = yaml.safe_load(compose(ROOT, ["dataset=custom", f"dataset.custom.path={tmp_path / 'nowhere'}"], output=tmp_path / "p.yaml").read_text())
+    with pytest.raises(DataError, match=r"dataset\.custom\.path: .*nowhere does not exist.*-S dataset\.custom\.path=<folder>"):
+        check(custom, root=tmp_path)
+    make_custom(tmp_path / "nowhere")
+    assert check(custom, root=tmp_path) == {"datasets": ["custom"], "protocols": ["custom"]}
+    elsewhere = {**custom, "protocol": {"custom": {**custom["protocol"]["custom"], "dataset": "ispy32"}}}
+    with pytest.raises(DataError, match=r"protocol\.custom\.dataset: 'ispy32' is not a selected dataset .*dataset=\[custom,ispy32\]"):
+        check(elsewhere, root=tmp_path)
+    with pytest.raises(DataError, match=r"protocol is 'quick', not a table of protocols.*-S profile=quick"):
+        check({**custom, "protocol": "quick"}, root=tmp_path)
+    # The paper's datasets read data/raw, which their fetch stages make.
+    assert "exp2" in check(yaml.safe_load((ROOT / "params.yaml").read_text()), root=tmp_path)["protocols"]

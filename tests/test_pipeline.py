@@ -14,7 +14,6 @@ import yaml
 
 from guided_exploration.params import compose
 
-from .test_bad_input import make_custom
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow
@@ -61,30 +60,80 @@ def test_custom_dataset_override_composes(tmp_path):
 
 def test_repro_twice_reruns_nothing(repo):
     first = run(["dvc", "repro", "ingest"], repo)
-    assert "Running stage 'fetch'" in first.stdout and "Running stage 'ingest@ispy32'" in first.stdout
+    assert "Running stage 'fetch@perception_classifiers'" in first.stdout and "Running stage 'ingest@ispy32'" in first.stdout
     report = json.loads((repo / "reports" / "data" / "ispy32.json").read_text())
     assert report["n_test_predicates"] == 48
-    assert (repo / "data" / "raw" / "manifest.json").is_file()
+    assert all((repo / "data" / "raw" / s / "manifest.json").is_file() for s in ("perception_classifiers", "object_exploration", "perception_pomdp"))
     second = run(["dvc", "repro", "ingest"], repo)
     assert "Running stage" not in second.stdout
     assert "didn't change" in second.stdout
 
 
-def test_exp_run_on_a_custom_dataset(repo, tmp_path):
-    root = make_custom(tmp_path / "mine")
-    result = run(["dvc", "exp", "run", "ingest@custom", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
-    assert "Running stage 'ingest@custom'" in result.stdout
-    shown = run(["dvc", "exp", "show", "--json"], repo).stdout
-    assert "ingest@custom" in shown or "custom" in shown
+# A robot of the test's own: 10 objects, 3 behaviors with their times and state graph
+# (behaviors.yaml), no behavior annotations. Each object has a color, a hardness and a sound.
+ROBOT = {
+    "apple": ("red", "hard", "quiet"), "cherry": ("red", "soft", "loud"), "brick": ("red", "hard", "loud"),
+    "tomato": ("red", "soft", "quiet"), "sky_ball": ("blue", "soft", "loud"), "lapis": ("blue", "hard", "quiet"),
+    "jeans": ("blue", "soft", "quiet"), "anvil": ("blue", "hard", "loud"), "plum": ("blue", "soft", "quiet"),
+    "stone": ("red", "hard", "loud"),
+}
+ROBOT_WORDS = {"red": 0, "blue": 0, "hard": 1, "soft": 1, "loud": 2, "quiet": 2}
+
+
+def make_robot(root: Path) -> Path:
+    import numpy as np
+
+    rng = np.random.default_rng(7)
+    (root / "contexts").mkdir(parents=True)
+    names = list(ROBOT)
+    rows = ["object,split"] + [f"{n},{'explored' if i % 2 == 0 else 'unexplored'}" for i, n in enumerate(names)]
+    (root / "objects.csv").write_text("\n".join(rows) + "\n")
+    sense = {"look__rgb": 0, "squeeze__force": 1, "tap__sound": 2}
+    for context, prop in sense.items():
+        lines = ["object,trial,a,b,c"]
+        for n in names:
+            signal = float(ROBOT[n][prop] in ("red", "hard", "loud"))
+            for t in range(1, 4):
+                lines.append(f"{n},{t}," + ",".join(f"{signal * w + rng.normal(0, 0.3):.4f}" for w in (1.0, 0.5, -0.5)))
+        (root / "contexts" / f"{context}.csv").write_text("\n".join(lines) + "\n")
+    labels = ["predicate,object,label"] + [f"{w},{n},{int(ROBOT[n][p] == w)}" for w, p in ROBOT_WORDS.items() for n in names]
+    (root / "labels.csv").write_text("\n".join(labels) + "\n")
+    (root / "behaviors.yaml").write_text(
+        "initial_state: table\nbehaviors:\n  look: {seconds: 1.5, from: table, to: table}\n"
+        "  squeeze: {seconds: 4.0, from: table, to: table}\n  tap: {seconds: 2.5, from: table, to: table}\n"
+    )
+    return root
+
+
+def test_own_data_through_the_whole_method(repo, tmp_path):
+    """The README's own-data command on a folder of the user's: the method runs on it alone
+    (no fetch, no stage of the paper's datasets), budgets by the paper's rule, every
+    estimator its data supports, and `plan` answers on it afterwards."""
+    root = make_robot(tmp_path / "robot")
+    result = run(["dvc", "exp", "run", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
+    ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
+    assert ran and all("@custom" in line or line in ("Running stage 'claims':", "Running stage 'track':") for line in ran), ran
+    assert "Running stage 'report@custom'" in result.stdout
+    metrics = json.loads((repo / "reports" / "custom" / "metrics.json").read_text())
+    assert {"uniform", "lex", "random", "oracle"} <= set(metrics) and not {"ba", "ba+lex"} & set(metrics)
+    # No budgets configured: each behavior once, twice, three times (1.5 + 4 + 2.5 = 8 s).
+    assert all(sorted(cells, key=float) == ["8", "16", "24"] for cells in metrics.values()), {m: list(c) for m, c in metrics.items()}
+    assert all(cell["n_predicates"] == 6 for cells in metrics.values() for cell in cells.values())
+    summary = (repo / "reports" / "custom" / "summary.md").read_text()
+    assert "Not run: `ba` (custom has no behavior annotations); `ba+lex` (custom has no behavior annotations)." in summary
+    assert "results@custom" in result.stdout or "custom: logged (" in result.stdout
+    plan = run([str(Path(sys.executable).with_name("guided-exploration")), "plan", "soft", "--dataset", "custom", "--json"], repo)
+    answer = json.loads(plan.stdout)
+    assert answer["dataset"] == "custom" and answer["budget"] == 8.0 and set(answer["sequence"]) <= {"look", "squeeze", "tap"}
 
 
 # The quick profile, with the classifier study on a few known predicates.
-QUICK = ["-S", "protocol=quick", "-S", "classifier_study.known=[blue,brown,can,cup,bottle,container]"]
+QUICK = ["-S", "profile=quick", "-S", "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]"]
 
 
 def test_quick_profile_through_dvc_exp_run(repo):
     """Both experiments through the same stages on the reduced profile, as
-    `dvc exp run -S protocol=quick`."""
+    `dvc exp run -S profile=quick`."""
     result = run(["dvc", "exp", "run", *QUICK], repo)
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
         for experiment in ("exp1", "exp2", "exp2_authors"):
@@ -107,10 +156,11 @@ def test_quick_profile_through_dvc_exp_run(repo):
             assert cell["kappa_reference"] >= cell["kappa"] - 1e-9
     assert all(abs(c["kappa"]) < 1e-9 for c in metrics["majority"].values())
     exp1 = json.loads((repo / "reports" / "exp1" / "metrics.json").read_text())
-    assert sorted(exp1) == ["guided", "majority", "oracle", "oracle_upper", "random"]
-    assert sorted(exp1["guided"], key=int) == [str(n) for n in range(1, 12)]
+    # icra2014 has no behavior annotations: every estimator but ba and ba+lex, and the majority.
+    assert sorted(exp1) == ["lex", "majority", "oracle", "oracle_upper", "random", "uniform"]
+    assert sorted(exp1["lex"], key=int) == [str(n) for n in range(1, 12)]
     assert set(exp1["random"]["1"]["by_type"]) == {"color", "weight", "contents"}
-    assert set(exp1["guided"]["1"]["vs_random"]) >= {"diff", "p_holm", "wins"}
+    assert set(exp1["lex"]["1"]["vs_random"]) >= {"diff", "p_holm", "wins"}
     summary = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())
     reach = summary["reach"]
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)

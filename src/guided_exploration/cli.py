@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from . import datasets, embeddings, protocols, similarity, tracking
+from . import datasets, embeddings, example, protocols, similarity, tracking
 from .errors import DataError
 from .policies import BehaviorGraph, choose_policy, task_rng
 from .surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, needing
@@ -257,6 +257,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--dataset", help="the dataset of an experiment in params.yaml (default: that of the first with time budgets)")
     p.add_argument("--estimator", choices=PLAN_ESTIMATORS, help="default: ba+lex with --annotation, else lex")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    e = commands.add_parser("example", help="write an example robot's features in the generic layout (README, \"Your own data\")")
+    e.add_argument("folder", type=Path, help="a new folder to write")
     u = commands.add_parser("ui", help="start the MLflow UI on the tracked runs, on 127.0.0.1")
     u.add_argument("--port", type=int, default=5000)
     return root
@@ -268,6 +270,11 @@ def main(argv: list[str] | None = None) -> int:
         run_ui(args)
         return 0
     try:
+        if args.command == "example":
+            root = example.write_example(args.folder)
+            print(f"{root}: {len(example.OBJECTS)} objects, {len(example.CONTEXTS)} behaviors, {len(example.WORDS)} words; run the method on it with\n"
+                  f"  dvc exp run -S dataset=custom -S dataset.custom.path={root.resolve()}")
+            return 0
         result = run_plan(args)
     except (DataError, UsageError) as exc:
         print(f"error: {exc}", file=sys.stderr)

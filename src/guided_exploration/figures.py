@@ -4,12 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .io import atomic_file  # noqa: E402
+from .io import atomic_file
+from .plotting import pyplot
 
 
 BANDS = {
@@ -62,6 +59,7 @@ def lines_with_bands(
     and a band from low to high, drawn as given (:func:`band_series` and
     :func:`band_limits` already keep it inside the metric's range); ``bands`` says what
     the band is (``ci`` or ``spread``, :data:`BANDS`) in the caption."""
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.7))
     for name, points in series.items():
         x, mean, low, high = (list(v) for v in zip(*sorted(points)))
@@ -84,6 +82,7 @@ def panels(
 ) -> None:
     """Side-by-side panels (e.g. one per predicate type), each like :func:`lines_with_bands`
     (bands drawn as given, already kept inside the metric's range)."""
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.2), sharey=True, squeeze=False)
     for ax, (name, series) in zip(axes[0], panels.items()):
         for method, points in series.items():
@@ -104,6 +103,7 @@ def panels(
 
 def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: str, ylabel: str = "Cohen's kappa") -> None:
     """One group of bars per category (e.g. predicate), one bar per series (e.g. method)."""
+    plt = pyplot()
     series = list(values)
     categories = list(dict.fromkeys(c for v in values.values() for c in v))
     width = 0.8 / max(len(series), 1)

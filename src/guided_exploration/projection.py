@@ -5,15 +5,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
+from sklearn.manifold import MDS
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from sklearn.manifold import MDS  # noqa: E402
-
-from .io import atomic_file  # noqa: E402
+from .io import atomic_file
+from .plotting import pyplot
 
 
 def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
@@ -36,6 +33,7 @@ def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
 
 def plot(coords: pd.DataFrame, path: str | Path, title: str, groups: dict[str, str] | None = None) -> None:
     """The labelled projection as a PNG; ``groups`` (predicate -> type) colours the points."""
+    plt = pyplot()
     size = 6.0 if len(coords) <= 20 else 11.0
     fig, ax = plt.subplots(figsize=(size, size))
     groups = groups or {}

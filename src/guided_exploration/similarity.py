@@ -8,12 +8,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
-from gensim.models import KeyedVectors
 
 from .errors import DataError
+
+if TYPE_CHECKING:
+    from gensim.models import KeyedVectors
 
 
 TIES = ("exact", "isclose")

@@ -19,6 +19,7 @@ import pandas as pd
 from sklearn.exceptions import NotFittedError
 
 from .errors import DataError
+from .registry import registering
 from .similarity import top_k_neighbours
 
 VALUES = ("paper", "per_second")
@@ -62,17 +63,8 @@ class SurrogateInputs:
 ESTIMATORS: dict[str, type[SurrogateEstimator]] = {}
 
 
-def register(name: str):
-    """Class decorator: make an estimator selectable by ``name`` in the config."""
-
-    def add(cls: type[SurrogateEstimator]) -> type[SurrogateEstimator]:
-        if name in ESTIMATORS:
-            raise ValueError(f"estimator '{name}' is already registered")
-        cls.name = name
-        ESTIMATORS[name] = cls
-        return cls
-
-    return add
+# Class decorator: ``@register("<name>")`` makes an estimator selectable by name in the config.
+register = registering(ESTIMATORS, "name", "estimator")
 
 
 def make_estimator(name: str, **params) -> SurrogateEstimator:

@@ -19,6 +19,7 @@ from ..classifiers import ClassifierSpec
 from ..errors import DataError
 from ..fidelity import Fidelity
 from ..parallel import n_jobs
+from ..registry import registering
 from ..structure import mantel
 
 PROCESSED = Path("data/processed")
@@ -30,17 +31,8 @@ BASELINES = ("majority",)
 KINDS: dict[str, type[Protocol]] = {}
 
 
-def register(kind: str):
-    """Class decorator: make a :class:`Protocol` subclass the protocol kind ``kind``."""
-
-    def add(cls: type[Protocol]) -> type[Protocol]:
-        if kind in KINDS:
-            raise ValueError(f"protocol kind {kind!r} is already registered")
-        cls.kind = kind
-        KINDS[kind] = cls
-        return cls
-
-    return add
+# Class decorator: ``@register("<kind>")`` makes a Protocol subclass that kind.
+register = registering(KINDS, "kind", "protocol kind")
 
 
 def protocol_config(name: str, params: dict) -> dict:

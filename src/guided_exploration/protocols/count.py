@@ -17,6 +17,7 @@ behaviors), ``predicate``, ``repetition`` (= the run)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
@@ -81,8 +82,13 @@ class Setup:
 
     def split(self, run: int) -> tuple[np.ndarray, np.ndarray]:
         """The run's explored objects and the rest (see :meth:`draw`)."""
-        explored, rest, _ = self.draw(run)
+        explored, rest, _ = self.draws[run]
         return explored, rest
+
+    @cached_property
+    def draws(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
+        """:meth:`draw` of every run, drawn once."""
+        return [self.draw(run) for run in range(self.runs)]
 
     def teachable(self, explored: np.ndarray) -> bool:
         """Whether every predicate has >= 2 positive and >= 2 negative labels among
@@ -109,7 +115,7 @@ class Setup:
     def sampling_report(self) -> dict:
         """How the runs' explored objects were drawn: rejected draws, and under either
         sampling how many runs leave some held-out word with too few examples."""
-        draws = [self.draw(run) for run in range(self.runs)]
+        draws = self.draws
         return {
             "explored_sampling": self.sampling,
             "rejected_draws": int(sum(d[2] for d in draws)),
@@ -249,7 +255,6 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
     explored = weights[weights["objects"] == "explored"].set_index(["repetition", "predicate", "context"])["weight"].sort_index()
     table = means.set_index(["repetition", "predicate", "context", "object"])["mean"].sort_index()
     frames = []
-    explored_of: dict = {}
     groups = policies.groupby(["repetition", "predicate"], sort=False)
     for (run, q), part in progress(groups, total=groups.ngroups, desc="exp1 decisions"):
         w = explored.loc[(run, q)].reindex(contexts).to_numpy()
@@ -271,9 +276,7 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
                 }
             )
         )
-        if run not in explored_of:
-            explored_of[run] = setup.split(int(run))[0]
-        frames.append(_majority(setup, explored_of[run], int(run), q, objects, truth, sorted(part["budget"].unique())))
+        frames.append(_majority(setup, setup.split(int(run))[0], int(run), q, objects, truth, sorted(part["budget"].unique())))
     return pd.concat(frames, ignore_index=True)
 
 
