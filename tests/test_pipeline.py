@@ -112,7 +112,8 @@ def test_own_data_through_the_whole_method(repo, tmp_path):
     root = make_robot(tmp_path / "robot")
     result = run(["dvc", "exp", "run", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
     ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
-    assert ran and all("@custom" in line or line in ("Running stage 'claims':", "Running stage 'track':") for line in ran), ran
+    shared = ("Running stage 'check':", "Running stage 'claims':", "Running stage 'track':")
+    assert ran and all("@custom" in line or line in shared for line in ran), ran
     assert "Running stage 'report@custom'" in result.stdout
     metrics = json.loads((repo / "reports" / "custom" / "metrics.json").read_text())
     assert {"uniform", "lex", "random", "oracle"} <= set(metrics) and not {"ba", "ba+lex"} & set(metrics)
