@@ -138,7 +138,7 @@ def test_missing_reliability_weights_say_which_stage_to_run(workspace, tmp_path,
     assert "dvc repro contexts@exp2" in err
     shutil.rmtree(tmp_path / "data" / "processed" / "ispy32")
     status, _, err = plan_here(tmp_path, monkeypatch, capsys, "heavy")
-    assert status == 2 and "dataset 'ispy32' is not ingested yet: run `dvc repro contexts`" in err
+    assert status == 2 and "dataset 'ispy32' is not ingested yet: run `dvc repro ingest@ispy32`" in err
 
 
 def test_the_console_script_runs_the_same_command(workspace):

@@ -61,13 +61,6 @@ def experiment_of(dataset: str | None, config: dict) -> tuple[str, dict]:
     )
 
 
-def load_dataset(name: str) -> datasets.Dataset:
-    folder = PROCESSED / name
-    if not (folder / "dataset.json").is_file():
-        raise DataError(folder, f"dataset {name!r} is not ingested yet: run `dvc repro contexts` (or `make repro`)")
-    return datasets.load(folder)
-
-
 def known_weights(ds: datasets.Dataset, experiment: str) -> pd.DataFrame:
     """w_{p,c} of the known predicates, measured on explored objects by the contexts
     stage (Exp 1: averaged over its runs)."""
@@ -180,11 +173,11 @@ def run_plan(args: argparse.Namespace) -> dict:
     config = read_params()
     experiment, protocol = experiment_of(args.dataset, config)
     settings = config["estimator"]
-    ds = load_dataset(protocol["dataset"])
+    ds = protocols.base.ingested(protocol["dataset"], config)
     # Without --budget: the protocol's first budget in seconds, or (none configured, or a
     # count protocol) the paper's rule's first: each behavior once.
     default = (protocol.get("budgets") or [None])[0] if protocol.get("kind") == "budget" else None
-    budget = float(args.budget if args.budget is not None else default if default is not None else ds.behaviors["seconds"].sum())
+    budget = float(args.budget if args.budget is not None else default if default is not None else protocols.budget.paper_budgets(ds.behaviors["seconds"])[0])
     if not (math.isfinite(budget) and budget >= 0):
         raise UsageError(f"--budget must be a number of seconds >= 0, got {args.budget}")
     annotation = parse_annotation(args.annotation, list(ds.behaviors["behavior"]), ds.name)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .errors import DataError
+from .protocols.base import protocol_table
 from .surrogate import check_estimators
 
 RAW = Path("data/raw")
@@ -20,9 +21,7 @@ def check(params: dict, root: Path = Path(".")) -> dict:
     protocols = params.get("protocol") or {}
     if not datasets:
         raise DataError("params.yaml", "no dataset selected: `dvc exp run -S dataset=<name>` (ispy32, icra2014, custom, raw, synthetic)")
-    if not isinstance(protocols, dict):
-        raise DataError("params.yaml", f"protocol is {protocols!r}, not a table of protocols: each dataset brings its own "
-                        "protocols (`-S dataset=<name>`), and `-S profile=quick` reduces them")
+    protocol_table(params)
     made = {Path(t["path"]) for t in (params.get("synthesize") or {}).values()}
     if params.get("sources"):
         made.add(RAW)

@@ -26,8 +26,6 @@ PROCESSED = Path("data/processed")
 # Each protocol's tables (contexts, surrogate, policies, results), apart from the datasets.
 PROTOCOLS = PROCESSED / "protocols"
 TRIAL = ["estimator", "budget", "predicate", "repetition"]
-# Baselines every kind adds beside the estimators: each fold's training majority label.
-BASELINES = ("majority",)
 KINDS: dict[str, type[Protocol]] = {}
 
 
@@ -35,13 +33,19 @@ KINDS: dict[str, type[Protocol]] = {}
 register = registering(KINDS, "kind", "protocol kind")
 
 
-def protocol_config(name: str, params: dict) -> dict:
-    """``protocol.<name>`` with the selected ``profile``'s overrides applied (e.g.
-    ``-S profile=quick``: the protocol's ``profiles.quick``)."""
+def protocol_table(params: dict) -> dict:
+    """``protocol``: the table of the selected datasets' protocols."""
     protocols = params.get("protocol") or {}
     if not isinstance(protocols, dict):
         raise DataError("params.yaml", f"protocol is {protocols!r}, not a table of protocols: each dataset brings its own "
                         f"protocols now (`-S dataset=<name>`), and `-S profile=quick` reduces them")
+    return protocols
+
+
+def protocol_config(name: str, params: dict) -> dict:
+    """``protocol.<name>`` with the selected ``profile``'s overrides applied (e.g.
+    ``-S profile=quick``: the protocol's ``profiles.quick``)."""
+    protocols = protocol_table(params)
     if name not in protocols:
         datasets_ = ", ".join(sorted(params.get("dataset") or {})) or "none"
         raise DataError("params.yaml", f"no protocol {name!r}; the selected datasets ({datasets_}) configure: "
@@ -79,7 +83,7 @@ def ingested(name: str, params: dict) -> datasets.Dataset:
 
 
 class Protocol:
-    """What every stage asks of a protocol; outputs land under data/processed/<name>/
+    """What every stage asks of a protocol; outputs land under data/processed/protocols/<name>/
     and reports/<name>/. A kind implements contexts, surrogate, policies, evaluate,
     scores, per_predicate and report."""
 

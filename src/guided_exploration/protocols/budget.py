@@ -157,9 +157,6 @@ def surrogate_values(
     fidelity = setup.fidelity
     value = fidelity.value(value)
     similarity = fidelity.similarity(similarity)
-    if annotations is None:
-        # A dataset without behavior annotations has no ba estimators (the protocol says so).
-        estimators = [e for e in estimators if "annotations" not in ESTIMATORS[e].needs]
     if heldout is None and any(ESTIMATORS[e].per_object for e in estimators):
         raise ValueError("the oracle needs the held-out weights (exp2.heldout_weights, contexts/heldout.parquet)")
     context_behavior = setup.context_behavior
@@ -206,10 +203,10 @@ def surrogate_values(
 
 
 # policies ------------------------------------------------------------------------------
-def paper_budgets(setup: Setup) -> list[float]:
+def paper_budgets(seconds) -> list[float]:
     """The paper's rule for a dataset without configured budgets: time for each behavior
-    once, twice and three times (the sum of the behavior times, x1 x2 x3)."""
-    total = float(setup.seconds.sum())
+    once, twice and three times (the sum of the behavior times ``seconds``, x1 x2 x3)."""
+    total = float(np.sum(np.asarray(seconds, dtype=float)))
     return [round(total * m, 6) for m in (1, 2, 3)]
 
 
@@ -428,7 +425,7 @@ class BudgetProtocol(Protocol):
         self.estimator = params["estimator"]
         self.setup = Setup.of(self.ds, self.config.get("predicates"), self.fidelity, f"protocol.{name}")
         # null: the paper's rule, each behavior once, twice and three times.
-        self.budgets = self.config.get("budgets") or paper_budgets(self.setup)
+        self.budgets = self.config.get("budgets") or paper_budgets(self.setup.seconds)
 
     def check(self, config: dict) -> None:
         check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), f"protocol.{self.name}")

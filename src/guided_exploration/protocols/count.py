@@ -31,7 +31,7 @@ from ..errors import DataError
 from ..policies import task_rng
 from ..progress import progress
 from ..reliability import label_vector, loo_kappa
-from ..surrogate import SurrogateInputs, behavior_values, behavior_weights, build, make_estimator
+from ..surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, make_estimator
 from .base import TRIAL, Protocol, register
 
 # The estimators of ``estimator.names`` read as in Exp 1: lex (the paper's "guided") with
@@ -217,7 +217,7 @@ def behavior_value_table(
                     oracle = make_estimator("oracle_upper").fit(SurrogateInputs(setup.context_behavior, oracle_weights=own))
                     found[name] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
                 else:
-                    lexical = "similarity" in build(name, settings).needs
+                    lexical = "similarity" in ESTIMATORS[name].needs
                     for i, (backend, similarity) in enumerate(similarities.items() if lexical else [(None, None)]):
                         inputs = SurrogateInputs(setup.context_behavior, known_weights=known, similarity=similarity)
                         estimator = build(name, settings).fit(inputs)
