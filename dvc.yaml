@@ -207,6 +207,40 @@ stages:
       - protocol
       - profile
 
+  # Beyond the paper on a budget protocol (README "Beyond the paper"): adaptive test-time
+  # exploration against the fixed policy, the annotation-free priors against the
+  # annotators, the authors' unpublished ablations.
+  beyond:
+    foreach: ${beyond}
+    do:
+      cmd: python stages/beyond.py ${key}
+      deps:
+        - stages/beyond.py
+        - stages/_common.py
+        - src/guided_exploration
+        - data/processed/protocols/${key}/results
+        - data/processed/protocols/${key}/surrogate
+        - data/processed/protocols/${key}/policies.parquet
+      params:
+        - beyond.${key}
+        - protocol.${key}
+        - estimator
+        - profile
+        - seed
+      outs:
+        - reports/${key}/beyond.md:
+            cache: false
+      metrics:
+        - reports/${key}/adaptive.json:
+            cache: false
+        - reports/${key}/priors.json:
+            cache: false
+        - reports/${key}/ablations.json:
+            cache: false
+      plots:
+        - reports/figures/${key}_kappa_vs_seconds.png:
+            cache: false
+
   # The classifier study of a budget protocol (README "Classifier options"): candidates x
   # combinations, chosen on O_E's known predicates only; the O_U ceiling reported beside.
   classifiers:

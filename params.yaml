@@ -25,6 +25,29 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    estimators:
+    - uniform
+    - lex
+    - ba
+    - ba+lex
+    - oracle
+    - oracle_upper
+    - random
+    adaptive:
+    - adaptive
+    - adaptive_authors
+    ablations:
+      reference: lex
+      estimators:
+      - uniform
+      - lex
+      - ba
+      estimator_rows: []
+      variants:
+        uniform_costs:
+          uniform_costs: true
+        no_preconditions:
+          preconditions: false
     profiles:
       quick:
         repetitions: 3
@@ -230,6 +253,8 @@ classifier_study:
         combine: top
         combine_param: 3
     known: null
+beyond:
+  exp2: {}
 synthesize: {}
 seed: 0
 profile: paper

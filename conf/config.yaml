@@ -13,6 +13,7 @@ defaults:
 sources: {}
 protocol: {}
 classifier_study: {}
+beyond: {}
 synthesize: {}
 
 seed: 0

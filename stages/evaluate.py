@@ -16,10 +16,12 @@ def main() -> Tracked:
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
     tables = protocols.read_tables(protocol.out / "contexts")
-    decided = protocol.evaluate(tables, pd.read_parquet(protocol.out / "policies.parquet"), protocol.jobs)
+    results = protocol.evaluate_tables(tables, pd.read_parquet(protocol.out / "policies.parquet"), protocol.jobs)
+    decided = results["decisions"]
     scores = protocol.scores(decided)
     with atomic_dir(protocol.out / "results") as out:
-        write_parquet(decided, out / "decisions.parquet")
+        for name, table in results.items():
+            write_parquet(table, out / f"{name}.parquet")
         write_parquet(scores, out / "scores.parquet")
         write_parquet(protocol.per_predicate(scores), out / "per_predicate.parquet")
     print(f"{protocol.name}: {len(decided)} decisions in {len(scores)} trials")

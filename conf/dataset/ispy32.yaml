@@ -73,6 +73,22 @@ protocol:
     # paper: the method as the paper writes it; authors: as the authors' code ran it
     # (src/guided_exploration/fidelity.py, README "Fidelity modes").
     fidelity: paper
+    # The estimators it runs (null: estimator.names): the paper's, the priors that need no
+    # annotators (norms, text, text+lex) and the authors' unpublished estimator ablations
+    # (prior, lex_all), README "Beyond the paper".
+    estimators: [uniform, lex, ba, ba+lex, oracle, oracle_upper, random]
+    # Test-time policies beside the fixed one (src/guided_exploration/adaptive.py).
+    adaptive: [adaptive, adaptive_authors]
+    # The authors' unpublished ablations (src/guided_exploration/ablations.py): each variant
+    # re-samples the policies of `estimators` with every behavior 1 s (budgets rescaled) or
+    # without the state graph; `estimator_rows` are compared with `reference` in the table.
+    ablations:
+      reference: lex
+      estimators: [uniform, lex, ba]
+      estimator_rows: []
+      variants:
+        uniform_costs: {uniform_costs: true}
+        no_preconditions: {preconditions: false}
     # `-S profile=quick`: a reduced run for a quick look and the tests.
     profiles:
       quick: &quick {repetitions: 3, predicates: [heavy, red, empty, tall]}
@@ -113,6 +129,11 @@ protocol:
     bands: ci
     fidelity: authors
     profiles: {quick: *quick}
+
+# Beyond the paper on exp2 (stage `beyond`): adaptive vs fixed test-time policies, the
+# priors' agreement with the annotations, the ablation table.
+beyond:
+  exp2: {}
 
 # The Exp 2 classifier study (stage `classifiers`, src/guided_exploration/classifier_study.py):
 # each candidate classifier (keys as conf/classifier/*.yaml) with each combination of

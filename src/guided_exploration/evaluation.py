@@ -30,6 +30,9 @@ class FoldTables:
     contexts: tuple[str, ...]
     outer_mean: np.ndarray  # G_{q,c}(o): mean +-1 prediction over o's first n observations
     nested_kappa: np.ndarray  # w_{q,c} re-estimated by nested leave-one-object-out on O_U - {o}
+    # [context, n, held-out object, k]: the +-1 prediction of o's k-th observation (k < n)
+    # by the classifier trained on n observations per object (adaptive.py reads them one by one).
+    outer_predictions: np.ndarray | None = None
 
     @property
     def n_trials(self) -> int:
@@ -67,14 +70,17 @@ def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, 
     cache = KernelCache(spec, cube.reshape(n_objects * n_trials, -1))
     outer = np.zeros((n_trials + 1, n_objects))
     nested = np.zeros((n_trials + 1, n_objects))
+    predictions = np.zeros((n_trials + 1, n_objects, n_trials), dtype=np.int8)
     others = ~np.eye(n_objects, dtype=bool)
     for n in range(1, n_trials + 1):
         rows = observation_rows((n_objects, n_trials), n)
         for o in range(n_objects):
             keep = others[o]
-            outer[n, o] = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), rows[o]).mean()
+            predicted = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), rows[o])
+            outer[n, o] = predicted.mean()
+            predictions[n, o, :n] = predicted
         nested[n] = weight_counts(*_nested_counts(cache, labels, n_trials, n), metric=metric)
-    return outer, nested
+    return outer, nested, predictions
 
 
 def fold_tables(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec, metric: str = "cohen") -> FoldTables:
@@ -86,6 +92,7 @@ def fold_tables(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: Classifi
         contexts=tuple(cubes),
         outer_mean=np.stack([p[0] for p in parts]),
         nested_kappa=np.stack([p[1] for p in parts]),
+        outer_predictions=np.stack([p[2] for p in parts]),
     )
 
 

@@ -115,7 +115,10 @@ class Protocol:
         if self.bands not in figures.BANDS:
             raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(figures.BANDS)}, got {self.bands!r}")
         self.ds = ingested(self.dataset_name, params)
-        self.estimators, self.skipped = self.applicable(e["names"])
+        # The estimators it runs: the protocol's own list, or every one of estimator.names.
+        names = self.config.get("estimators") or e["names"]
+        surrogate.check_estimators(names, e["k"], e["epsilon"], e["value"])
+        self.estimators, self.skipped = self.applicable(names)
 
     def check(self, config: dict) -> None:
         """Raise DataError naming ``protocol.<name>.<key>`` for a bad value (before any data is read)."""
@@ -140,6 +143,11 @@ class Protocol:
         if not self.skipped:
             return ""
         return "\nNot run: " + "; ".join(f"`{n}` ({why})" for n, why in self.skipped.items()) + ".\n"
+
+    def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
+        """The evaluate stage's tables: ``decisions`` (what :meth:`evaluate` gives) and any
+        side tables of the kind (written beside it as ``<name>.parquet``)."""
+        return {"decisions": self.evaluate(tables, policies, jobs)}
 
     def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
         """A line about the sampled policies for the stage's log, and metrics to track."""

@@ -12,7 +12,8 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .. import claims, datasets, figures, scoring
+from .. import ablations, adaptive, claims, datasets, figures, scoring
+from ..combine import transform_weights
 from ..classifiers import ClassifierSpec
 from ..datasets import EXPLORED, UNEXPLORED, Dataset
 from ..errors import DataError
@@ -39,7 +40,11 @@ class Setup:
     fidelity: Fidelity = field(default_factory=Fidelity)
 
     @classmethod
-    def of(cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None, where: str = "protocol.exp2") -> Setup:
+    def of(
+        cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None, where: str = "protocol.exp2",
+        uniform_costs: bool = False, preconditions: bool = True,
+    ) -> Setup:
+        """``uniform_costs``/``preconditions``: the ablations of ablations.py."""
         objects = ds.objects
         table = ds.predicates
         test = list(table.loc[table["test"], "predicate"])
@@ -57,7 +62,10 @@ class Setup:
             known=list(table.loc[table["known"], "predicate"]),
             test=test,
             context_behavior=contexts.set_index("context")["behavior"],
-            graph=BehaviorGraph.from_tables(fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses),
+            graph=ablations.variant_graph(
+                BehaviorGraph.from_tables(fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses),
+                uniform_costs, preconditions,
+            ),
             fidelity=fidelity,
         )
 
@@ -203,6 +211,8 @@ def surrogate_values(
 
 
 # policies ------------------------------------------------------------------------------
+BASE = "base"  # the protocol as configured, beside its ablation variants
+
 def paper_budgets(seconds) -> list[float]:
     """The paper's rule for a dataset without configured budgets: time for each behavior
     once, twice and three times (the sum of the behavior times ``seconds``, x1 x2 x3)."""
@@ -243,11 +253,13 @@ def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int
 
 
 def sample_policies(
-    setup: Setup, values: pd.DataFrame, budgets: list[float], repetitions: int, n_walks: int, seed: int, jobs: int = 1
+    setup: Setup, values: pd.DataFrame, budgets: list[float], repetitions: int, n_walks: int, seed: int, jobs: int = 1,
+    variant: str = BASE,
 ) -> pd.DataFrame:
     """One policy per (estimator, budget, predicate, repetition, held-out object), each
     drawn with the values of its repetition and object (:func:`_value_rows`). Each
-    (estimator, budget, predicate) is one task with its own Generator from the task key.
+    (estimator, budget, predicate) is one task with its own Generator from the task key
+    (an ablation ``variant``'s key starts with its name; the ``variant`` column says which).
 
     A budget below the cheapest behavior gives the empty policy: nothing is explored,
     every weight is 0 and every decision negative (Eq. 1's tie rule); the policies
@@ -260,7 +272,7 @@ def sample_policies(
         for budget in budgets
     ]
     jobs_iter = (
-        delayed(_policy_task)(setup.graph, rows, budget, n_walks, seed, (name, repr(budget), q))
+        delayed(_policy_task)(setup.graph, rows, budget, n_walks, seed, (name, repr(budget), q) if variant == BASE else (variant, name, repr(budget), q))
         for name, budget, q, rows in tasks
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
@@ -269,6 +281,7 @@ def sample_policies(
     for (name, budget, q, _), (sequences, counts) in zip(tasks, progress(results, total=len(tasks), desc="policies")):
         frame = pd.DataFrame(
             {
+                "variant": variant,
                 "estimator": name,
                 "budget": budget,
                 "predicate": q,
@@ -282,7 +295,7 @@ def sample_policies(
             frame[f"n_{b}"] = counts[:, i]
         frames.append(frame)
     table = pd.concat(frames, ignore_index=True)
-    for column in ("estimator", "predicate", "policy"):
+    for column in ("variant", "estimator", "predicate", "policy"):
         table[column] = table[column].astype("category")
     return table
 
@@ -292,22 +305,58 @@ def policy_counts(policies: pd.DataFrame, behaviors: list[str]) -> np.ndarray:
     return policies[[f"n_{b}" for b in behaviors]].to_numpy(np.int64)
 
 
-def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str):
+def _explore_task(tables, graph, spec, counts: np.ndarray, budgets: np.ndarray, context_behavior: np.ndarray) -> adaptive.Explored:
+    """The adaptive rules on trials ``counts`` [trial, object, behavior] (the training
+    policies) of one predicate, from the evaluator's tables."""
+    n_trials, n_objects, _ = counts.shape
+    flat = counts.reshape(-1, counts.shape[2])
+    objects = np.tile(np.arange(n_objects), n_trials)
+    trained = np.minimum(flat, tables.n_trials)
+    n = trained[:, context_behavior]  # [trial, context]
+    c = np.arange(len(context_behavior))[None, :]
+    weights = transform_weights(tables.nested_kappa[c, n, objects[:, None]], spec.combine, spec.combine_param)
+    predictions = tables.outer_predictions[c, n, objects[:, None]]
+    return adaptive.explore(graph, context_behavior, weights, predictions, trained, np.repeat(budgets, n_objects))
+
+
+def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None):
     tables = fold_tables(cubes, labels, spec, metric)
-    return decisions(tables, counts, context_behavior, spec.combine, spec.combine_param)
+    decided = decisions(tables, counts, context_behavior, spec.combine, spec.combine_param)
+    if explore is None:
+        return decided, None
+    graph, rows, budgets = explore
+    return decided, _explore_task(tables, graph, spec, counts[rows], budgets, context_behavior)
 
 
-def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True) -> pd.DataFrame:
+KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
+
+
+def evaluate_all(
+    setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True, rules: tuple[str, ...] = ()
+) -> dict[str, pd.DataFrame]:
     """Decisions for every policy row (one per held-out object), with the truth; the
-    nested weights with the setup's fidelity metric. With ``majority``, the no-skill
-    baseline's rows too (:func:`majority_rows`)."""
+    nested weights with the setup's fidelity metric. ``decisions``: the protocol's own
+    rows (``variant`` base) and, with ``majority``, the no-skill baseline's rows
+    (:func:`majority_rows`); ``variants``: the ablation variants' rows; ``adaptive``: for
+    each of ``rules`` (adaptive.RULES), the base rows' training policies explored
+    adaptively at test time, with the ``seconds`` spent per object. One evaluator table
+    per predicate serves them all."""
     cubes = setup.cubes()
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
     n_objects = len(setup.unexplored)
+    if "variant" not in policies:
+        policies = policies.assign(variant=BASE)
     # Rows keep the object order of setup.unexplored within each repetition (a stable sort).
-    order = policies.sort_values(["predicate", "estimator", "budget", "repetition"], kind="stable")
+    order = policies.sort_values(["predicate", "variant", "estimator", "budget", "repetition"], kind="stable")
     groups = [(q, part) for q, part in order.groupby("predicate", sort=False, observed=True)]
+
+    def explore(part: pd.DataFrame):
+        if not rules:
+            return None
+        rows = (part["variant"].to_numpy() == BASE)[::n_objects]
+        return setup.graph, rows, part["budget"].to_numpy()[::n_objects][rows]
+
     jobs_iter = (
         delayed(_evaluate_task)(
             cubes,
@@ -316,24 +365,37 @@ def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: i
             policy_counts(part, behaviors).reshape(-1, n_objects, len(behaviors)),
             context_behavior,
             setup.fidelity.weight_metric,
+            explore(part),
         )
         for q, part in groups
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
-    frames = []
-    for (q, part), decided in zip(groups, progress(results, total=len(groups), desc="evaluate")):
+    frames, variant_frames, adaptive_frames = [], [], []
+    for (q, part), (decided, explored) in zip(groups, progress(results, total=len(groups), desc="evaluate")):
         truth = np.tile(label_vector(setup.ds, q, setup.unexplored), len(part) // n_objects)
-        frames.append(
-            part[["estimator", "budget", "predicate", "repetition", "object"]].assign(
-                decision=decided.reshape(-1), label=truth
-            )
-        )
+        rows = part[["variant", *KEYS]].assign(decision=decided.reshape(-1), label=truth)
+        base = rows["variant"].to_numpy() == BASE
+        frames.append(rows[base].drop(columns="variant"))
+        variant_frames.append(rows[~base])
+        if explored is not None:
+            for rule in rules:
+                adaptive_frames.append(rows[base].drop(columns="variant").assign(
+                    policy=rule, decision=explored.decisions[rule], seconds=explored.seconds[rule].astype(np.float32),
+                ))
     if majority:
-        frames.append(majority_rows(setup, sorted(policies["budget"].unique())))
-    table = pd.concat(frames, ignore_index=True)
-    for column in ("estimator", "predicate"):
-        table[column] = table[column].astype(str)
-    return table
+        frames.append(majority_rows(setup, sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())))
+    out = {"decisions": pd.concat(frames, ignore_index=True), "variants": pd.concat(variant_frames, ignore_index=True)}
+    if rules:
+        out["adaptive"] = pd.concat(adaptive_frames, ignore_index=True)
+    for table in out.values():
+        for column in ("estimator", "predicate"):
+            table[column] = table[column].astype(str)
+    return out
+
+
+def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True) -> pd.DataFrame:
+    """The protocol's own decisions (:func:`evaluate_all`'s ``decisions``)."""
+    return evaluate_all(setup, policies, spec, jobs, majority)["decisions"]
 
 
 def majority_rows(setup: Setup, budgets: list[float]) -> pd.DataFrame:
@@ -423,12 +485,32 @@ class BudgetProtocol(Protocol):
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
         self.estimator = params["estimator"]
-        self.setup = Setup.of(self.ds, self.config.get("predicates"), self.fidelity, f"protocol.{name}")
+        c = self.config
+        flags = {flag: c.get(flag, default) for flag, default in ablations.FLAGS.items()}
+        self.setup = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}", **flags)
         # null: the paper's rule, each behavior once, twice and three times.
-        self.budgets = self.config.get("budgets") or paper_budgets(self.setup.seconds)
+        self.budgets = c.get("budgets") or paper_budgets(self.setup.seconds)
+        if flags["uniform_costs"] and c.get("budgets"):
+            self.budgets = ablations.rescaled(self.budgets, Setup.of(self.ds, c.get("predicates"), self.fidelity).graph, self.setup.graph)
+        # The ablation variants (ablations.py): {name: (setup, budgets)}, on their estimators.
+        config = c.get("ablations") or {}
+        ablations.check_ablations(config, self.estimators, f"protocol.{name}")
+        self.variants = {}
+        for variant, overrides in (config.get("variants") or {}).items():
+            setup = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}", **(flags | overrides))
+            self.variants[variant] = (setup, ablations.rescaled(self.budgets, self.setup.graph, setup.graph))
+        self.ablation_estimators = [e for e in config.get("estimators") or [] if e in self.estimators]
+        self.reference = config.get("reference", "lex")
+        # Test-time policies beside the fixed one (adaptive.py): adaptive, adaptive_authors.
+        self.rules = tuple(c.get("adaptive") or ())
 
     def check(self, config: dict) -> None:
-        check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), f"protocol.{self.name}")
+        where = f"protocol.{self.name}"
+        check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), where)
+        ablations.check_flags(config, where)
+        rules = config.get("adaptive") or []
+        if not isinstance(rules, list) or set(rules) - set(adaptive.RULES):
+            raise DataError("params.yaml", f"{where}.adaptive must be a list of {', '.join(adaptive.RULES)}, got {rules!r}")
 
     def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
         return {
@@ -449,9 +531,20 @@ class BudgetProtocol(Protocol):
 
     def policies(self, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
         c = self.config
-        return sample_policies(self.setup, surrogate["behavior_values"], self.budgets, c["repetitions"], c["n_walks"], self.seed, jobs)
+        values = surrogate["behavior_values"]
+        tables = [sample_policies(self.setup, values, self.budgets, c["repetitions"], c["n_walks"], self.seed, jobs)]
+        for variant, (setup, budgets) in self.variants.items():
+            mine = values[values["estimator"].isin(self.ablation_estimators)]
+            tables.append(sample_policies(setup, mine, budgets, c["repetitions"], c["n_walks"], self.seed, jobs, variant))
+        if len(tables) == 1:
+            return tables[0]
+        table = pd.concat(tables, ignore_index=True)
+        for column in ("variant", "estimator", "predicate", "policy"):
+            table[column] = table[column].astype(str).astype("category")
+        return table
 
     def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
+        policies = policies[policies["variant"] == BASE] if "variant" in policies else policies
         empty = policies.groupby("budget")["seconds"].apply(lambda s: int((s == 0).sum()))
         used = policies.groupby("budget")["seconds"].mean()
         text = ("\n  mean seconds used: " + ", ".join(f"{b:g} s budget: {s:.1f}" for b, s in used.items())
@@ -460,6 +553,9 @@ class BudgetProtocol(Protocol):
 
     def evaluate(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> pd.DataFrame:
         return evaluate(self.setup, policies, self.spec, jobs)
+
+    def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
+        return evaluate_all(self.setup, policies, self.spec, jobs, rules=self.rules)
 
     def scores(self, decided: pd.DataFrame) -> pd.DataFrame:
         return scores(decided)

@@ -1,0 +1,203 @@
+"""Adaptive exploration at test time (beyond the paper): the classifiers of q are trained
+on the training objects from the training policy, as in the fixed protocol; the held-out
+object is then explored one behavior at a time, choosing each next behavior from what
+the trained classifiers are worth, and exploration stops once the decision is settled.
+
+What the robot may do next: a behavior whose precondition holds in the current state,
+used fewer than ``max_uses`` times, whose time fits the remaining budget. What it is
+worth: a behavior b is worth the summed (re-estimated, nested) weights w_{q,c} of its
+contexts while b has a trained observation left to read (the classifiers of b were
+trained on n_b observations per object, n_b the training policy's count; the k-th use of
+b reads the object's k-th observation), 0 otherwise. A behavior that is worth nothing
+itself but opens others (grasp before lift) is valued by looking ahead: every path of
+up to |states| behaviors from the current state is scored by its total worth per second,
+and the first behavior of the best path is taken (ties: the shorter path, then the
+behavior order).
+
+Two stopping rules follow one such trajectory:
+
+- ``adaptive``: stop as soon as the behaviors still affordable cannot change the sign of
+  the Eq. 1 vote sum_c w_c m_c (m_c the mean prediction of c's observations read so far).
+  The bound is conservative: each context may still read min(observations left, uses
+  left, remaining // t(b)) observations, each +1 or -1, ignoring that they share the
+  budget and the preconditions. Also stop when nothing affordable is worth anything. The
+  decision is the sign of the vote (a tie negative), so it equals the decision at any
+  continuation.
+- ``adaptive_authors``: the authors' ``--resample_test`` (leave_one_out_predicate_exp.py):
+  the weights normalised over the contexts of the training policy's behaviors (uniform
+  when all are 0); each observation read adds w_c / n_b to ``pos`` or ``neg`` by its
+  prediction's sign; stop once either passes 0.5, or nothing is worth reading. Decision:
+  ``pos > neg``. Three simplifications of their code: the test order is this module's
+  look-ahead order (theirs samples re-planned walks), the threshold is checked after each
+  behavior (theirs after each context of it) and a ``pos <= neg`` vote is negative
+  (theirs then answers the training majority label).
+
+Everything runs on the memoized evaluator's tables (evaluation.FoldTables: per-observation
+predictions and nested weights), all trials of a predicate in lockstep as numpy arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .policies import TOLERANCE, BehaviorGraph
+
+RULES = ("adaptive", "adaptive_authors")
+THRESHOLD = 0.5  # the authors' stopping vote
+
+
+@dataclass(frozen=True)
+class Paths:
+    """Per state, every path of 1..L behaviors from it: its first behavior, its use
+    counts [path, behavior] and its time."""
+
+    first: tuple[np.ndarray, ...]
+    counts: tuple[np.ndarray, ...]
+    seconds: tuple[np.ndarray, ...]
+
+
+@lru_cache(maxsize=16)
+def paths(graph: BehaviorGraph, length: int | None = None) -> Paths:
+    """The look-ahead paths of ``graph`` (``length`` default: the number of states),
+    shortest first, then in behavior order."""
+    length = length or len(graph.states)
+    n_b = len(graph.behaviors)
+    firsts, counts, seconds = [], [], []
+    for start in range(len(graph.states)):
+        found: list[tuple[int, ...]] = []
+        frontier: list[tuple[tuple[int, ...], int]] = [((), start)]
+        for _ in range(length):
+            grown = []
+            for path, state in frontier:
+                for b in range(n_b):
+                    nxt = graph._next[state, b]
+                    if nxt >= 0:
+                        grown.append(((*path, b), int(nxt)))
+            found += [p for p, _ in grown]
+            frontier = grown
+        c = np.zeros((len(found), n_b), dtype=np.int64)
+        for i, p in enumerate(found):
+            np.add.at(c[i], list(p), 1)
+        firsts.append(np.array([p[0] for p in found], dtype=np.intp))
+        counts.append(c)
+        seconds.append(c @ graph._seconds)
+    return Paths(tuple(firsts), tuple(counts), tuple(seconds))
+
+
+@dataclass(frozen=True)
+class Explored:
+    """Per rule: the decision (+1/-1) and the seconds spent on each trial; ``history``
+    [step, trial] the behavior taken at each step (len(behaviors) once stopped)."""
+
+    decisions: dict[str, np.ndarray]
+    seconds: dict[str, np.ndarray]
+    history: np.ndarray
+
+
+def _best_moves(graph: BehaviorGraph, look: Paths, state, uses, remaining, worth, left) -> np.ndarray:
+    """The behavior each trial takes next (-1: nothing affordable is worth anything)."""
+    choice = np.full(len(state), -1, dtype=np.intp)
+    depth = max(int(c.max(initial=0)) for c in look.counts)
+    for s in np.unique(state):
+        rows = np.flatnonzero(state == s)
+        counts, first, seconds = look.counts[s], look.first[s], look.seconds[s]
+        if not len(first):
+            continue
+        value = np.zeros((len(rows), len(first)))
+        over = np.zeros((len(rows), len(first)), dtype=bool)
+        for j in range(1, depth + 1):
+            uses_j = (counts >= j).astype(float).T  # [behavior, path]
+            value += (worth[rows] * (left[rows] >= j)) @ uses_j
+            over |= ((uses[rows] > graph.max_uses - j).astype(float) @ uses_j) > 0
+        fits = (seconds[None, :] <= remaining[rows, None]) & ~over
+        rate = np.where(fits & (value > 0), value / seconds[None, :], -np.inf)
+        best = rate.argmax(axis=1)
+        ok = np.isfinite(rate[np.arange(len(rows)), best])
+        choice[rows[ok]] = first[best[ok]]
+    return choice
+
+
+def explore(
+    graph: BehaviorGraph,
+    context_behavior: np.ndarray,
+    weights: np.ndarray,
+    predictions: np.ndarray,
+    trained: np.ndarray,
+    budgets: np.ndarray,
+) -> Explored:
+    """Explore every trial's held-out object. ``context_behavior`` [context]: the behavior
+    index of each context; ``weights`` [trial, context] w_c >= 0 (the nested weights for
+    the training policy's counts, Eq. 1's transform applied); ``predictions`` [trial,
+    context, observation] the +-1 prediction of the object's k-th observation by c's
+    classifier; ``trained`` [trial, behavior] n_b, the observations per object c's
+    classifiers were trained on (at most the observations there are); ``budgets``
+    [trial] seconds."""
+    n_t, n_c = weights.shape
+    n_b = len(graph.behaviors)
+    onehot = np.zeros((n_c, n_b))
+    onehot[np.arange(n_c), context_behavior] = 1.0
+    trained = np.asarray(trained, dtype=np.int64)
+    look = paths(graph)
+    t_b = graph._seconds
+    state = np.full(n_t, graph.states.index(graph.initial_state))
+    uses = np.zeros((n_t, n_b), dtype=np.int64)
+    remaining = np.asarray(budgets, dtype=float) + TOLERANCE
+    spent = np.zeros(n_t)
+    sums = np.zeros((n_t, n_c))
+    worth_all = weights @ onehot  # [trial, behavior]
+    # The authors' weights: normalised over the contexts of the trained behaviors.
+    in_policy = trained[:, context_behavior] > 0
+    total = weights.sum(axis=1, keepdims=True)
+    n_in = np.maximum(in_policy.sum(axis=1, keepdims=True), 1)
+    normalised = np.where(total > 0, weights / np.where(total > 0, total, 1), in_policy / n_in)
+    per_read = normalised / np.maximum(trained[:, context_behavior], 1)
+    pos, neg = np.zeros(n_t), np.zeros(n_t)
+    decisions = {r: np.full(n_t, -1, dtype=np.int8) for r in RULES}
+    seconds = {r: np.zeros(n_t) for r in RULES}
+    stopped = {r: np.zeros(n_t, dtype=bool) for r in RULES}
+    max_steps = graph.max_uses * n_b
+    history = np.full((max_steps, n_t), n_b, dtype=np.int16)
+    for step in range(max_steps + 1):
+        left = np.maximum(trained - uses, 0)
+        reads = np.minimum(uses, trained)[:, context_behavior]
+        vote = (weights * np.where(reads > 0, sums / np.maximum(reads, 1), 0.0)).sum(axis=1)
+        worth = worth_all * (left > 0)
+        move = _best_moves(graph, look, state, uses, remaining, worth, left) if step < max_steps else np.full(n_t, -1)
+        # The reads each context may still make, and the vote's range over them.
+        more = np.minimum(np.minimum(left, graph.max_uses - uses), np.floor(remaining[:, None] / t_b[None, :])).astype(np.int64)
+        more_c = np.maximum(more[:, context_behavior], 0)
+        k = reads
+        denominator = np.maximum(k + more_c, 1)
+        high = np.where(k + more_c > 0, (sums + more_c) / denominator, 0.0)
+        low = np.where(k + more_c > 0, (sums - more_c) / denominator, 0.0)
+        settled = ((weights * low).sum(axis=1) > 0) | ((weights * high).sum(axis=1) <= 0)
+        for rule, now in (
+            ("adaptive", settled | (move < 0)),
+            ("adaptive_authors", (pos > THRESHOLD) | (neg > THRESHOLD) | (move < 0)),
+        ):
+            new = now & ~stopped[rule]
+            decided = vote > 0 if rule == "adaptive" else pos > neg
+            decisions[rule][new] = np.where(decided[new], 1, -1)
+            seconds[rule][new] = spent[new]
+            stopped[rule] |= new
+        going = ~(stopped["adaptive"] & stopped["adaptive_authors"]) & (move >= 0)
+        if not going.any():
+            break
+        rows = np.flatnonzero(going)
+        b = move[rows]
+        history[step, rows] = b
+        # Read the object's next observation of b's contexts, if c's classifier has one.
+        j = uses[rows, b]
+        readable = (j < trained[rows, b])[:, None] & (context_behavior[None, :] == b[:, None])
+        index = np.minimum(j, predictions.shape[2] - 1)
+        read = predictions[rows[:, None], np.arange(n_c)[None, :], index[:, None]] * readable
+        sums[rows] += read
+        pos[rows] += (per_read[rows] * (read > 0)).sum(axis=1)
+        neg[rows] += (per_read[rows] * (read < 0)).sum(axis=1)
+        uses[rows, b] += 1
+        remaining[rows] -= t_b[b]
+        spent[rows] += t_b[b]
+        state[rows] = graph._next[state[rows], b]
+    return Explored(decisions, seconds, history[: step])

@@ -1,0 +1,77 @@
+"""Stage beyond: past the paper, on a budget protocol's results (``beyond.<protocol>``,
+conf/dataset/ispy32.yaml configures exp2's). Writes reports/<protocol>/adaptive.json
+(fixed vs adaptive test-time policies: kappa and seconds per object), priors.json (the
+annotation-free estimators' agreement with the behavior annotations), ablations.json, a
+markdown summary beyond.md, and reports/figures/<protocol>_kappa_vs_seconds.png."""
+
+import argparse
+from pathlib import Path
+
+import pandas as pd
+from _common import params, run
+
+from guided_exploration import ablations, beyond, priors, protocols
+from guided_exploration.errors import DataError
+from guided_exploration.io import write_json, write_text
+from guided_exploration.tracking import Tracked
+
+
+def main() -> Tracked:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("protocol")
+    name = parser.parse_args().protocol
+    config = params()
+    if name not in (config.get("beyond") or {}):
+        raise DataError("params.yaml", f"no beyond.{name} section")
+    protocol = protocols.load(name, config)
+    if protocol.kind != "budget":
+        raise DataError("params.yaml", f"beyond.{name}: protocol {name} is of kind {protocol.kind!r}, not budget")
+    results = protocol.out / "results"
+    fixed = pd.read_parquet(results / "per_predicate.parquet")
+    policies = pd.read_parquet(protocol.out / "policies.parquet", columns=["variant", "estimator", "budget", "seconds"])
+    policies = policies[policies["variant"] == "base"]
+    reports = protocol.reports
+    text = [f"# {name}: beyond the paper\n"]
+    metrics = {}
+
+    if not protocol.rules:
+        raise DataError("params.yaml", f"beyond.{name} needs test-time policies: protocol.{name}.adaptive: [adaptive, adaptive_authors]")
+    summary = beyond.adaptive_summary(fixed, policies, pd.read_parquet(results / "adaptive.parquet"), protocol.seed)
+    write_json(summary, reports / "adaptive.json")
+    beyond.kappa_vs_seconds(summary, Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
+                            f"{name}: Cohen's kappa against the seconds spent per test object")
+    text += ["## Adaptive exploration at test time\n", beyond.adaptive_markdown(summary)]
+    metrics["adaptive_policies"] = len(summary) - 1
+
+    annotations = protocol.ds.behavior_annotations
+    if annotations is not None:
+        values = pd.read_parquet(protocol.out / "surrogate" / "behavior_values.parquet")
+        pivot = annotations.pivot(index="predicate", columns="behavior", values="score")
+        agreement = priors.agreement(values, pivot, [e for e in protocol.estimators if e in priors.SCORED], protocol.seed)
+        write_json(agreement, reports / "priors.json")
+        text += ["## Priors without annotators: agreement with the behavior annotations\n", priors.markdown(agreement)]
+    else:
+        write_json({"skipped": f"{protocol.dataset_name} has no behavior annotations"}, reports / "priors.json")
+
+    config_ablations = protocol.config.get("ablations") or {}
+    if config_ablations:
+        table = ablations.table(
+            beyond.ablation_per_predicate(
+                fixed, pd.read_parquet(results / "variants.parquet"),
+                [protocol.reference, *(config_ablations.get("estimator_rows") or []), *protocol.ablation_estimators],
+            ),
+            protocol.reference, protocol.seed,
+        )
+        write_json(table, reports / "ablations.json")
+        text += ["## Ablations\n", ablations.markdown(table)]
+        metrics["ablation_rows"] = len(table["rows"])
+    else:
+        write_json({}, reports / "ablations.json")
+
+    write_text("\n".join(text), reports / "beyond.md")
+    print("\n".join(text))
+    return Tracked(f"beyond@{name}", protocol.dataset_name, metrics, [reports / "beyond.md"])
+
+
+if __name__ == "__main__":
+    run(main)

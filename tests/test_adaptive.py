@@ -1,0 +1,221 @@
+"""Adaptive test-time exploration (adaptive.py) and the ablation flags (ablations.py):
+the adaptive trajectory never breaks the state graph, the cap or the budget; it stops
+early once the vote is settled and then decides as reading everything would; each
+ablation flag changes the policies it should and nothing else. On the real data: the
+exp2 protocol's adaptive rows keep the fixed decisions' kappa while spending less time."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity
+from guided_exploration.decision import decide
+from guided_exploration.policies import TOLERANCE, BehaviorGraph
+from guided_exploration.protocols import budget as exp2
+from tests.test_policies import AUTHORS_SECONDS
+
+BEHAVIORS = ("look", "press", "push", "grasp", "drop", "lift", "hold", "lower")
+EDGES = (
+    ("look", "table", "table"), ("press", "table", "table"), ("push", "table", "table"), ("grasp", "table", "grasped"),
+    ("drop", "grasped", "table"), ("lift", "grasped", "lifted"), ("hold", "lifted", "lifted"), ("lower", "lifted", "grasped"),
+)
+GRAPH = BehaviorGraph(BEHAVIORS, tuple(AUTHORS_SECONDS[b] for b in BEHAVIORS), EDGES, "table", 5)
+# Two contexts per behavior, as the dataset has one to three.
+CONTEXT_BEHAVIOR = np.repeat(np.arange(len(BEHAVIORS)), 2)
+
+
+def replay(graph: BehaviorGraph, history: np.ndarray, trial: int) -> tuple[list[str], float]:
+    """Replay one trial's behaviors: each available when taken, within the cap."""
+    step = {(b, start): end for b, start, end in graph.edges}
+    state, uses, spent, taken = graph.initial_state, Counter(), 0.0, []
+    for b in history[:, trial]:
+        if b == len(graph.behaviors):
+            continue
+        name = graph.behaviors[b]
+        assert (name, state) in step, f"{name} taken in state {state}"
+        uses[name] += 1
+        assert uses[name] <= graph.max_uses
+        state = step[name, state]
+        spent += graph.seconds[b]
+        taken.append(name)
+    return taken, spent
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_trials=st.integers(1, 6),
+    budget_scale=st.floats(0.0, 3.5),
+    zero_share=st.floats(0.0, 1.0),
+)
+def test_adaptive_never_breaks_the_graph_the_cap_or_the_budget(seed, n_trials, budget_scale, zero_share):
+    rng = np.random.default_rng(seed)
+    n_c = len(CONTEXT_BEHAVIOR)
+    weights = rng.random((n_trials, n_c)) * (rng.random((n_trials, n_c)) > zero_share)
+    predictions = rng.choice(np.array([-1, 1], dtype=np.int8), size=(n_trials, n_c, 5))
+    trained = rng.integers(0, 6, size=(n_trials, len(BEHAVIORS)))
+    budgets = rng.random(n_trials) * budget_scale * sum(GRAPH.seconds)
+    explored = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
+    for t in range(n_trials):
+        taken, spent = replay(GRAPH, explored.history, t)
+        assert spent <= budgets[t] + TOLERANCE
+        for rule in adaptive.RULES:
+            assert explored.seconds[rule][t] <= spent + 1e-9
+            assert explored.decisions[rule][t] in (-1, 1)
+        assert explored.seconds["adaptive"][t] <= budgets[t] + TOLERANCE
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_trials=st.integers(1, 6))
+def test_adaptive_decides_as_reading_every_trained_observation(seed, n_trials):
+    """With time for everything and no preconditions (so that every trained observation
+    can be read: with them, greedy moves may spend the cap of an enabling behavior), the
+    adaptive rule only stops once reading the rest cannot change the sign: its decision
+    is Eq. 1's over every trained observation."""
+    graph = ablations.variant_graph(GRAPH, preconditions=False)
+    rng = np.random.default_rng(seed)
+    n_c = len(CONTEXT_BEHAVIOR)
+    weights = rng.random((n_trials, n_c)) * (rng.random((n_trials, n_c)) > 0.5)
+    predictions = rng.choice(np.array([-1, 1], dtype=np.int8), size=(n_trials, n_c, 5))
+    trained = rng.integers(0, 6, size=(n_trials, len(BEHAVIORS)))
+    budgets = np.full(n_trials, 10 * 5 * sum(GRAPH.seconds))
+    explored = adaptive.explore(graph, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
+    n = trained[:, CONTEXT_BEHAVIOR]
+    means = np.where(n > 0, (predictions * (np.arange(5)[None, None, :] < n[..., None])).sum(axis=2) / np.maximum(n, 1), 0.0)
+    np.testing.assert_array_equal(explored.decisions["adaptive"], decide(weights, means))
+
+
+def two_behaviors(seconds=(2.0, 3.0)) -> BehaviorGraph:
+    return BehaviorGraph(("a", "b"), seconds, (("a", "s", "s"), ("b", "s", "s")), "s", 5)
+
+
+def test_adaptive_stops_early_once_the_vote_is_settled():
+    graph = two_behaviors()
+    weights = np.array([[0.9, 0.1]])
+    predictions = np.ones((1, 2, 5), dtype=np.int8)
+    explored = adaptive.explore(graph, np.array([0, 1]), weights, predictions, np.array([[5, 5]]), np.array([100.0]))
+    # After k reads of a (+1 each) the worst case of the 5 - k left and of b is
+    # 0.9 (2k - 5)/5 - 0.1: positive from k = 3 on, so 3 reads of a (6 s) settle it.
+    assert explored.seconds["adaptive"][0] == pytest.approx(6.0)
+    assert explored.decisions["adaptive"][0] == 1
+    # The authors' rule: each read adds 0.9/5 to pos; 0.54 > 0.5 after 3 reads.
+    assert explored.seconds["adaptive_authors"][0] == pytest.approx(6.0)
+    assert explored.decisions["adaptive_authors"][0] == 1
+    assert [graph.behaviors[b] for b in explored.history[:3, 0]] == ["a", "a", "a"]
+
+
+def test_nothing_worth_reading_stops_at_once_and_decides_negative():
+    graph = two_behaviors()
+    explored = adaptive.explore(
+        graph, np.array([0, 1]), np.zeros((1, 2)), np.ones((1, 2, 5), dtype=np.int8), np.array([[5, 5]]), np.array([100.0])
+    )
+    assert explored.seconds["adaptive"][0] == 0 and explored.decisions["adaptive"][0] == -1
+
+
+def test_look_ahead_takes_an_enabling_behavior():
+    """Only lift's contexts are worth anything: the robot grasps first (worth nothing by
+    itself) to reach them, never looks."""
+    weights = np.zeros((1, len(CONTEXT_BEHAVIOR)))
+    weights[0, CONTEXT_BEHAVIOR == BEHAVIORS.index("lift")] = 0.5
+    trained = np.zeros((1, len(BEHAVIORS)), dtype=int)
+    trained[0, BEHAVIORS.index("lift")] = 2
+    predictions = np.ones((1, len(CONTEXT_BEHAVIOR), 5), dtype=np.int8)
+    explored = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.array([200.0]))
+    taken = [BEHAVIORS[b] for b in explored.history[:, 0] if b < len(BEHAVIORS)]
+    assert taken[:2] == ["grasp", "lift"] and "look" not in taken
+
+
+def test_ablation_graphs():
+    uniform = ablations.variant_graph(GRAPH, uniform_costs=True)
+    assert uniform.seconds == (1.0,) * 8 and uniform.edges == GRAPH.edges and uniform.max_uses == GRAPH.max_uses
+    free = ablations.variant_graph(GRAPH, preconditions=False)
+    assert free.seconds == GRAPH.seconds and free.states == (ablations.ANYWHERE,) and free.max_uses == GRAPH.max_uses
+    assert ablations.rescaled([108.0, 216.0], GRAPH, uniform) == pytest.approx([108 * 8 / sum(GRAPH.seconds), 216 * 8 / sum(GRAPH.seconds)])
+
+
+@pytest.fixture(scope="module")
+def exp2_quick(tmp_path_factory, params, ispy32):
+    """The exp2 protocol on 2 predicates and 2 repetitions, the contexts and surrogate
+    tables computed once."""
+    folder = tmp_path_factory.mktemp("adaptive")
+    datasets.write(ispy32, folder / "data" / "processed" / "ispy32")
+    predicates = list(ispy32.predicates["predicate"])
+    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
+    (folder / "data" / "processed" / "embedding" / "ispy32").mkdir(parents=True)
+    similarity.similarity_table(similarity.poscos_matrix(vectors, predicates)).to_parquet(
+        folder / "data" / "processed" / "embedding" / "ispy32" / "similarity.parquet")
+    import os
+
+    here = os.getcwd()
+    os.chdir(folder)
+    try:
+        config = {**params, "profile": "quick"}
+        config["protocol"] = {**params["protocol"], "exp2": {**params["protocol"]["exp2"], "profiles": {"quick": {
+            "repetitions": 2, "predicates": ["heavy", "red"], "n_walks": 30,
+            "estimators": ["uniform", "ba", "random"],
+            "ablations": {**params["protocol"]["exp2"]["ablations"], "reference": "uniform", "estimators": ["uniform", "ba"]}}}}}
+        protocol = protocols.load("exp2", config)
+        tables = protocol.contexts(2)
+        surrogate = protocol.surrogate(tables)
+        yield config, protocol, tables, surrogate
+    finally:
+        os.chdir(here)
+
+
+def without(config: dict, **changes) -> dict:
+    """``config`` with ``changes`` to exp2's quick profile."""
+    exp2_ = config["protocol"]["exp2"]
+    quick = {**exp2_["profiles"]["quick"], **changes}
+    return {**config, "protocol": {**config["protocol"], "exp2": {**exp2_, "profiles": {"quick": quick}}}}
+
+
+def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick):
+    config, protocol, tables, surrogate = exp2_quick
+    policies = protocol.policies(surrogate, 2)
+    alone = protocols.load("exp2", without(config, ablations=None)).policies(surrogate, 2)
+    base = policies[policies["variant"] == exp2.BASE]
+    # The protocol's own policies do not depend on the variants beside them.
+    pd.testing.assert_frame_equal(
+        base.drop(columns="variant").astype({"estimator": str, "predicate": str, "policy": str}).reset_index(drop=True),
+        alone.drop(columns="variant").astype({"estimator": str, "predicate": str, "policy": str}).reset_index(drop=True),
+    )
+    uniform = policies[policies["variant"] == "uniform_costs"]
+    free = policies[policies["variant"] == "no_preconditions"]
+    assert set(uniform["estimator"]) == set(free["estimator"]) == {"uniform", "ba"}
+    # uniform_costs: a second per behavior, the budgets rescaled (×1, ×2, ×3 of 8 behaviors).
+    counts = uniform[[f"n_{b}" for b in protocol.setup.behaviors]].sum(axis=1)
+    np.testing.assert_allclose(uniform["seconds"], counts)
+    assert sorted(uniform["budget"].unique()) == pytest.approx(ablations.rescaled(protocol.budgets, protocol.setup.graph, protocol.variants["uniform_costs"][0].graph))
+    assert (uniform["seconds"] <= uniform["budget"] + 1e-9).all()
+    # no_preconditions: the same times and budgets; lift without a grasp first happens.
+    assert sorted(free["budget"].unique()) == sorted(protocol.budgets)
+    first = free["policy"].astype(str).str.split(",").str[0]
+    assert first.isin(["lift", "hold", "lower", "drop"]).any()
+    assert not base["policy"].astype(str).str.split(",").str[0].isin(["lift", "hold", "lower", "drop"]).any()
+    # The evaluator's decisions of the protocol's own rows do not change either.
+    results = protocol.evaluate_tables(tables, policies, 2)
+    plain = exp2.evaluate(protocol.setup, alone, protocol.spec, 2)
+    cols = ["estimator", "budget", "predicate", "repetition", "object", "decision", "label"]
+    pd.testing.assert_frame_equal(results["decisions"][cols].reset_index(drop=True), plain[cols].reset_index(drop=True))
+    assert set(results["variants"]["variant"]) == {"uniform_costs", "no_preconditions"}
+
+
+def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
+    config, protocol, tables, surrogate = exp2_quick
+    policies = protocol.policies(surrogate, 2)
+    results = protocol.evaluate_tables(tables, policies, 2)
+    fixed = results["decisions"][results["decisions"]["estimator"] != "majority"]
+    rows = results["adaptive"]
+    assert set(rows["policy"]) == set(adaptive.RULES)
+    ours = rows[rows["policy"] == "adaptive"]
+    # With the training policy's time, the settled vote is the fixed policy's.
+    assert (ours["decision"].to_numpy() == fixed["decision"].to_numpy()).mean() > 0.99
+    spent = policies[policies["variant"] == exp2.BASE]["seconds"].to_numpy()
+    assert (ours["seconds"].to_numpy() <= spent + 1e-6).mean() > 0.99
+    assert ours["seconds"].mean() < 0.8 * spent.mean()
