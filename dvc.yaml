@@ -230,6 +230,8 @@ stages:
       outs:
         - reports/${key}/beyond.md:
             cache: false
+        - reports/verdicts/${key}.beyond.json:
+            cache: false
       metrics:
         - reports/${key}/adaptive.json:
             cache: false

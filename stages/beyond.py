@@ -69,6 +69,10 @@ def main() -> Tracked:
         write_json({}, reports / "ablations.json")
 
     write_text("\n".join(text), reports / "beyond.md")
+    # For the claims and track stages downstream (reports/verdicts/ is their dependency).
+    write_json({"adaptive": {policy: {e: {b: {k: c[k] for k in ("kappa", "seconds_per_object")} for b, c in cells.items()}
+                                      for e, cells in by.items()} for policy, by in summary.items()}},
+               Path("reports/verdicts") / f"{name}.beyond.json")
     print("\n".join(text))
     return Tracked(f"beyond@{name}", protocol.dataset_name, metrics, [reports / "beyond.md"])
 

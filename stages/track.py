@@ -33,6 +33,23 @@ def main() -> None:
         counts[outcome] += 1
         cells = sum(len(v) for v in metrics.values())
         print(f"{name}: {outcome} ({cells} nested runs){' for experiment ' + os.environ['DVC_EXP_NAME'] if os.environ.get('DVC_EXP_NAME') else ''}")
+    # Beyond the paper (stage beyond): the test-time policies as `results@<protocol>.adaptive`,
+    # a nested run per policy · estimator x budget.
+    for name in config.get("beyond") or {}:
+        path = Path("reports") / name / "adaptive.json"
+        if not path.is_file():
+            print(f"{name}: no {path} (run `dvc repro beyond@{name}`)")
+            continue
+        adaptive = json.loads(path.read_text())
+        metrics = {f"{policy} · {estimator}": cells for policy, by in adaptive.items() for estimator, cells in by.items()}
+        outcome = tracking.log_results(
+            f"{name}.adaptive", protocols.protocol_config(name, config).get("dataset"), metrics, ("estimator", "budget"),
+            protocols.kind_of(name, config).cell_label(), params={"beyond": {name: config["beyond"][name]}, "seed": config.get("seed"),
+                                                                   "profile": config.get("profile")},
+            artifacts=[path, Path("reports") / name / "beyond.md", Path("reports/figures") / f"{name}_kappa_vs_seconds.png"],
+        )
+        counts[outcome] += 1
+        print(f"{name}.adaptive: {outcome} ({sum(len(v) for v in metrics.values())} nested runs)")
     print("results runs: " + ", ".join(f"{n} {k}" for k, n in counts.items()))
 
 

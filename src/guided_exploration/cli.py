@@ -195,7 +195,29 @@ def run_plan(args: argparse.Namespace) -> dict:
     )
     result["experiment"] = experiment
     result["embedding"] = {"backend": config["embedding"]["backend"], "status": status}
+    if args.adaptive:
+        result["adaptive"] = adaptive_expectation(experiment, estimator, budget)
     return result
+
+
+def adaptive_expectation(experiment: str, estimator: str, budget: float) -> dict:
+    """What adaptive test-time exploration (adaptive.py) spent per object, and the kappa it
+    kept, for ``estimator`` at the measured budget nearest ``budget``: measured on the
+    experiment's test predicates by stage beyond (reports/<experiment>/adaptive.json)."""
+    path = Path("reports") / experiment / "adaptive.json"
+    if not path.is_file():
+        raise UsageError(f"--adaptive reads {path}, which stage beyond writes: run `dvc repro beyond@{experiment}`")
+    measured = json.loads(path.read_text())
+    if estimator not in measured.get("fixed", {}):
+        raise UsageError(f"--adaptive: {path} has no estimator {estimator!r}; measured: {', '.join(measured.get('fixed', {}))}")
+    cells = measured["fixed"][estimator]
+    nearest = min(cells, key=lambda b: abs(float(b) - budget))
+    return {
+        "source": str(path),
+        "budget": float(nearest),
+        "policies": {policy: {k: measured[policy][estimator][nearest][k] for k in ("seconds_per_object", "kappa", "ci_low", "ci_high")}
+                     for policy in measured if estimator in measured[policy]},
+    }
 
 
 def format_plan(result: dict) -> str:
@@ -225,6 +247,12 @@ def format_plan(result: dict) -> str:
     sequence = result["sequence"]
     lines += ["", f"Exploration sequence ({len(sequence)} behaviors, {result['seconds']:.1f} s of {result['budget']:g} s):"]
     lines.append("  " + (" -> ".join(sequence) if sequence else "(empty)"))
+    if "adaptive" in result:
+        a = result["adaptive"]
+        lines += ["", f"Seconds per object, fixed vs adaptive at test time ({result['estimator']} at {a['budget']:g} s, "
+                      f"measured on {result['experiment']}'s test predicates, {a['source']}):"]
+        lines += [f"  {policy:<16}  {c['seconds_per_object']:6.1f} s  kappa {c['kappa']:.3f} [{c['ci_low']:.3f}, {c['ci_high']:.3f}]"
+                  for policy, c in a["policies"].items()]
     lines += [f"note: {note}" for note in result["notes"]]
     return "\n".join(lines)
 
@@ -249,6 +277,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=float, help="seconds per object (default: the experiment's first budget)")
     p.add_argument("--dataset", help="the dataset of an experiment in params.yaml (default: that of the first with time budgets)")
     p.add_argument("--estimator", choices=PLAN_ESTIMATORS, help="default: ba+lex with --annotation, else lex")
+    p.add_argument("--adaptive", action="store_true",
+                   help="also print the seconds per object adaptive test-time exploration spent (stage beyond's measurement)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     e = commands.add_parser("example", help="write an example robot's features in the generic layout (README, \"Your own data\")")
     e.add_argument("folder", type=Path, help="a new folder to write")

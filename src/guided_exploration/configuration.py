@@ -36,6 +36,10 @@ def check(params: dict, root: Path = Path(".")) -> dict:
             raise DataError("params.yaml", f"protocol.{name}.dataset: {dataset!r} is not a selected dataset "
                             f"(selected: {', '.join(datasets)}); select it too, e.g. "
                             f"`dvc exp run -S 'dataset=[{','.join([*datasets, str(dataset)])}]'`")
+    for name in params.get("beyond") or {}:
+        if (protocols.get(name) or {}).get("kind") != "budget":
+            raise DataError("params.yaml", f"beyond.{name}: no protocol {name!r} of kind budget is selected "
+                            f"(selected protocols: {', '.join(protocols) or 'none'})")
     e = params.get("estimator") or {}
     check_estimators(e.get("names") or [], e.get("k"), e.get("epsilon"), e.get("value"))
     return {"datasets": sorted(datasets), "protocols": sorted(protocols)}
