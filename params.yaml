@@ -307,6 +307,32 @@ dataset:
       - 13
     min_examples: 2
     min_annotator_kappa: 0.4
+    modality_norms:
+      file: object_exploration/data/lynott_modality_norms.csv
+      modalities:
+        AuditoryStrengthMean:
+        - audio
+        HapticStrengthMean:
+        - haptics
+        VisualStrengthMean:
+        - color
+        - fpfh
+        - fc7
+    descriptions:
+      look: Look at the object with the camera, seeing its color, shape and size.
+      grasp: Close the fingers around the object, feeling its width and how firmly
+        it resists the grip.
+      lift: Lift the object up off the table, feeling its weight through the arm.
+      hold: Hold the lifted object still in the air, feeling its weight and hearing
+        anything that moves inside it.
+      lower: Lower the held object back down to the table, feeling its weight as it
+        descends.
+      drop: Drop the object onto the table and listen to the sound it makes when it
+        lands.
+      press: Press down on top of the object, feeling how much it gives way or pushes
+        back.
+      push: Push the object sideways across the table, feeling how it slides, rolls
+        or tips over.
   icra2014:
     path: data/raw
     format: icra2014

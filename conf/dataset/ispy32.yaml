@@ -40,6 +40,32 @@ dataset:
     min_examples: 2
     # Behavior annotators are kept when their mean pairwise Cohen's kappa is >= this.
     min_annotator_kappa: 0.4
+    # Lynott & Connell's modality norms (estimator norms), ingested as the table
+    # modality_norms (every word of the file): each norm column is split equally among
+    # the modalities it maps to, then normalised per word (the authors'
+    # get_modalities_from_norms.py). The authors mapped Visual to color and fpfh, having
+    # no fc7; fc7 (VGG16 features of a picture) is visual too, so Visual is split over
+    # the three look modalities: look's share is the Visual share either way. A modality
+    # no column maps to (grasp/finger) gets 0. A word listed twice (as adjective and as
+    # noun: "faint") keeps its adjective row.
+    modality_norms:
+      file: object_exploration/data/lynott_modality_norms.csv
+      modalities:
+        AuditoryStrengthMean: [audio]
+        HapticStrengthMean: [haptics]
+        VisualStrengthMean: [color, fpfh, fc7]
+    # One sentence per behavior on what it senses (estimators text and text+lex): the
+    # embed stage writes the cosine of each word and each description (glove50: the mean
+    # of the description's word vectors, stopwords left out; minilm: the sentence).
+    descriptions:
+      look: Look at the object with the camera, seeing its color, shape and size.
+      grasp: Close the fingers around the object, feeling its width and how firmly it resists the grip.
+      lift: Lift the object up off the table, feeling its weight through the arm.
+      hold: Hold the lifted object still in the air, feeling its weight and hearing anything that moves inside it.
+      lower: Lower the held object back down to the table, feeling its weight as it descends.
+      drop: Drop the object onto the table and listen to the sound it makes when it lands.
+      press: Press down on top of the object, feeling how much it gives way or pushes back.
+      push: Push the object sideways across the table, feeling how it slides, rolls or tips over.
 
 # The upstream sources of this dataset, each pinned at a commit; data/manifests/<name>.sha256
 # lists the files taken from each and their checksums.

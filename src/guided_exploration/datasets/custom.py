@@ -1,6 +1,14 @@
 """A user's own pre-extracted features in the documented generic layout (README, "Your
 own data"): ``contexts/<behavior>__<modality>.csv``, ``objects.csv``, ``labels.csv`` and
-optional ``behavior_annotations.csv`` and ``behaviors.yaml``."""
+optional ``behavior_annotations.csv``, ``behaviors.yaml`` and ``modality_norms.csv``.
+
+``modality_norms.csv`` (optional; estimator ``norms``): how strongly each word is
+perceived through each modality, e.g. Lynott & Connell's modality norms mapped to your
+modalities. Header ``word,<modality>,...``, each modality column named as in the
+contexts' file names (``<behavior>__<modality>.csv``; a modality without a column gets
+0), then one row per word with numbers >= 0, not all 0. Any word may be listed, not only
+the dataset's predicates (``guided-exploration plan`` reads them). Strengths are
+normalised per word at ingest."""
 
 from __future__ import annotations
 
@@ -11,7 +19,7 @@ import pandas as pd
 import yaml
 
 from ..errors import DataError
-from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels
+from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
 from .features import check_trials, feature_matrix, read_rows
 
 
@@ -120,6 +128,30 @@ def read_behavior_marks(path: Path, predicates: set[str], behaviors: list[str]) 
     )
 
 
+def read_modality_norms(path: Path, modalities: list[str]) -> pd.DataFrame:
+    """``modality_norms.csv``: ``word,<modality>,...`` (module doc)."""
+    header, body = _table(path, ["word"])
+    columns = [c for c in header if c != "word"]
+    unknown = [c for c in columns if c not in modalities]
+    if unknown:
+        raise DataError(path, f"column {unknown[0]!r} is not a modality of the dataset ({', '.join(modalities)})", 1)
+    if not columns:
+        raise DataError(path, f"header names no modality (the dataset's: {', '.join(modalities)})", 1)
+    if len(set(columns)) != len(columns):
+        raise DataError(path, "a modality column is listed twice", 1)
+    rows = []
+    for number, cells in body:
+        record = dict(zip(header, (c.strip() for c in cells)))
+        strengths = {}
+        for column in columns:
+            try:
+                strengths[column] = float(record[column])
+            except ValueError:
+                raise DataError(path, f"column {column!r}: {record[column]!r} is not a number", number) from None
+        rows.append((number, record["word"], strengths))
+    return normalised_norms(path, rows, columns)
+
+
 def read_behaviors(path: Path, behaviors: list[str]) -> dict:
     if not path.is_file():
         return {"behaviors": {b: {"seconds": 1.0} for b in behaviors}}
@@ -154,6 +186,9 @@ def read(root: Path, config: dict, name: str = "custom") -> Dataset:
     labels = majority_labels(votes)
     marks_path = root / "behavior_annotations.csv"
     marks = read_behavior_marks(marks_path, set(labels["predicate"]), behavior_names) if marks_path.is_file() else None
+    norms_path = root / "modality_norms.csv"
+    modalities = sorted({obs.modality for obs in observations.values()})
+    norms = read_modality_norms(norms_path, modalities) if norms_path.is_file() else None
     return Dataset.configured(
         name,
         config,
@@ -163,6 +198,7 @@ def read(root: Path, config: dict, name: str = "custom") -> Dataset:
         transitions=transitions,
         labels=labels,
         behavior_marks=marks,
+        modality_norms=norms,
         notes={"n_label_rows": int(len(votes))},
         initial_state=initial,
     )

@@ -60,6 +60,10 @@ class Dataset:
     predicate_types: dict[str, str] = field(default_factory=dict)
     label_votes: pd.DataFrame | None = None  # annotator, object, predicate, vote
     behavior_marks: pd.DataFrame | None = None  # annotator, predicate, behavior, marked
+    # word, then one column per modality: modality norms of words (every word of the
+    # source, not only the predicates), mapped to the dataset's modalities and
+    # normalised per word (:func:`normalised_norms`).
+    modality_norms: pd.DataFrame | None = None
     initial_state: str = "start"
     max_uses: int = 5
     excluded_contexts: list[str] = field(default_factory=list)
@@ -180,6 +184,7 @@ def write(dataset: Dataset, out: Path) -> None:
             "behavior_marks": dataset.behavior_marks,
             "behavior_annotators": dataset.behavior_annotators,
             "behavior_annotations": dataset.behavior_annotations,
+            "modality_norms": dataset.modality_norms,
         }
         for name, table in optional.items():
             if table is not None:
@@ -237,6 +242,7 @@ def load(folder: Path) -> Dataset:
         predicate_types=meta["predicate_types"],
         label_votes=optional("label_votes"),
         behavior_marks=optional("behavior_marks"),
+        modality_norms=optional("modality_norms"),
         initial_state=meta["initial_state"],
         max_uses=meta["max_uses"],
         excluded_contexts=meta["excluded_contexts"],
@@ -253,6 +259,30 @@ def majority_labels(votes: pd.DataFrame) -> pd.DataFrame:
     table = pd.DataFrame({"n_votes": grouped.size(), "n_positive_votes": grouped.sum()}).reset_index()
     table["label"] = np.where(table["n_positive_votes"] * 2 > table["n_votes"], 1, -1).astype(np.int8)
     return table[["predicate", "object", "label", "n_votes", "n_positive_votes"]]
+
+
+def normalised_norms(path: Path, rows: list[tuple[int, str, dict[str, float]]], modalities: list[str]) -> pd.DataFrame:
+    """The ``modality_norms`` table from (row number, word, modality -> strength) rows:
+    one row per word, strengths divided by their sum over the word's modalities (the
+    authors' get_modalities_from_norms.py). A strength that is negative or not finite, a
+    word listed twice or strengths that sum to 0 are errors naming ``path`` and the row."""
+    seen: dict[str, int] = {}
+    records = []
+    for number, word, strengths in rows:
+        if not word:
+            raise DataError(path, "empty word", number)
+        if word in seen:
+            raise DataError(path, f"word {word!r} listed twice (first at row {seen[word]})", number)
+        seen[word] = number
+        values = np.array([strengths.get(m, 0.0) for m in modalities], dtype=float)
+        if not (np.isfinite(values) & (values >= 0)).all():
+            raise DataError(path, f"modality strengths of {word!r} must be numbers >= 0", number)
+        if values.sum() <= 0:
+            raise DataError(path, f"the modality strengths of {word!r} sum to 0", number)
+        records.append([word, *(values / values.sum())])
+    if not records:
+        raise DataError(path, "no words")
+    return pd.DataFrame(records, columns=["word", *modalities])
 
 
 def behaviors_from_config(spec: dict, costs: dict[str, float] | None = None) -> tuple[pd.DataFrame, pd.DataFrame, str]:

@@ -1,5 +1,6 @@
-"""The 32 "I Spy" objects of Experiment 2: features from perception_classifiers, labels
-and behavior annotations from object_exploration, behavior times from perception_pomdp."""
+"""The 32 "I Spy" objects of Experiment 2: features from perception_classifiers, labels,
+behavior annotations and Lynott & Connell's modality norms from object_exploration,
+behavior times from perception_pomdp."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import DataError
-from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels
+from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
 from .features import check_trials, feature_matrix, read_rows
 
 FEATURES = "perception_classifiers/data"
@@ -135,6 +136,58 @@ def read_costs(path: Path, column: int) -> dict[str, float]:
     return costs
 
 
+# A word the norms list twice (Lynott & Connell's adjectives and nouns: "faint") keeps
+# the row of this class, the predicates being properties.
+PREFERRED_CLASS = "Adjective"
+
+
+def read_lynott_norms(path: Path, mapping: dict, modalities: list[str], where: str = "dataset.ispy32.modality_norms") -> pd.DataFrame:
+    """``lynott_modality_norms.csv`` (a ``Word`` column, a ``Class`` column and the norms'
+    ``<Sense>StrengthMean`` columns) as the ``modality_norms`` table: each norm column of
+    ``mapping`` (column -> the dataset modalities it stands for) split equally among its
+    modalities, then normalised per word, as the authors' get_modalities_from_norms.py
+    did. A modality no column maps to is absent (the estimator gives its contexts 0)."""
+    if not isinstance(mapping, dict) or not mapping:
+        raise DataError("params.yaml", f"{where}.modalities must map norm columns to lists of modalities, got {mapping!r}")
+    targets = {column: [mapping[column]] if isinstance(mapping[column], str) else list(mapping[column] or []) for column in mapping}
+    unknown = sorted({m for ms in targets.values() for m in ms} - set(modalities))
+    if unknown:
+        raise DataError("params.yaml", f"{where}.modalities: {unknown[0]!r} is not a modality of the dataset ({', '.join(modalities)})")
+    if any(not ms for ms in targets.values()):
+        raise DataError("params.yaml", f"{where}.modalities: every norm column needs at least one modality")
+    mapped = list(dict.fromkeys(m for ms in targets.values() for m in ms))
+    rows = read_rows(path)
+    header_row, header = rows[0]
+    header = [c.strip() for c in header]
+    missing = [c for c in ["Word", *targets] if c not in header]
+    if missing:
+        raise DataError(path, f"header lacks column {missing[0]!r}", header_row)
+    word_at, class_at = header.index("Word"), header.index("Class") if "Class" in header else None
+    columns = [header.index(c) for c in targets]
+    kept: dict[str, tuple[int, str, dict[str, float]]] = {}
+    classes: dict[str, str] = {}
+    for number, cells in rows[1:]:
+        if len(cells) != len(header):
+            raise DataError(path, f"expected {len(header)} columns, got {len(cells)}", number)
+        word = cells[word_at].strip()
+        strengths = dict.fromkeys(mapped, 0.0)
+        for column, at in zip(targets, columns):
+            try:
+                value = float(cells[at])
+            except ValueError:
+                raise DataError(path, f"column {column!r}: non-numeric value {cells[at]!r}", number) from None
+            for modality in targets[column]:
+                strengths[modality] += value / len(targets[column])
+        word_class = cells[class_at].strip() if class_at is not None else ""
+        if word in kept and (classes[word] == PREFERRED_CLASS or word_class != PREFERRED_CLASS):
+            if classes[word] == word_class:
+                raise DataError(path, f"word {word!r} listed twice as {word_class or 'the same class'} (first at row {kept[word][0]})", number)
+            continue
+        kept[word] = (number, word, strengths)
+        classes[word] = word_class
+    return normalised_norms(path, sorted(kept.values()), mapped)
+
+
 def read(raw: Path, config: dict, name: str = "ispy32") -> Dataset:
     objects = read_objects(raw / FEATURES / "etc" / "object_list.csv")
     split = config["split"]
@@ -150,6 +203,13 @@ def read(raw: Path, config: dict, name: str = "ispy32") -> Dataset:
     votes = read_label_votes(raw / ANNOTATIONS / "sparse_annotation_format.csv", set(objects["object"]))
     labels = majority_labels(votes)
     marks = read_behavior_marks(raw / ANNOTATIONS / "behavior_annotations.csv", set(labels["predicate"]), names)
+    norms = None
+    if config.get("modality_norms"):
+        spec = config["modality_norms"]
+        if not isinstance(spec, dict) or not spec.get("file"):
+            raise DataError("params.yaml", f"dataset.{name}.modality_norms needs a file (under the dataset's path) and modalities")
+        modalities = sorted({obs.modality for obs in observations.values()})
+        norms = read_lynott_norms(raw / spec["file"], spec.get("modalities"), modalities, f"dataset.{name}.modality_norms")
     return Dataset.configured(
         name,
         config,
@@ -160,5 +220,6 @@ def read(raw: Path, config: dict, name: str = "ispy32") -> Dataset:
         labels=labels,
         label_votes=votes,
         behavior_marks=marks,
+        modality_norms=norms,
         initial_state=initial,
     )
