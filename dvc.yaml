@@ -62,6 +62,7 @@ stages:
       params:
         - embedding
         - seed
+        - dataset.${key}  # its behavior descriptions, when it has some
       outs:
         - data/processed/embedding/${key}
       plots:

@@ -198,6 +198,50 @@ def _load_minilm(config: dict, words: Sequence[str] | None) -> KeyedVectors:
 
 
 BACKENDS = {"glove50": _load_glove50, "word2vec_file": _load_word2vec_file, "minilm": _load_minilm}
+# Backends that encode a sentence as a whole (the others average its words' vectors).
+SENTENCE_BACKENDS = {"minilm"}
+# Words that say nothing of what a behavior senses, left out of a description's mean.
+STOPWORDS = frozenset(
+    "a an the of to in on at by for from with and or its it is are be as into onto up down off "
+    "over under then that this which while whether how what so".split()
+)
+_TOKEN = re.compile(r"[a-z]+")
+
+
+def check_descriptions(descriptions, behaviors: Sequence[str], where: str) -> dict[str, str]:
+    """``dataset.<name>.descriptions``: one non-empty sentence for every behavior."""
+    if not isinstance(descriptions, dict):
+        raise DataError("params.yaml", f"{where} must map each behavior to a sentence, got {descriptions!r}")
+    unknown = sorted(set(descriptions) - set(behaviors))
+    if unknown:
+        raise DataError("params.yaml", f"{where}: {unknown[0]!r} is not a behavior of the dataset ({', '.join(behaviors)})")
+    missing = [b for b in behaviors if b not in descriptions]
+    if missing:
+        raise DataError("params.yaml", f"{where}: behavior {missing[0]!r} has no description")
+    for behavior, text in descriptions.items():
+        if not isinstance(text, str) or not _TOKEN.search(text.lower()):
+            raise DataError("params.yaml", f"{where}.{behavior} must be a sentence with words, got {text!r}")
+    return {b: descriptions[b] for b in behaviors}
+
+
+def description_vector(kv: KeyedVectors, text: str) -> np.ndarray | None:
+    """A word-vector backend's vector of a sentence: the mean of the unit vectors of its
+    lowercase words found in ``kv``, stopwords (:data:`STOPWORDS`) left out; None when
+    none is found."""
+    units = [_unit(kv[w]) for w in _TOKEN.findall(text.lower()) if w not in STOPWORDS and w in kv]
+    units = [u for u in units if u is not None]
+    return np.mean(units, axis=0) if units else None
+
+
+def description_vectors(config: dict, descriptions: dict[str, str], kv: KeyedVectors | None = None) -> dict[str, np.ndarray | None]:
+    """behavior -> the vector of its description under backend ``config``: a sentence
+    backend (minilm) encodes the sentence, the others average its words (``kv``, the
+    backend's vocabulary, loaded when not given)."""
+    if config.get("backend") in SENTENCE_BACKENDS:
+        sentences = load_backend(config, words=list(descriptions.values()))
+        return {b: np.asarray(sentences[text]) for b, text in descriptions.items()}
+    kv = kv if kv is not None else load_backend(config)
+    return {b: description_vector(kv, text) for b, text in descriptions.items()}
 
 
 def _lookup(kv: KeyedVectors, word: str) -> str | None:

@@ -2,7 +2,10 @@
 
 On disk (``data/processed/embedding/<dataset>/similarity.parquet``) the square frame is
 one row per predicate: a ``predicate`` column, then one column per predicate, in the
-same order; :func:`read_similarity` gives the frame back."""
+same order; :func:`read_similarity` gives the frame back. ``behavior_similarity.parquet``
+(datasets that describe their behaviors) is one row per predicate too: a ``predicate``
+column, then one column per behavior, the cosine between the word and the behavior's
+description (:func:`description_cosines`), NaN for a word with no vector."""
 
 from __future__ import annotations
 
@@ -20,6 +23,8 @@ if TYPE_CHECKING:
 
 
 TIES = ("exact", "isclose")
+# The embed stage's predicate x behavior table: cos(v_p, v_desc(b)) (estimator ``text``).
+BEHAVIOR_SIMILARITY = "behavior_similarity.parquet"
 
 
 def top_k_neighbours(similarity: pd.DataFrame, query: str, candidates: list[str], k: int, ties: str = "exact") -> pd.Series:
@@ -104,3 +109,34 @@ def nearest_same_type(similarity: pd.DataFrame, types: dict[str, str]) -> float:
         nearest = top_k_neighbours(similarity, p, typed, 1)
         scores.append(np.mean([types[n] == types[p] for n in nearest.index]) if len(nearest) else 0.0)
     return float(np.mean(scores))
+
+
+def description_cosines(kv: KeyedVectors, predicates: Sequence[str], descriptions: dict[str, np.ndarray | None]) -> pd.DataFrame:
+    """predicate x behavior: cos(v_p, v_desc(b)), the raw cosine in [-1, 1] (the
+    estimator decides how to read it); NaN for a predicate with no vector in ``kv`` and
+    for a description with no vector (None)."""
+    predicates = list(dict.fromkeys(predicates))
+    behaviors = list(descriptions)
+    out = pd.DataFrame(np.nan, index=pd.Index(predicates, name="predicate"), columns=behaviors)
+    have = [p for p in predicates if p in kv]
+    described = [b for b in behaviors if descriptions[b] is not None]
+    if have and described:
+        words = np.asarray(kv[have], dtype=np.float64)
+        texts = np.vstack([np.asarray(descriptions[b], dtype=np.float64) for b in described])
+        w_norm, t_norm = np.linalg.norm(words, axis=1), np.linalg.norm(texts, axis=1)
+        usable = np.isfinite(w_norm) & (w_norm > 0)
+        fine = np.isfinite(t_norm) & (t_norm > 0)
+        cos = np.clip((words[usable] / w_norm[usable, None]) @ (texts[fine] / t_norm[fine, None]).T, -1.0, 1.0)
+        out.loc[[p for p, ok in zip(have, usable) if ok], [b for b, ok in zip(described, fine) if ok]] = cos
+    return out
+
+
+def read_behavior_similarity(path: str | Path) -> pd.DataFrame:
+    """The predicate x behavior frame stored by the embed stage."""
+    try:
+        table = pd.read_parquet(path)
+    except (OSError, ValueError) as exc:
+        raise DataError(path, f"cannot read the behavior-description similarity: run the embed stage ({exc})") from exc
+    if "predicate" not in table.columns:
+        raise DataError(path, "not a behavior similarity table (a predicate column, then one column per behavior)")
+    return table.set_index("predicate")
