@@ -28,6 +28,8 @@ PARAMS = Path("params.yaml")
 PROCESSED = Path("data/processed")
 LEXICAL = needing("similarity")
 ANNOTATED = needing("annotations")
+NORMED = needing("norms")
+DESCRIBED = needing("descriptions")
 # The oracles need the word's own weights measured on objects: what a new word lacks.
 PLAN_ESTIMATORS = [name for name, cls in ESTIMATORS.items() if not cls.measured]
 N_WALKS = 100
@@ -103,11 +105,14 @@ def plan(
     value: str,
     n_walks: int,
     seed: int,
+    behavior_similarity: pd.DataFrame | None = None,
 ) -> dict:
     """The plan for ``word``: neighbours, context weights, behavior values and the chosen
     sequence, with notes on every fallback. ``known`` holds w_{p,c} of the known
     predicates (``word`` left out), ``poscos`` the similarity of ``word`` and them,
-    ``annotation`` the behaviors with A(word, b) = 1 (the others 0)."""
+    ``annotation`` the behaviors with A(word, b) = 1 (the others 0),
+    ``behavior_similarity`` the cosine of ``word`` and each behavior's description (text,
+    text+lex); norms reads the dataset's modality norms."""
     notes = []
     if word in known.index:
         notes.append(f"'{word}' is a known predicate of {ds.name}: left out of the known predicates, as if new")
@@ -119,9 +124,15 @@ def plan(
         annotations = pd.DataFrame([[float(b in annotation) for b in behaviors]], index=[word], columns=behaviors)
         if estimator not in ANNOTATED:
             notes.append(f"--annotation is not used by estimator {estimator}")
-    context_behavior = ds.contexts[ds.contexts["enabled"]].set_index("context")["behavior"]
-    inputs = SurrogateInputs(context_behavior, known_weights=known, similarity=poscos, annotations=annotations)
+    enabled = ds.contexts[ds.contexts["enabled"]].set_index("context")
+    context_behavior = enabled["behavior"]
+    norms = None if ds.modality_norms is None else ds.modality_norms.set_index("word")
+    inputs = SurrogateInputs(context_behavior, known_weights=known, similarity=poscos, annotations=annotations,
+                             context_modality=enabled["modality"], norms=norms, behavior_similarity=behavior_similarity)
     fitted = build(estimator, {"k": k}).fit(inputs)
+    if estimator in NORMED + DESCRIBED and fitted.falls_back(word):
+        why = f"'{word}' is not in {ds.name}'s modality norms" if estimator in NORMED else f"no word vector for '{word}' or no description near it"
+        notes.append(f"{why}: {estimator} falls back to uniform" + (" (times lex)" if estimator in LEXICAL else ""))
     neighbours = similarity.top_k_neighbours(poscos, word, list(known.index), k)
     if neighbours.empty:
         falls_back = {"lex": ": lex falls back to uniform context weights", "ba+lex": ": ba+lex uses the annotation alone"}
@@ -169,6 +180,15 @@ def similarity_to_known(word: str, known: list[str], config: dict) -> tuple[pd.D
     return similarity.poscos_matrix(vectors, words), status
 
 
+def description_similarity(word: str, behaviors: list[str], descriptions: dict, config: dict, dataset: str) -> pd.DataFrame:
+    """1 x behavior: the cosine of ``word`` and each behavior's description, as the embed
+    stage computes it for the dataset's predicates."""
+    described = embeddings.check_descriptions(descriptions, behaviors, f"dataset.{dataset}.descriptions")
+    kv = embeddings.load_backend(config["embedding"], words=[word])
+    vectors, _ = embeddings.predicate_vectors(kv, [word])
+    return similarity.description_cosines(vectors, [word], embeddings.description_vectors(config["embedding"], described, kv))
+
+
 def run_plan(args: argparse.Namespace) -> dict:
     config = read_params()
     experiment, protocol = experiment_of(args.dataset, config)
@@ -187,11 +207,19 @@ def run_plan(args: argparse.Namespace) -> dict:
             f"estimator {estimator} needs --annotation: the behaviors a person would use to tell "
             f"whether an object is {args.word!r}, e.g. --annotation look,grasp"
         )
+    if estimator in NORMED and ds.modality_norms is None:
+        raise UsageError(f"estimator {estimator} needs modality norms and {ds.name} has none (modality_norms.csv of the own-data layout)")
+    descriptions = ((config.get("dataset") or {}).get(ds.name) or {}).get("descriptions")
+    if estimator in DESCRIBED and descriptions is None:
+        raise UsageError(f"estimator {estimator} needs behavior descriptions and dataset.{ds.name}.descriptions is not set")
     known = known_weights(ds, experiment)
     poscos, status = similarity_to_known(args.word, list(known.index), config)
+    behavior_similarity = None
+    if estimator in DESCRIBED:
+        behavior_similarity = description_similarity(args.word, list(ds.behaviors["behavior"]), descriptions, config, ds.name)
     result = plan(
         args.word, ds, known, poscos, annotation, estimator, budget, protocol.get("k", settings["k"]),
-        settings["epsilon"], settings["value"], protocol.get("n_walks", N_WALKS), config["seed"],
+        settings["epsilon"], settings["value"], protocol.get("n_walks", N_WALKS), config["seed"], behavior_similarity,
     )
     result["experiment"] = experiment
     result["embedding"] = {"backend": config["embedding"]["backend"], "status": status}

@@ -36,6 +36,11 @@ class SurrogateInputs:
     ``oracle_weights``: predicate x context, q's own weights measured on all of O_U.
     ``heldout_weights``: (predicate, object) x context, q's own weights measured on O_U
     without that held-out object.
+    ``context_modality``: context -> modality, the same contexts (for ``norms``).
+    ``norms``: word x modality, the dataset's modality norms normalised per word (the
+    ``modality_norms`` table, words as index), or None.
+    ``behavior_similarity``: predicate x behavior, the cosine between the word and the
+    behavior's description (the embed stage's ``behavior_similarity.parquet``), or None.
 
     The same inputs with behaviors for contexts (``context_behavior`` the identity, the
     weights behavior-level kappas) give the behavior weights of fidelity ``paper``."""
@@ -46,17 +51,23 @@ class SurrogateInputs:
     annotations: pd.DataFrame | None = None
     oracle_weights: pd.DataFrame | None = None
     heldout_weights: pd.DataFrame | None = None
+    context_modality: pd.Series | None = None
+    norms: pd.DataFrame | None = None
+    behavior_similarity: pd.DataFrame | None = None
 
     @classmethod
     def from_tables(
         cls, contexts: pd.DataFrame, behavior_annotations: pd.DataFrame | None = None, **frames
     ) -> SurrogateInputs:
-        """From the dataset's ``contexts`` table (enabled rows kept) and its long
+        """From the dataset's ``contexts`` table (enabled rows kept; its ``modality``
+        column, when present, gives ``context_modality``) and its long
         ``behavior_annotations`` table [predicate, behavior, score]."""
         enabled = contexts[contexts["enabled"].astype(bool)]
         annotations = None
         if behavior_annotations is not None:
             annotations = behavior_annotations.pivot(index="predicate", columns="behavior", values="score")
+        if "modality" in enabled.columns:
+            frames.setdefault("context_modality", enabled.set_index("context")["modality"])
         return cls(enabled.set_index("context")["behavior"], annotations=annotations, **frames)
 
 
@@ -114,9 +125,15 @@ class SurrogateEstimator:
     per_object: ClassVar[bool] = False
     measured: ClassVar[bool] = False
     # What the estimator reads beyond the known predicates' weights: ``similarity`` (a
-    # word embedding), ``annotations`` (A(p,b)), ``labels`` (q's own labels on objects).
-    # A protocol runs an estimator of ``estimator.names`` only when its dataset has them.
+    # word embedding), ``annotations`` (A(p,b)), ``labels`` (q's own labels on objects),
+    # ``norms`` (modality norms of words), ``descriptions`` (the similarity of words and
+    # behavior descriptions). A protocol runs an estimator of ``estimator.names`` only
+    # when its dataset has them.
     needs: ClassVar[frozenset[str]] = frozenset()
+    # Its behavior weights are always the sum of its context weights (behavior_weights),
+    # also where fidelity ``paper`` carries behavior-level kappas: it reads no known
+    # predicate's weights, and its context weights need the contexts' modalities.
+    behavior_from_contexts: ClassVar[bool] = False
     # Its constructor parameters, taken from the ``estimator`` config (and fidelity mode).
     parameters: ClassVar[tuple[str, ...]] = ()
 
@@ -256,6 +273,184 @@ class BehaviorAnnotationsLex(Lex):
 
     def context_weights(self, q, rng=None):
         return _annotation_weights(self, q, self.share) * super().context_weights(q)
+
+
+# Estimators that need no behavior annotators -------------------------------------------
+@register("prior")
+class Prior(SurrogateEstimator):
+    """The authors' ``prior_kappa``: w_{q,c} = the mean of w_{p,c} over every known
+    predicate (q left out by the caller), whatever the word."""
+
+    def _check(self, inputs):
+        if inputs.known_weights is None or inputs.known_weights.empty:
+            raise ValueError(f"estimator '{self.name}' needs known_weights")
+        _check_weights(inputs.known_weights, inputs.context_behavior, "known_weights")
+
+    def context_weights(self, q, rng=None):
+        known = self._inputs.known_weights.drop(index=q, errors="ignore")[self._inputs.context_behavior.index]
+        return self._series(q, known.to_numpy(dtype=float).mean(axis=0))
+
+
+@register("lex_all")
+class LexAll(Lex):
+    """The authors' ``cos_avg_kappa``: the poscos-weighted mean over every known predicate,
+    w_{q,c} = sum_p poscos(p,q) w_{p,c} / sum_p poscos(p,q) (q excluded); uniform when q
+    has no vector (or, in the authors' mode, similarity 0 to every known predicate)."""
+
+    parameters = ()
+
+    def __init__(self):
+        super().__init__(k=1)
+
+    def neighbours(self, q: str) -> pd.Series:
+        """Every known predicate with a poscos to q: predicate -> poscos(p, q)."""
+        inputs = self._inputs
+        if q not in inputs.similarity.index:
+            return pd.Series(dtype=float, name=q)
+        others = [p for p in inputs.known_weights.index if p != q]
+        row = inputs.similarity.loc[q].reindex(others).dropna().astype(float)
+        return row if row.sum() > 0 else row.iloc[:0]
+
+    def context_weights(self, q, rng=None):
+        neighbours = self.neighbours(q)
+        if neighbours.empty:
+            return self._uniform(q)
+        known = self._inputs.known_weights.loc[neighbours.index, self._inputs.context_behavior.index]
+        return self._series(q, neighbours.to_numpy() @ known.to_numpy() / neighbours.sum())
+
+
+def norms_row(norms: pd.DataFrame, word: str) -> pd.Series | None:
+    """The modality norms of ``word`` as written, else lowercased; None when absent."""
+    for form in dict.fromkeys((word, word.lower())):
+        if form in norms.index:
+            return norms.loc[form]
+    return None
+
+
+@register("norms")
+class ModalityNorms(SurrogateEstimator):
+    """Lynott & Connell's modality norms of the word (ingested as ``modality_norms``, mapped
+    to the dataset's modalities and normalised per word at ingest): w_{q,c} = the
+    strength of c's modality, normalised over the contexts. A modality no norm maps to
+    (e.g. grasp/finger) gets 0. Uniform when the word is not in the norms or none of its
+    modalities has a context (:meth:`falls_back`). Its behavior weights are always the
+    sums of its context weights (``behavior_from_contexts``)."""
+
+    needs = frozenset({"norms"})
+    behavior_from_contexts = True
+
+    def _check(self, inputs):
+        if inputs.norms is None:
+            raise ValueError(f"estimator '{self.name}' needs modality norms and this dataset has none")
+        if inputs.context_modality is None:
+            raise ValueError(f"estimator '{self.name}' needs the contexts' modalities (context_modality)")
+        missing = inputs.context_behavior.index.difference(inputs.context_modality.index)
+        if len(missing):
+            raise ValueError(f"context_modality has no modality for contexts {list(missing)}")
+        values = inputs.norms.to_numpy(dtype=float)
+        if not (np.isfinite(values) & (values >= 0)).all():
+            raise ValueError("modality norms must be finite and >= 0")
+
+    def _strengths(self, q: str) -> pd.Series | None:
+        inputs = self._inputs
+        row = norms_row(inputs.norms, q)
+        if row is None:
+            return None
+        modality = inputs.context_modality[inputs.context_behavior.index]
+        strengths = modality.map(row).fillna(0.0).astype(float)
+        return strengths if strengths.sum() > 0 else None
+
+    def falls_back(self, q):
+        return self._strengths(q) is None
+
+    def context_weights(self, q, rng=None):
+        strengths = self._strengths(q)
+        if strengths is None:
+            return self._uniform(q)
+        return self._series(q, (strengths / strengths.sum()).to_numpy())
+
+
+def text_scores(similarity: pd.DataFrame, q: str, behaviors: list[str]) -> pd.Series | None:
+    """A_text(q,b) = max(0, cos(v_q, v_desc(b))): the cosine between the word and each
+    behavior's description clipped at 0 (a description the word points away from gets
+    nothing, as a behavior no annotator marked). None when q has no vector, or no
+    positive cosine."""
+    if q not in similarity.index:
+        return None
+    row = similarity.loc[q].reindex(behaviors).astype(float)
+    if row.isna().any():
+        return None
+    scores = row.clip(lower=0.0)
+    return scores if scores.sum() > 0 else None
+
+
+def _text_weights(estimator: SurrogateEstimator, q: str, share: bool) -> pd.Series | None:
+    """Eq. 5 with A_text for A: A_text(q, b_c) / |C_b| (``share``), or None to fall back."""
+    inputs = estimator._inputs
+    behavior = inputs.context_behavior
+    scores = text_scores(inputs.behavior_similarity, q, list(pd.unique(behavior)))
+    if scores is None:
+        return None
+    n_contexts = behavior.map(behavior.value_counts()) if share else 1
+    return estimator._series(q, behavior.map(scores) / n_contexts)
+
+
+def _check_descriptions(estimator: SurrogateEstimator, inputs: SurrogateInputs) -> None:
+    if inputs.behavior_similarity is None:
+        raise ValueError(f"estimator '{estimator.name}' needs behavior descriptions and this dataset has none")
+    missing = set(inputs.context_behavior) - set(inputs.behavior_similarity.columns)
+    if missing:
+        raise ValueError(f"behavior_similarity has no column for behaviors {sorted(missing)}")
+
+
+@register("text")
+class TextDescriptions(SurrogateEstimator):
+    """Eq. 5 with the similarity of the word to a one-sentence description of each
+    behavior in place of the annotators' A(q,b): w_{q,c} = A_text(q, b_c) / |C_b|
+    (:func:`text_scores`; ``share=False``: A_text(q, b_c)). Uniform when the word has no
+    vector or no positive cosine (:meth:`falls_back`)."""
+
+    needs = frozenset({"descriptions"})
+    parameters = ("share",)
+
+    def __init__(self, share: bool = True):
+        self.share = bool(share)
+
+    def _check(self, inputs):
+        _check_descriptions(self, inputs)
+
+    def falls_back(self, q):
+        return _text_weights(self, q, self.share) is None
+
+    def context_weights(self, q, rng=None):
+        weights = _text_weights(self, q, self.share)
+        return self._uniform(q) if weights is None else weights
+
+
+@register("text+lex")
+class TextDescriptionsLex(Lex):
+    """Eq. 6 with A_text for A: the product of ``text``'s and ``lex``'s weights; either
+    part uniform when it falls back (then the other alone decides), and
+    :meth:`falls_back` when either part did."""
+
+    needs = frozenset({"similarity", "descriptions"})
+    parameters = ("k", "ties", "share")
+
+    def __init__(self, k: int = 3, ties: str = "exact", share: bool = True):
+        super().__init__(k, ties)
+        self.share = bool(share)
+
+    def _check(self, inputs):
+        super()._check(inputs)
+        _check_descriptions(self, inputs)
+
+    def falls_back(self, q):
+        return super().falls_back(q) or _text_weights(self, q, self.share) is None
+
+    def context_weights(self, q, rng=None):
+        text = _text_weights(self, q, self.share)
+        text = self._uniform(q) if text is None else text
+        return text * super().context_weights(q)
 
 
 @register("oracle")

@@ -27,6 +27,8 @@ PROCESSED = Path("data/processed")
 PROTOCOLS = PROCESSED / "protocols"
 TRIAL = ["estimator", "budget", "predicate", "repetition"]
 KINDS: dict[str, type[Protocol]] = {}
+# How a skipped estimator's missing need reads in the report.
+NEED_NAMES = {"annotations": "behavior annotations", "norms": "modality norms", "descriptions": "behavior descriptions"}
 
 
 # Class decorator: ``@register("<kind>")`` makes a Protocol subclass that kind.
@@ -121,8 +123,17 @@ class Protocol:
         """Raise DataError naming ``protocol.<name>.<key>`` for a bad value (before any data is read)."""
 
     def provides(self) -> set[str]:
-        """What this protocol's dataset gives the estimators (see ``SurrogateEstimator.needs``)."""
-        return {"similarity", "labels"} | ({"annotations"} if self.ds.behavior_annotations is not None else set())
+        """What this protocol's dataset gives the estimators (see ``SurrogateEstimator.needs``):
+        ``norms`` when it carries a ``modality_norms`` table, ``descriptions`` when the
+        embed stage wrote its behavior-description similarity."""
+        provides = {"similarity", "labels"}
+        if self.ds.behavior_annotations is not None:
+            provides.add("annotations")
+        if self.ds.modality_norms is not None:
+            provides.add("norms")
+        if self.behavior_similarity_path.is_file():
+            provides.add("descriptions")
+        return provides
 
     def applicable(self, names: list[str]) -> tuple[list[str], dict[str, str]]:
         """The estimators of ``names`` this protocol runs, and those it skips with why."""
@@ -131,7 +142,7 @@ class Protocol:
         for name in names:
             missing = sorted(surrogate.ESTIMATORS[name].needs - provides)
             if missing:
-                skipped[name] = f"{self.dataset_name} has no {' or '.join('behavior annotations' if m == 'annotations' else m for m in missing)}"
+                skipped[name] = f"{self.dataset_name} has no {' or '.join(NEED_NAMES.get(m, m) for m in missing)}"
             else:
                 run.append(name)
         return run, skipped
@@ -170,6 +181,16 @@ class Protocol:
 
     def similarity(self) -> pd.DataFrame:
         return similarity.read_similarity(PROCESSED / "embedding" / self.dataset_name / "similarity.parquet")
+
+    @property
+    def behavior_similarity_path(self) -> Path:
+        return PROCESSED / "embedding" / self.dataset_name / similarity.BEHAVIOR_SIMILARITY
+
+    def behavior_similarity(self) -> pd.DataFrame | None:
+        """predicate x behavior: the cosine of each word and each behavior's description
+        (the embed stage's, when the dataset configures descriptions), or None."""
+        path = self.behavior_similarity_path
+        return similarity.read_behavior_similarity(path) if path.is_file() else None
 
     def figure1(self, known: pd.DataFrame) -> dict:
         """Figure 1b: MDS of the predicates' vectors of context kappas (Euclidean), and the

@@ -141,6 +141,7 @@ def surrogate_values(
     repetitions: int,
     seed: int,
     heldout: pd.DataFrame | None = None,
+    behavior_similarity: pd.DataFrame | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per estimator and test predicate q: the context weights w_{q,c} and the behavior
     weights and values v(b). Each q is left out of the known predicates. A stochastic
@@ -151,7 +152,10 @@ def surrogate_values(
     The setup's fidelity mode decides w_(q,b) (fidelity.py): ``paper`` carries the known
     predicates' behavior-level kappas (reliability.behavior_kappas) to q with the same
     estimator, ``authors`` sums q's context weights per behavior; both normalise over
-    behaviors (uniform when all are 0). Returns (context table, behavior table)."""
+    behaviors (uniform when all are 0); an estimator ``behavior_from_contexts`` (norms)
+    sums its context weights in both. ``behavior_similarity``: predicate x behavior, the
+    cosine of word and behavior description (``text``, ``text+lex``); the modality norms
+    come from the dataset. Returns (context table, behavior table)."""
     annotations = setup.ds.behavior_annotations
     check_estimators(estimators, k, epsilon, value)
     fidelity = setup.fidelity
@@ -163,6 +167,7 @@ def surrogate_values(
     inputs_all = SurrogateInputs.from_tables(
         setup.ds.contexts, annotations, similarity=similarity, known_weights=wide(weights, EXPLORED),
         oracle_weights=wide(weights, UNEXPLORED), heldout_weights=_by_object(heldout),
+        norms=modality_norms(setup.ds), behavior_similarity=behavior_similarity,
     )
     levels = {"context": inputs_all}
     if fidelity.behavior_level:
@@ -179,9 +184,11 @@ def surrogate_values(
     for name in progress(estimators, desc="surrogate estimators"):
         settings = {"k": k, "ties": fidelity.ties, "share": fidelity.annotation_share}
         for q in setup.test:
+            by_contexts = ESTIMATORS[name].behavior_from_contexts
             fitted = {
                 level: build(name, settings).fit(replace(inputs, known_weights=inputs.known_weights.drop(index=q, errors="ignore")))
                 for level, inputs in levels.items()
+                if level == "context" or not by_contexts
             }
             estimator = fitted["context"]
             draws = range(repetitions) if estimator.stochastic else [-1]
@@ -191,8 +198,11 @@ def surrogate_values(
                 rng = task_rng(seed, "surrogate", name, q, r)
                 for o in objects:
                     w = _weights(estimator, q, rng, o)
-                    if fidelity.behavior_level:
+                    if fidelity.behavior_level and not by_contexts:
                         wb = behavior_weights(_weights(fitted["behavior"], q, rng, o), levels["behavior"].context_behavior)
+                    elif by_contexts and fallback and fidelity.behavior_level:
+                        # Uniform over the behaviors, as a fallback at the behavior level is.
+                        wb = behavior_weights(w * 0.0, context_behavior)
                     else:
                         wb = behavior_weights(w, context_behavior)
                     v = behavior_values(wb, seconds, epsilon, value)
@@ -200,6 +210,13 @@ def surrogate_values(
                     context_rows.append(pd.DataFrame(keys | {"context": w.index, "weight": w.to_numpy(), "fallback": fallback}))
                     behavior_rows.append(pd.DataFrame(keys | {"behavior": wb.index, "weight": wb.to_numpy(), "value": v[wb.index].to_numpy(), "fallback": fallback}))
     return pd.concat(context_rows, ignore_index=True), pd.concat(behavior_rows, ignore_index=True)
+
+
+def modality_norms(ds: Dataset) -> pd.DataFrame | None:
+    """The dataset's modality norms as word x modality (SurrogateInputs.norms), or None."""
+    if ds.modality_norms is None:
+        return None
+    return ds.modality_norms.set_index("word")
 
 
 # policies ------------------------------------------------------------------------------
@@ -443,7 +460,7 @@ class BudgetProtocol(Protocol):
         e = self.estimator
         context_weights, values = surrogate_values(
             self.setup, tables["reliability"], self.similarity(), self.estimators, e["k"], e["epsilon"], e["value"],
-            self.config["repetitions"], self.seed, tables.get("heldout"),
+            self.config["repetitions"], self.seed, tables.get("heldout"), self.behavior_similarity(),
         )
         return {"context_weights": context_weights, "behavior_values": values}
 

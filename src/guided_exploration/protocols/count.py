@@ -191,13 +191,16 @@ def behavior_value_table(
     similarities: dict[str, pd.DataFrame],
     estimators: list[str],
     settings: dict,
+    extras: dict | None = None,
 ) -> pd.DataFrame:
     """v(b) per (estimator, repetition, q) for each of ``estimators``: those that read a
     word embedding once per embedding in ``similarities`` (the first is the pipeline's
     own and keeps the plain name, the others are ``<name>[<embedding>]``), ``oracle`` from
     q's own weights on the explored objects (its training objects), ``oracle_upper`` from
     q's kappas on the test objects (an upper bound), ``random`` equal values. ``settings``:
-    the estimator config (k, epsilon, value)."""
+    the estimator config (k, epsilon, value). ``extras``: further SurrogateInputs fields
+    (context_modality, norms, behavior_similarity) for the estimators that read them;
+    prior reads the known weights only, lex_all the embedding as lex does."""
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
     equal = pd.Series(1.0 / len(setup.behaviors), index=pd.Index(setup.behaviors, name="behavior"))
     rows = []
@@ -219,7 +222,7 @@ def behavior_value_table(
                 else:
                     lexical = "similarity" in ESTIMATORS[name].needs
                     for i, (backend, similarity) in enumerate(similarities.items() if lexical else [(None, None)]):
-                        inputs = SurrogateInputs(setup.context_behavior, known_weights=known, similarity=similarity)
+                        inputs = SurrogateInputs(setup.context_behavior, known_weights=known, similarity=similarity, **(extras or {}))
                         estimator = build(name, settings).fit(inputs)
                         label = name if i == 0 else f"{name}[{backend}]"
                         found[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
@@ -335,7 +338,13 @@ class CountProtocol(Protocol):
 
     def surrogate(self, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
         settings = {**self.params["estimator"], "k": self.config.get("k", self.params["estimator"]["k"]), "ties": self.fidelity.ties}
-        values = behavior_value_table(self.setup, tables["reliability"], self.similarities(), self.estimators, settings)
+        enabled = self.ds.contexts[self.ds.contexts["enabled"]]
+        extras = {
+            "context_modality": enabled.set_index("context")["modality"],
+            "norms": None if self.ds.modality_norms is None else self.ds.modality_norms.set_index("word"),
+            "behavior_similarity": self.behavior_similarity(),
+        }
+        values = behavior_value_table(self.setup, tables["reliability"], self.similarities(), self.estimators, settings, extras)
         return {"behavior_values": values}
 
     def policies(self, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
@@ -379,7 +388,7 @@ class CountProtocol(Protocol):
                        f"{self.name} ({self.dataset_name}): {scoring.METRIC_NAMES[primary]} by number of behaviors", "behaviors N",
                        ylabel=scoring.METRIC_NAMES[primary], bands=self.bands)
         first = per_predicate[per_predicate["budget"] == min(self.counts)]
-        bars = {m: dict(zip(g["predicate"], g[primary])) for m, g in first.groupby("estimator", sort=False) if m.startswith("lex") or m == "random"}
+        bars = {m: dict(zip(g["predicate"], g[primary])) for m, g in first.groupby("estimator", sort=False) if m == "lex" or m.startswith("lex[") or m == "random"}
         figures.grouped_bars(bars, self.figures / "kappa_n1.png", f"{self.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(self.counts)}")
         rows = pd.DataFrame([{"estimator": m, "budget": int(n), "value": c[primary], "kappa": c["kappa"], "kappa_reference": c["kappa_reference"], "kappa_spread": c["kappa_spread"],
                               "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
