@@ -110,6 +110,8 @@ def agreement(behavior_values: pd.DataFrame, annotations: pd.DataFrame, estimato
             skipped[name] = "not in the behavior values (not run by the protocol)"
             continue
         weights = _weights(behavior_values, name)
+        # Behaviors in the annotations' order (ties read in that order), any other after.
+        weights = weights[[b for b in scores.columns if b in weights.columns] + [b for b in weights.columns if b not in scores.columns]]
         predicates = [p for p in weights.index if p in scores.index and scores.loc[p].notna().any()]
         rows = {p: predicate_agreement(weights.loc[p].dropna(), scores.loc[p]) for p in predicates}
         per_estimator[name] = rows
