@@ -104,6 +104,24 @@ def test_a_word_without_vector_or_annotation_falls_back_to_uniform(workspace, mo
     assert status == 0 and out["neighbours"] == [] and len(set(out["context_weights"].values())) == 1
 
 
+def test_plan_with_the_estimators_that_need_no_annotator(workspace, monkeypatch, capsys):
+    """norms reads the ingested modality norms (any word of them, not only the dataset's),
+    text the configured behavior descriptions; a word outside the norms falls back."""
+    status, text, _ = plan_here(workspace, monkeypatch, capsys, "abrasive", "--estimator", "norms", "--json")
+    out = json.loads(text)
+    assert status == 0 and not out["notes"]
+    assert next(iter(out["context_weights"])).endswith("__haptics")  # Lynott & Connell: abrasive is mostly haptic
+    status, text, _ = plan_here(workspace, monkeypatch, capsys, "rattles", "--estimator", "norms", "--json")
+    out = json.loads(text)
+    assert status == 0 and any("not in ispy32's modality norms: norms falls back to uniform" in n for n in out["notes"])
+    assert len(set(out["context_weights"].values())) == 1
+    for estimator in ("text", "text+lex", "prior", "lex_all"):
+        status, text, err = plan_here(workspace, monkeypatch, capsys, "heavy", "--estimator", estimator, "--json")
+        out = json.loads(text)
+        assert status == 0, err
+        assert sum(out["context_weights"].values()) > 0 and out["sequence"]
+
+
 def test_a_budget_below_every_behavior_gives_an_empty_sequence(workspace):
     result = plan(workspace, "heavy", "--budget", "0.5")
     assert result.returncode == 0, result.stderr

@@ -259,3 +259,33 @@ def test_bad_custom_modality_norms(tmp_path, text, pattern):
     with pytest.raises(DataError, match=pattern) as info:
         read_custom(root)
     assert str(root / "modality_norms.csv") in str(info.value)
+
+
+# Exp 1 (icra2014: no norms, no descriptions) ---------------------------------------------
+def test_exp1_runs_prior_and_lex_all_and_skips_norms_and_text(tmp_path, monkeypatch, params, icra2014):
+    from guided_exploration import protocols
+    from guided_exploration.protocols import count
+
+    monkeypatch.chdir(tmp_path)
+    datasets.write(icra2014, tmp_path / "data" / "processed" / "icra2014")
+    names = ["uniform", "lex", "prior", "lex_all", "norms", "text", "text+lex"]
+    exp1 = protocols.load("exp1", {**params, "estimator": {**params["estimator"], "names": names}})
+    assert exp1.estimators == ["uniform", "lex", "prior", "lex_all"]
+    assert exp1.skipped == {"norms": "icra2014 has no modality norms", "text": "icra2014 has no behavior descriptions",
+                            "text+lex": "icra2014 has no behavior descriptions"}
+    setup = count.Setup.of(icra2014, 1, 12, 0)
+    rng = np.random.default_rng(0)
+    contexts = list(setup.context_behavior.index)
+    weights = pd.DataFrame([{"repetition": 0, "objects": o, "predicate": p, "context": c, "weight": float(rng.random())}
+                            for o in ("explored", "test") for p in setup.predicates for c in contexts])
+    predicates = setup.predicates
+    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}), predicates)
+    values = count.behavior_value_table(setup, weights, {"glove50": similarity.poscos_matrix(vectors, predicates)}, exp1.estimators,
+                                        {**params["estimator"], "ties": "exact"})
+    assert set(values["estimator"]) == set(exp1.estimators)
+    sums = values.groupby(["estimator", "predicate"])["weight"].sum()
+    assert np.allclose(sums, 1.0)
+    # prior is the same for every word but its own left out; lex_all differs from prior.
+    prior = values[values["estimator"] == "prior"].set_index(["predicate", "behavior"])["weight"]
+    lex_all = values[values["estimator"] == "lex_all"].set_index(["predicate", "behavior"])["weight"]
+    assert not np.allclose(prior, lex_all)

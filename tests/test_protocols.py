@@ -20,7 +20,8 @@ def test_kinds_and_their_vocabulary():
 
 def test_estimators_describe_themselves():
     assert surrogate.needing("annotations") == ["ba", "ba+lex"]
-    assert surrogate.needing("similarity") == ["lex", "ba+lex"]
+    assert surrogate.needing("similarity") == ["lex", "ba+lex", "lex_all", "text+lex"]
+    assert surrogate.needing("norms") == ["norms"] and surrogate.needing("descriptions") == ["text", "text+lex"]
     assert sorted(surrogate.needing("labels")) == ["oracle", "oracle_upper"]
     lex = surrogate.build("lex", {"k": 5, "ties": "isclose", "share": False, "epsilon": 0.1})
     assert (lex.k, lex.ties) == (5, "isclose")
