@@ -7,7 +7,13 @@ The behavior level follows the authors' code: the weights of a behavior's contex
 summed and normalised over behaviors (:func:`behavior_weights`), then Eq. 4 adds
 epsilon, optionally per second (:func:`behavior_values`). Fidelity ``paper``
 (fidelity.py) runs the same estimators on behavior-level kappas instead, behaviors
-standing for contexts (exp2.surrogate_values)."""
+standing for contexts (exp2.surrogate_values), but for those ``behavior_from_contexts``
+(norms), whose behavior weights are always the sums of their context weights.
+
+Beside the paper's estimators, some that need no behavior annotator: ``prior`` and
+``lex_all`` (the authors' ``prior_kappa`` and ``cos_avg_kappa``), ``norms`` (modality
+norms of the word), ``text`` and ``text+lex`` (the word's similarity to a description of
+each behavior in place of A(q,b)); priors.py scores their agreement with A(p,b)."""
 
 from __future__ import annotations
 
