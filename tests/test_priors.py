@@ -14,6 +14,7 @@ from guided_exploration import datasets, embeddings, priors, similarity
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.errors import DataError
 from guided_exploration.protocols import budget as exp2
+from guided_exploration.report import data_report
 from guided_exploration.surrogate import SurrogateInputs, behavior_weights, make_estimator
 
 from .test_bad_input import make_custom, read_custom
@@ -148,6 +149,8 @@ def test_ispy32_carries_the_modality_norms(ispy32):
     assert norms.loc["faint", "audio"] == pytest.approx(2.3333333333 / (2.3333333333 + 0.619047619 + 2.7619047619))
     in_norms = set(ispy32.predicates["predicate"]) & set(norms.index)
     assert len(in_norms) == 42  # as datasets/README.md says
+    report = data_report(ispy32)
+    assert (report["n_norm_words"], report["n_predicates_in_norms"], report["n_test_predicates_in_norms"]) == (1001, 42, 28)
 
 
 def test_norms_send_heavy_to_the_haptic_contexts_and_rattles_falls_back(ispy32):

@@ -35,6 +35,11 @@ def data_report(ds: Dataset) -> dict:
         report["n_behavior_annotators"] = int(len(annotators))
         report["behavior_annotators_kept"] = kept
         report["behavior_annotator_kappa"] = _round(agreement.mean_pairwise_kappa(ds.behavior_marks, kept))
+    if ds.modality_norms is not None:
+        words = set(ds.modality_norms["word"])
+        report["n_norm_words"] = int(len(words))
+        report["n_predicates_in_norms"] = int(predicates["predicate"].isin(words).sum())
+        report["n_test_predicates_in_norms"] = int(predicates.loc[predicates["test"], "predicate"].isin(words).sum())
     if ds.predicate_types:
         report["positives_per_predicate"] = {
             row.predicate: int(row.n_positive) for row in predicates.itertuples()
