@@ -4,6 +4,7 @@ with the annotators (priors.py): hand cases, and the real Exp 2 data (a fresh fe
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -224,6 +225,7 @@ def test_agreement_on_the_real_test_predicates(ispy32, real):
     assert result["norms"]["fallbacks"] == sum(p not in norms.index for p in setup.test) == 20
     assert set(result["norms"]["vs_lex"]) == {"spearman", "top_marked"}
     assert "| norms |" in priors.markdown(result)
+    json.dumps(result, allow_nan=False)  # priors.json as it is
 
 
 def test_the_paper_estimators_do_not_depend_on_the_new_ones(ispy32, real):

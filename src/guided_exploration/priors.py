@@ -64,6 +64,7 @@ def predicate_agreement(weights: pd.Series, scores: pd.Series) -> dict:
     rho = None
     if not (_constant(w) or _constant(a)):
         rho = float(scipy_stats.spearmanr(w, a).statistic)
+        rho = rho if math.isfinite(rho) else None
     top = np.isclose(w, w.max())
     return {
         "spearman": rho,
