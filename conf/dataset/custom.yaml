@@ -17,6 +17,10 @@ dataset:
     exclude_contexts: []
     min_examples: 2
     min_annotator_kappa: 0.4
+    # Optional, for the estimators text and text+lex: one sentence per behavior on what it
+    # senses, e.g. {look: "Look at the object with the camera, seeing its color.", ...}.
+    # Modality norms for the estimator norms come from the layout's modality_norms.csv.
+    descriptions: null
 
 protocol:
   custom:
