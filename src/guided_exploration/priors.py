@@ -24,7 +24,12 @@ The weights are the long table the surrogate stage writes
 (``data/processed/protocols/<protocol>/surrogate/behavior_values.parquet``). A
 per-object estimator (oracle) is read as the mean of its weights over the held-out
 objects; a stochastic one (random) is skipped: one draw is noise and the mean of many
-is uniform by construction, so it says nothing about agreement (``skipped``)."""
+is uniform by construction, so it says nothing about agreement (``skipped``).
+
+Read the weights of fidelity ``paper`` (behavior-level kappas; a fallback is uniform over
+the behaviors). Under ``authors`` w_{q,b} sums context weights, so uniform context weights
+favour look (3 contexts against 2): uniform, and every fallback, then correlate with A
+(annotators mark look often) and score top_marked 1."""
 
 from __future__ import annotations
 
