@@ -30,6 +30,11 @@ protocol:
     - lex
     - ba
     - ba+lex
+    - norms
+    - text
+    - text+lex
+    - prior
+    - lex_all
     - oracle
     - oracle_upper
     - random
@@ -39,10 +44,11 @@ protocol:
     ablations:
       reference: lex
       estimators:
-      - uniform
       - lex
       - ba
-      estimator_rows: []
+      estimator_rows:
+      - prior
+      - lex_all
       variants:
         uniform_costs:
           uniform_costs: true

@@ -47,9 +47,16 @@ def main() -> Tracked:
     if annotations is not None:
         values = pd.read_parquet(protocol.out / "surrogate" / "behavior_values.parquet")
         pivot = annotations.pivot(index="predicate", columns="behavior", values="score")
-        agreement = priors.agreement(values, pivot, [e for e in protocol.estimators if e in priors.SCORED], protocol.seed)
+        agreement = priors.agreement(values, pivot, [e for e in protocol.estimators if e != "random"], protocol.seed)
         write_json(agreement, reports / "priors.json")
         text += ["## Priors without annotators: agreement with the behavior annotations\n", priors.markdown(agreement)]
+        # The priors through the protocol itself, paired with ba (what they stand in for).
+        through = [e for e in ("ba", "norms", "text", "text+lex", "lex") if e in protocol.estimators]
+        if "ba" in through:
+            versus_ba = ablations.table(fixed[fixed["estimator"].isin(through)].assign(variant="base"), "ba", protocol.seed)
+            agreement["exp2_vs_ba"] = versus_ba
+            write_json(agreement, reports / "priors.json")
+            text += [f"### The priors through {name}, against ba\n", ablations.markdown(versus_ba)]
     else:
         write_json({"skipped": f"{protocol.dataset_name} has no behavior annotations"}, reports / "priors.json")
 

@@ -102,7 +102,7 @@ protocol:
     # The estimators it runs (null: estimator.names): the paper's, the priors that need no
     # annotators (norms, text, text+lex) and the authors' unpublished estimator ablations
     # (prior, lex_all), README "Beyond the paper".
-    estimators: [uniform, lex, ba, ba+lex, oracle, oracle_upper, random]
+    estimators: [uniform, lex, ba, ba+lex, norms, text, text+lex, prior, lex_all, oracle, oracle_upper, random]
     # Test-time policies beside the fixed one (src/guided_exploration/adaptive.py).
     adaptive: [adaptive, adaptive_authors]
     # The authors' unpublished ablations (src/guided_exploration/ablations.py): each variant
@@ -110,8 +110,8 @@ protocol:
     # without the state graph; `estimator_rows` are compared with `reference` in the table.
     ablations:
       reference: lex
-      estimators: [uniform, lex, ba]
-      estimator_rows: []
+      estimators: [lex, ba]
+      estimator_rows: [prior, lex_all]
       variants:
         uniform_costs: {uniform_costs: true}
         no_preconditions: {preconditions: false}
