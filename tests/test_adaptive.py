@@ -159,7 +159,7 @@ def exp2_quick(tmp_path_factory, params, ispy32):
         config["protocol"] = {**params["protocol"], "exp2": {**params["protocol"]["exp2"], "profiles": {"quick": {
             "repetitions": 2, "predicates": ["heavy", "red"], "n_walks": 30,
             "estimators": ["uniform", "ba", "random"],
-            "ablations": {**params["protocol"]["exp2"]["ablations"], "reference": "uniform", "estimators": ["uniform", "ba"]}}}}}
+            "ablations": {**params["protocol"]["exp2"]["ablations"], "reference": "uniform", "estimators": ["uniform", "ba"], "estimator_rows": []}}}}}
         protocol = protocols.load("exp2", config)
         tables = protocol.contexts(2)
         surrogate = protocol.surrogate(tables)
