@@ -1,10 +1,11 @@
 """make bench: time the full Exp 2 protocol and check the fast evaluator on a subset, in
 each fidelity mode (``--fidelity``, default both: paper and authors; fidelity.py).
 
-Full protocol: every estimator of params.yaml x its budgets x ``--repetitions`` (100, the
+Full protocol: the exp2 protocol of params.yaml as configured (its estimators x its budgets,
+its ablation variants, its adaptive test-time policies) x ``--repetitions`` (100, the
 paper's) x every test predicate of the dataset, from the ingested data, through the
-library calls the DVC stages make (exp2.context_weights, heldout_weights,
-surrogate_values, sample_policies, evaluate, scores, summary) with n_jobs() workers.
+protocol interface the DVC stages call (contexts, surrogate, policies, evaluate_tables,
+then scores and summary) with n_jobs() workers.
 
 Subset: the reference evaluator (evaluation.reference_decisions, one trial at a time,
 every classifier fitted from raw features, the mode's weight metric) against the fast
@@ -41,7 +42,7 @@ import sklearn
 import yaml
 from joblib import Parallel, delayed
 
-from guided_exploration import datasets
+from guided_exploration import datasets, protocols
 from guided_exploration.parallel import n_jobs
 from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec
@@ -166,30 +167,32 @@ def reference_subset(setup: exp2.Setup, policies: pd.DataFrame, spec: Classifier
 
 
 def full_protocol(args, config, ds, similarity, spec, jobs, memory, fidelity) -> tuple[dict, pd.DataFrame, pd.DataFrame, dict]:
-    estimator, protocol = config["estimator"], config["protocol"]["exp2"]
+    # The exp2 protocol as configured (its estimators, ablation variants and adaptive
+    # test-time policies), in this fidelity mode, with --repetitions.
+    protocol = {**config["protocol"]["exp2"], "fidelity": fidelity.mode, "repetitions": args.repetitions, "profiles": {}}
+    params = {**config, "profile": "paper", "protocol": {**config["protocol"], "exp2": protocol}}
     phases = Phases(memory)
     start = time.perf_counter()
-    setup = phases.run("setup", exp2.Setup.of, ds, None, fidelity)
-    weights = phases.run("context_weights", exp2.context_weights, setup, spec, jobs)
-    heldout = phases.run("heldout_weights", exp2.heldout_weights, setup, spec, jobs)
-    _, values = phases.run(
-        "surrogate_values", exp2.surrogate_values, setup, weights, similarity, estimator["names"], estimator["k"],
-        estimator["epsilon"], estimator["value"], args.repetitions, config["seed"], heldout,
-    )
-    policies = phases.run(
-        "sample_policies", exp2.sample_policies, setup, values, protocol["budgets"], args.repetitions,
-        protocol["n_walks"], config["seed"], jobs,
-    )
-    decided = phases.run("evaluate", exp2.evaluate, setup, policies, spec, jobs)
+    engine = phases.run("setup", protocols.load, "exp2", params)
+    setup = engine.setup
+    tables = phases.run("contexts (weights, held-out weights)", engine.contexts, jobs)
+    weights = tables["reliability"]
+    surrogate = phases.run("surrogate_values", engine.surrogate, tables)
+    policies = phases.run("sample_policies", engine.policies, surrogate, jobs)
+    results = phases.run("evaluate (fixed, variants, adaptive)", engine.evaluate_tables, tables, policies, jobs)
+    decided = results["decisions"]
     metrics = phases.run("scores_summary", lambda d: exp2.summary(exp2.per_predicate(exp2.scores(d))), decided)
     seconds = round(time.perf_counter() - start, 3)
+    estimator = {"names": engine.estimators}
     report = {
         "primary_metric": fidelity.primary_metric,
         "full_protocol_seconds": seconds,
         "full_protocol_cpu_seconds": round(sum(phases.cpu_seconds.values()), 3),
         "full_protocol": {
             "estimators": list(estimator["names"]),
-            "budgets": [float(b) for b in protocol["budgets"]],
+            "budgets": [float(b) for b in engine.budgets],
+            "ablation_variants": {v: engine.ablation_estimators for v in engine.variants},
+            "adaptive": list(engine.rules),
             "repetitions": args.repetitions,
             "n_test_predicates": len(setup.test),
             "n_known_predicates": len(setup.known),
@@ -213,7 +216,8 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
     setup = exp2.Setup.of(ds, predicates, fidelity)
     if full_policies is not None:
         chosen = full_policies[
-            full_policies["estimator"].isin(names)
+            (full_policies["variant"] == exp2.BASE)
+            & full_policies["estimator"].isin(names)
             & (full_policies["budget"] == budget)
             & full_policies["predicate"].isin(predicates)
             & (full_policies["repetition"] < args.subset_repetitions)

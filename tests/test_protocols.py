@@ -58,4 +58,6 @@ def test_budgets_default_to_the_paper_rule(tmp_path, monkeypatch, params, ispy32
     exp2 = protocols.load("exp2", {**params, "protocol": {"exp2": config}})
     total = float(ispy32.behaviors["seconds"].sum())
     assert exp2.budgets == pytest.approx([total, 2 * total, 3 * total])
-    assert exp2.estimators == ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"] and exp2.skipped == {}
+    # exp2 names its own estimators (protocol.exp2.estimators); ispy32 has all they read.
+    assert exp2.estimators == params["protocol"]["exp2"]["estimators"] and exp2.skipped == {}
+    assert {"norms", "text", "text+lex", "prior", "lex_all"} <= set(exp2.estimators)

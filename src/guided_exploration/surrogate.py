@@ -262,16 +262,22 @@ class BehaviorAnnotations(SurrogateEstimator):
         return _annotation_weights(self, q, self.share)
 
 
-@register("ba+lex")
-class BehaviorAnnotationsLex(Lex):
-    """Eq. 6: the product of Eq. 5 and Eq. 3 (Eq. 3 uniform when q has no vector)."""
+class _LexTimes(Lex):
+    """Eq. 6's form: lex times a per-behavior score spread over the behavior's contexts
+    (``share``: divided by |C_b| as Eq. 5)."""
 
-    needs = frozenset({"similarity", "annotations"})
     parameters = ("k", "ties", "share")
 
     def __init__(self, k: int = 3, ties: str = "exact", share: bool = True):
         super().__init__(k, ties)
         self.share = bool(share)
+
+
+@register("ba+lex")
+class BehaviorAnnotationsLex(_LexTimes):
+    """Eq. 6: the product of Eq. 5 and Eq. 3 (Eq. 3 uniform when q has no vector)."""
+
+    needs = frozenset({"similarity", "annotations"})
 
     def _check(self, inputs):
         super()._check(inputs)
@@ -434,17 +440,12 @@ class TextDescriptions(SurrogateEstimator):
 
 
 @register("text+lex")
-class TextDescriptionsLex(Lex):
+class TextDescriptionsLex(_LexTimes):
     """Eq. 6 with A_text for A: the product of ``text``'s and ``lex``'s weights; either
     part uniform when it falls back (then the other alone decides), and
     :meth:`falls_back` when either part did."""
 
     needs = frozenset({"similarity", "descriptions"})
-    parameters = ("k", "ties", "share")
-
-    def __init__(self, k: int = 3, ties: str = "exact", share: bool = True):
-        super().__init__(k, ties)
-        self.share = bool(share)
 
     def _check(self, inputs):
         super()._check(inputs)
