@@ -145,7 +145,10 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert "Running stage 'policies@exp2_authors'" in result.stdout
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
     authors = json.loads((repo / "reports" / "exp2_authors" / "metrics.json").read_text())
-    assert sorted(metrics) == sorted(authors) == sorted(["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random", "majority"])
+    paper = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
+    # exp2 names its own estimators: the paper's, the annotation-free priors, the authors' ablations.
+    assert sorted(metrics) == sorted([*paper, "norms", "text", "text+lex", "prior", "lex_all", "majority"])
+    assert sorted(authors) == sorted([*paper, "majority"])
     for name, cells in [*metrics.items(), *authors.items()]:
         assert sorted(cells) == ["108", "212", "316"]
         for cell in cells.values():
@@ -179,6 +182,24 @@ def test_quick_profile_through_dvc_exp_run(repo):
     committed = set(run(["git", "ls-files", "reports"], repo).stdout.split())
     assert [f for f in undeclared if f not in committed or "figures" in f] == [], undeclared
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
+    # Beyond the paper (stage beyond@exp2): fixed and adaptive test-time policies, the priors
+    # against the annotators, the ablation table and the kappa-vs-seconds figure.
+    adaptive = json.loads((repo / "reports" / "exp2" / "adaptive.json").read_text())
+    assert sorted(adaptive) == ["adaptive", "adaptive_authors", "fixed"]
+    for policy, by in adaptive.items():
+        assert sorted(by) == sorted(e for e in metrics if e != "majority") and all(sorted(cells, key=float) == ["108", "212", "316"] for cells in by.values())
+        for estimator, cells in by.items():
+            for budget, cell in cells.items():
+                assert -1 <= cell["ci_low"] <= cell["kappa"] <= cell["ci_high"] <= 1 and cell["n_predicates"] == 4
+                assert 0 <= cell["seconds_per_object"] <= float(budget)
+                if policy != "fixed":
+                    assert cell["seconds_per_object"] <= adaptive["fixed"][estimator][budget]["seconds_per_object"] + 1e-6
+                    assert {"diff", "p_holm"} <= set(cell["vs_fixed"])
+    priors = json.loads((repo / "reports" / "exp2" / "priors.json").read_text())
+    assert {"norms", "text", "lex"} <= set(priors) and priors["norms"]["n_predicates"] == 4
+    ablations = json.loads((repo / "reports" / "exp2" / "ablations.json").read_text())
+    assert {"lex · uniform_costs", "lex · no_preconditions", "prior", "lex_all"} <= set(ablations["rows"])
+    assert (repo / "reports" / "figures" / "exp2_kappa_vs_seconds.png").stat().st_size > 10_000
     again = run(["dvc", "exp", "run", *QUICK], repo)
     # Only the tracking stage runs again (always), and it logs nothing twice.
     assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == ["Running stage 'track':"]
