@@ -58,6 +58,9 @@ def test_budgets_default_to_the_paper_rule(tmp_path, monkeypatch, params, ispy32
     exp2 = protocols.load("exp2", {**params, "protocol": {"exp2": config}})
     total = float(ispy32.behaviors["seconds"].sum())
     assert exp2.budgets == pytest.approx([total, 2 * total, 3 * total])
-    # exp2 names its own estimators (protocol.exp2.estimators); ispy32 has all they read.
-    assert exp2.estimators == params["protocol"]["exp2"]["estimators"] and exp2.skipped == {}
-    assert {"norms", "text", "text+lex", "prior", "lex_all"} <= set(exp2.estimators)
+    # exp2 names its own estimators (protocol.exp2.estimators); without the embed stage's
+    # description similarity the text estimators are skipped, and said.
+    named = params["protocol"]["exp2"]["estimators"]
+    assert exp2.estimators == [e for e in named if e not in ("text", "text+lex")]
+    assert sorted(exp2.skipped) == ["text", "text+lex"] and "descriptions" in exp2.skipped["text"]
+    assert {"norms", "prior", "lex_all"} <= set(exp2.estimators)
