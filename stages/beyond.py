@@ -31,7 +31,8 @@ def main() -> Tracked:
     policies = pd.read_parquet(protocol.out / "policies.parquet", columns=["variant", "estimator", "budget", "seconds"])
     policies = policies[policies["variant"] == "base"]
     reports = protocol.reports
-    text = [f"# {name}: beyond the paper\n"]
+    # Section headings at level 3: the README quotes this file inside its own section.
+    text = [f"**{name}: beyond the paper** (written by stage beyond@{name})\n"]
     metrics = {}
 
     if not protocol.rules:
@@ -40,7 +41,7 @@ def main() -> Tracked:
     write_json(summary, reports / "adaptive.json")
     beyond.kappa_vs_seconds(summary, Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
                             f"{name}: Cohen's kappa against the seconds spent per test object")
-    text += ["## Adaptive exploration at test time\n", beyond.adaptive_markdown(summary)]
+    text += ["### Adaptive exploration at test time\n", beyond.adaptive_markdown(summary)]
     metrics["adaptive_policies"] = len(summary) - 1
 
     annotations = protocol.ds.behavior_annotations
@@ -49,14 +50,16 @@ def main() -> Tracked:
         pivot = annotations.pivot(index="predicate", columns="behavior", values="score")
         agreement = priors.agreement(values, pivot, [e for e in protocol.estimators if e != "random"], protocol.seed)
         write_json(agreement, reports / "priors.json")
-        text += ["## Priors without annotators: agreement with the behavior annotations\n", priors.markdown(agreement)]
+        # priors.markdown's own title line gives way to this section's heading.
+        table = priors.markdown(agreement).split("\n", 1)[1].lstrip("\n")
+        text += ["### Priors without annotators: agreement with the behavior annotations\n", table]
         # The priors through the protocol itself, paired with ba (what they stand in for).
         through = [e for e in ("ba", "norms", "text", "text+lex", "lex") if e in protocol.estimators]
         if "ba" in through:
             versus_ba = ablations.table(fixed[fixed["estimator"].isin(through)].assign(variant="base"), "ba", protocol.seed)
             agreement["exp2_vs_ba"] = versus_ba
             write_json(agreement, reports / "priors.json")
-            text += [f"### The priors through {name}, against ba\n", ablations.markdown(versus_ba)]
+            text += [f"#### The priors through {name}, against ba\n", ablations.markdown(versus_ba)]
     else:
         write_json({"skipped": f"{protocol.dataset_name} has no behavior annotations"}, reports / "priors.json")
 
@@ -70,7 +73,7 @@ def main() -> Tracked:
             protocol.reference, protocol.seed,
         )
         write_json(table, reports / "ablations.json")
-        text += ["## Ablations\n", ablations.markdown(table)]
+        text += ["### Ablations\n", ablations.markdown(table)]
         metrics["ablation_rows"] = len(table["rows"])
     else:
         write_json({}, reports / "ablations.json")
