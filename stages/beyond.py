@@ -49,17 +49,15 @@ def main() -> Tracked:
         values = pd.read_parquet(protocol.out / "surrogate" / "behavior_values.parquet")
         pivot = annotations.pivot(index="predicate", columns="behavior", values="score")
         agreement = priors.agreement(values, pivot, [e for e in protocol.estimators if e != "random"], protocol.seed)
-        write_json(agreement, reports / "priors.json")
-        # priors.markdown's own title line gives way to this section's heading.
-        table = priors.markdown(agreement).split("\n", 1)[1].lstrip("\n")
+        table = priors.markdown(agreement, title=None)
         text += ["### Priors without annotators: agreement with the behavior annotations\n", table]
         # The priors through the protocol itself, paired with ba (what they stand in for).
         through = [e for e in ("ba", "norms", "text", "text+lex", "lex") if e in protocol.estimators]
         if "ba" in through:
             versus_ba = ablations.table(fixed[fixed["estimator"].isin(through)].assign(variant="base"), "ba", protocol.seed)
             agreement["exp2_vs_ba"] = versus_ba
-            write_json(agreement, reports / "priors.json")
             text += [f"#### The priors through {name}, against ba\n", ablations.markdown(versus_ba)]
+        write_json(agreement, reports / "priors.json")
     else:
         write_json({"skipped": f"{protocol.dataset_name} has no behavior annotations"}, reports / "priors.json")
 

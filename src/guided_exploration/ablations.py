@@ -94,8 +94,7 @@ def table(per_predicate: pd.DataFrame, reference: str, seed: int = 0, base: str 
                 paired = pd.concat([values, other], axis=1, join="inner").dropna()
                 entry["vs_baseline"] = stats.paired(paired.iloc[:, 0].to_numpy(), paired.iloc[:, 1].to_numpy(), seed, ("ablation", label, step))
                 comparisons.append(entry["vs_baseline"])
-            cells = row["steps"]
-            cells[str(step)] = entry
+            row["steps"][str(step)] = entry
     for result, adjusted in zip(comparisons, stats.holm([c["p"] for c in comparisons])):
         result["p_holm"] = float(adjusted)
     return stats.rounded({"reference": reference, "rows": rows})
@@ -105,7 +104,7 @@ def markdown(result: dict) -> str:
     reference = result["reference"]
     steps = sorted({s for row in result["rows"].values() for s in row["steps"]}, key=int)
     lines = [
-        f"| row | " + " | ".join(f"×{s} budget" for s in steps) + " |",
+        "| row (baseline) | " + " | ".join(f"×{s} budget" for s in steps) + " |",
         "|---|" + "---|" * len(steps),
     ]
     for label, row in result["rows"].items():
@@ -122,7 +121,6 @@ def markdown(result: dict) -> str:
                 text += f"; {v['diff']:+.3f} (Holm p {v['p_holm']:.3g})"
             cells.append(text)
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    lines = [lines[0].replace("| row |", "| row (baseline) |"), *lines[1:]]
     return (
         f"Cohen's kappa [95% interval over predicates] at each budget step; after the semicolon the paired "
         f"difference from the row's baseline at the same step (Wilcoxon, Holm over the table): a variant's "

@@ -168,10 +168,9 @@ def explore(
         # The reads each context may still make, and the vote's range over them.
         more = np.minimum(np.minimum(left, graph.max_uses - uses), np.floor(remaining[:, None] / t_b[None, :])).astype(np.int64)
         more_c = np.maximum(more[:, context_behavior], 0)
-        k = reads
-        denominator = np.maximum(k + more_c, 1)
-        high = np.where(k + more_c > 0, (sums + more_c) / denominator, 0.0)
-        low = np.where(k + more_c > 0, (sums - more_c) / denominator, 0.0)
+        denominator = np.maximum(reads + more_c, 1)
+        high = np.where(reads + more_c > 0, (sums + more_c) / denominator, 0.0)
+        low = np.where(reads + more_c > 0, (sums - more_c) / denominator, 0.0)
         settled = ((weights * low).sum(axis=1) > 0) | ((weights * high).sum(axis=1) <= 0)
         for rule, now in (
             ("adaptive", settled | (move < 0)),

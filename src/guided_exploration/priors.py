@@ -166,12 +166,15 @@ def _cell(mean, low, high) -> str:
     return "-" if mean is None else f"{mean:.3f} [{low:.3f}, {high:.3f}]"
 
 
-def markdown(result: dict) -> str:
-    """The agreement as a markdown table (one row per estimator) and its comparisons with lex."""
+TITLE = "# Agreement of the surrogate behavior weights with the behavior annotators"
+
+
+def markdown(result: dict, title: str | None = TITLE) -> str:
+    """The agreement as a markdown table (one row per estimator) and its comparisons with
+    lex, under ``title`` (None: no title line, for a report that gives its own heading)."""
     names = [n for n in result if n != "skipped"]
     lines = [
-        "# Agreement of the surrogate behavior weights with the behavior annotators",
-        "",
+        *([title, ""] if title else []),
         "Per predicate: Spearman's rho between w_{p,b} and A(p,b) over the behaviors (undefined when",
         "either is constant, e.g. uniform weights), and whether the top-weighted behavior is one the",
         "annotators marked (A > 0; tied top behaviors share the credit). Each cell: the mean over",

@@ -42,9 +42,7 @@ class Setup:
     @classmethod
     def of(
         cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None, where: str = "protocol.exp2",
-        uniform_costs: bool = False, preconditions: bool = True,
     ) -> Setup:
-        """``uniform_costs``/``preconditions``: the ablations of ablations.py."""
         objects = ds.objects
         table = ds.predicates
         test = list(table.loc[table["test"], "predicate"])
@@ -62,12 +60,13 @@ class Setup:
             known=list(table.loc[table["known"], "predicate"]),
             test=test,
             context_behavior=contexts.set_index("context")["behavior"],
-            graph=ablations.variant_graph(
-                BehaviorGraph.from_tables(fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses),
-                uniform_costs, preconditions,
-            ),
+            graph=BehaviorGraph.from_tables(fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses),
             fidelity=fidelity,
         )
+
+    def variant(self, uniform_costs: bool = False, preconditions: bool = True) -> Setup:
+        """This setup with an ablation of ablations.py applied to its graph."""
+        return replace(self, graph=ablations.variant_graph(self.graph, uniform_costs, preconditions))
 
     @property
     def behaviors(self) -> list[str]:
@@ -311,10 +310,15 @@ def sample_policies(
         for i, b in enumerate(behaviors):
             frame[f"n_{b}"] = counts[:, i]
         frames.append(frame)
-    table = pd.concat(frames, ignore_index=True)
+    return categorical(pd.concat(frames, ignore_index=True))
+
+
+def categorical(policies: pd.DataFrame) -> pd.DataFrame:
+    """The policy table's text columns as categories (concatenated tables' categories
+    differ, so each is rebuilt from its strings)."""
     for column in ("variant", "estimator", "predicate", "policy"):
-        table[column] = table[column].astype("category")
-    return table
+        policies[column] = policies[column].astype(str).astype("category")
+    return policies
 
 
 # evaluate ------------------------------------------------------------------------------
@@ -504,17 +508,17 @@ class BudgetProtocol(Protocol):
         self.estimator = params["estimator"]
         c = self.config
         flags = {flag: c.get(flag, default) for flag, default in ablations.FLAGS.items()}
-        self.setup = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}", **flags)
+        unablated = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}")
+        self.setup = unablated.variant(**flags)
         # null: the paper's rule, each behavior once, twice and three times.
         self.budgets = c.get("budgets") or paper_budgets(self.setup.seconds)
         if flags["uniform_costs"] and c.get("budgets"):
-            self.budgets = ablations.rescaled(self.budgets, Setup.of(self.ds, c.get("predicates"), self.fidelity).graph, self.setup.graph)
+            self.budgets = ablations.rescaled(self.budgets, unablated.graph, self.setup.graph)
         # The ablation variants (ablations.py): {name: (setup, budgets)}, on their estimators.
         config = c.get("ablations") or {}
-        ablations.check_ablations(config, self.estimators, f"protocol.{name}")
         self.variants = {}
         for variant, overrides in (config.get("variants") or {}).items():
-            setup = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}", **(flags | overrides))
+            setup = unablated.variant(**(flags | overrides))
             self.variants[variant] = (setup, ablations.rescaled(self.budgets, self.setup.graph, setup.graph))
         self.ablation_estimators = [e for e in config.get("estimators") or [] if e in self.estimators]
         self.reference = config.get("reference", "lex")
@@ -525,6 +529,7 @@ class BudgetProtocol(Protocol):
         where = f"protocol.{self.name}"
         check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), where)
         ablations.check_flags(config, where)
+        ablations.check_ablations(config.get("ablations"), config.get("estimators") or self.params["estimator"]["names"], where)
         rules = config.get("adaptive") or []
         if not isinstance(rules, list) or set(rules) - set(adaptive.RULES):
             raise DataError("params.yaml", f"{where}.adaptive must be a list of {', '.join(adaptive.RULES)}, got {rules!r}")
@@ -553,12 +558,7 @@ class BudgetProtocol(Protocol):
         for variant, (setup, budgets) in self.variants.items():
             mine = values[values["estimator"].isin(self.ablation_estimators)]
             tables.append(sample_policies(setup, mine, budgets, c["repetitions"], c["n_walks"], self.seed, jobs, variant))
-        if len(tables) == 1:
-            return tables[0]
-        table = pd.concat(tables, ignore_index=True)
-        for column in ("variant", "estimator", "predicate", "policy"):
-            table[column] = table[column].astype(str).astype("category")
-        return table
+        return tables[0] if len(tables) == 1 else categorical(pd.concat(tables, ignore_index=True))
 
     def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
         policies = policies[policies["variant"] == BASE] if "variant" in policies else policies
