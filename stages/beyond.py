@@ -37,7 +37,7 @@ def main() -> Tracked:
 
     if not protocol.rules:
         raise DataError("params.yaml", f"beyond.{name} needs test-time policies: protocol.{name}.adaptive: [adaptive, adaptive_authors]")
-    summary = beyond.adaptive_summary(fixed, policies, pd.read_parquet(results / "adaptive.parquet"), protocol.seed)
+    summary = beyond.adaptive_summary(fixed, policies, pd.read_parquet(results / "adaptive_per_predicate.parquet"), protocol.seed)
     write_json(summary, reports / "adaptive.json")
     beyond.kappa_vs_seconds(summary, Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
                             f"{name}: Cohen's kappa against the seconds spent per test object")
@@ -65,7 +65,7 @@ def main() -> Tracked:
     if config_ablations:
         table = ablations.table(
             beyond.ablation_per_predicate(
-                fixed, pd.read_parquet(results / "variants.parquet"),
+                fixed, pd.read_parquet(results / "variants_per_predicate.parquet"),
                 [protocol.reference, *(config_ablations.get("estimator_rows") or []), *protocol.ablation_estimators],
             ),
             protocol.reference, protocol.seed,

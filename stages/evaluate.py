@@ -20,7 +20,7 @@ def main() -> Tracked:
     decided = results["decisions"]
     scores = protocol.scores(decided)
     with atomic_dir(protocol.out / "results") as out:
-        for name, table in results.items():
+        for name, table in (results | protocol.side_tables(results)).items():
             write_parquet(table, out / f"{name}.parquet")
         write_parquet(scores, out / "scores.parquet")
         write_parquet(protocol.per_predicate(scores), out / "per_predicate.parquet")

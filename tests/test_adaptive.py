@@ -219,3 +219,14 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
     spent = policies[policies["variant"] == exp2.BASE]["seconds"].to_numpy()
     assert (ours["seconds"].to_numpy() <= spent + 1e-6).mean() > 0.99
     assert ours["seconds"].mean() < 0.8 * spent.mean()
+    # The per-predicate side tables (what stage beyond reads instead of re-scoring the rows).
+    side = protocol.side_tables(results)
+    per = side["adaptive_per_predicate"]
+    assert set(per["policy"]) == set(adaptive.RULES)
+    assert len(per) == len(adaptive.RULES) * rows.groupby(["estimator", "budget", "predicate"]).ngroups
+    mine = per[per["policy"] == "adaptive"].groupby(["estimator", "budget"])["seconds"].mean()
+    pd.testing.assert_series_equal(mine, ours.groupby(["estimator", "budget"])["seconds"].mean(), check_dtype=False, rtol=1e-6)
+    assert per["kappa"].between(-1, 1).all() and (per["repetitions"] == protocol.config["repetitions"]).all()
+    # A protocol without ablation variants has an empty variants table, scored as empty.
+    assert side["variants_per_predicate"].empty == results["variants"].empty
+    assert exp2.side_per_predicate(results["variants"].iloc[:0], "variant").empty

@@ -9,30 +9,22 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import scoring, stats
+from . import stats
 from .plotting import pyplot
-from .protocols.base import TRIAL
 
 FIXED = "fixed"
-
-
-def _per_predicate(decided: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
-    """Per (keys..., predicate): Cohen's kappa averaged over the repetitions."""
-    trial = [*keys, *TRIAL]
-    scores = scoring.scores(decided, trial)
-    return scoring.per_predicate(scores, [*keys, *TRIAL[:3]], "repetition")
 
 
 def adaptive_summary(fixed: pd.DataFrame, fixed_seconds: pd.DataFrame, adaptive: pd.DataFrame, seed: int = 0) -> dict:
     """{policy: {estimator: {budget: {kappa, ci_low, ci_high, seconds_per_object,
     n_predicates, vs_fixed}}}}: ``fixed`` the protocol's per-predicate table, ``fixed_seconds``
-    its policies [estimator, budget, seconds], ``adaptive`` the adaptive decisions [policy,
-    estimator, budget, predicate, repetition, object, decision, label, seconds]. The
-    interval is the 95% bootstrap of the mean over predicates; ``vs_fixed`` pairs the
-    predicates with the fixed policy of the same estimator and budget (Holm over all)."""
-    per_predicate = pd.concat(
-        [fixed.assign(policy=FIXED), _per_predicate(adaptive, ["policy"])], ignore_index=True
-    )
+    its policies [estimator, budget, seconds], ``adaptive`` the adaptive policies'
+    per-predicate table (budget.side_per_predicate: [policy, estimator, budget, predicate,
+    kappa, ..., seconds]). The interval is the 95% bootstrap of the mean over predicates;
+    ``vs_fixed`` pairs the predicates with the fixed policy of the same estimator and
+    budget (Holm over all). Every predicate has as many trials, so the mean of its mean
+    seconds is the mean over objects."""
+    per_predicate = pd.concat([fixed.assign(policy=FIXED), adaptive], ignore_index=True)
     seconds = pd.concat([
         fixed_seconds.groupby(["estimator", "budget"], observed=True)["seconds"].mean().rename("seconds").reset_index().assign(policy=FIXED),
         adaptive.groupby(["policy", "estimator", "budget"], observed=True)["seconds"].mean().rename("seconds").reset_index(),
@@ -122,8 +114,6 @@ def kappa_vs_seconds(summary: dict, path: Path, title: str) -> None:
 
 def ablation_per_predicate(fixed: pd.DataFrame, variants: pd.DataFrame, base_rows: list[str]) -> pd.DataFrame:
     """The ablation table's input: the protocol's own per-predicate rows of ``base_rows``
-    (variant ``base``) and the variants' per-predicate rows."""
+    (variant ``base``) and the variants' per-predicate rows (budget.side_per_predicate)."""
     own = fixed[fixed["estimator"].isin(base_rows)].assign(variant="base")
-    if variants.empty:
-        return own
-    return pd.concat([own, _per_predicate(variants, ["variant"])], ignore_index=True)
+    return own if variants.empty else pd.concat([own, variants], ignore_index=True)

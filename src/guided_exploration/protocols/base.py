@@ -155,6 +155,11 @@ class Protocol:
             return ""
         return "\nNot run: " + "; ".join(f"`{n}` ({why})" for n, why in self.skipped.items()) + ".\n"
 
+    def side_tables(self, results: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+        """Per-predicate scores of :meth:`evaluate_tables`' side tables (written beside
+        them as ``<name>.parquet``), so that later stages need not re-score their rows."""
+        return {}
+
     def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
         """The evaluate stage's tables: ``decisions`` (what :meth:`evaluate` gives) and any
         side tables of the kind (written beside it as ``<name>.parquet``)."""

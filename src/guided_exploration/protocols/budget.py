@@ -419,6 +419,21 @@ def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: i
     return evaluate_all(setup, policies, spec, jobs, majority)["decisions"]
 
 
+# The side tables of evaluate_all and the column that tells their rows apart.
+SIDE_KEYS = {"variants": "variant", "adaptive": "policy"}
+
+
+def side_per_predicate(decided: pd.DataFrame, key: str) -> pd.DataFrame:
+    """A side table's :func:`per_predicate` rows per ``key`` (variant, policy) and, where
+    the rows carry ``seconds`` (adaptive), the mean seconds spent per object."""
+    group = [key, *TRIAL[:3]]
+    table = scoring.per_predicate(scoring.scores(decided, [key, *TRIAL]), group, "repetition")
+    if "seconds" in decided:
+        seconds = decided.groupby(group, observed=True, sort=False)["seconds"].mean().rename("seconds")
+        table = table.merge(seconds.reset_index(), on=group, how="left", validate="one_to_one")
+    return table
+
+
 def majority_rows(setup: Setup, budgets: list[float]) -> pd.DataFrame:
     """The ``majority`` rows: each held-out object of O_U decided by the majority label of
     the other 15 (no exploration, so the same at every budget; one repetition)."""
@@ -573,6 +588,9 @@ class BudgetProtocol(Protocol):
 
     def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
         return evaluate_all(self.setup, policies, self.spec, jobs, rules=self.rules)
+
+    def side_tables(self, results: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+        return {f"{name}_per_predicate": side_per_predicate(results[name], key) for name, key in SIDE_KEYS.items() if name in results}
 
     def scores(self, decided: pd.DataFrame) -> pd.DataFrame:
         return scores(decided)
