@@ -4,14 +4,28 @@ message and a non-zero exit, and tracking the run in MLflow once the outputs are
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import yaml
 
-from guided_exploration import tracking
-from guided_exploration.errors import DataError
+# A stage runs the library of the tree it runs in: a queued or --temp experiment runs in
+# a copy of the repository (.dvc/tmp/exps/...) whose src/ is its own snapshot, while the
+# virtualenv's editable install points at the workspace's src/, edited since. So the
+# tree's src/ goes first on the path, for this process and those it starts (workers).
+SRC = Path(__file__).resolve().parents[1] / "src"
+sys.path.insert(0, str(SRC))
+os.environ["PYTHONPATH"] = os.pathsep.join([str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])])
+
+import guided_exploration  # noqa: E402
+
+if not Path(guided_exploration.__file__).resolve().is_relative_to(SRC):
+    raise ImportError(f"guided_exploration imported from {guided_exploration.__file__}, not from {SRC}")
+
+from guided_exploration import tracking  # noqa: E402
+from guided_exploration.errors import DataError  # noqa: E402
 
 PARAMS = Path("params.yaml")
 

@@ -170,8 +170,33 @@ def git_commit(root: Path) -> str | None:
 
 
 def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return f"{type(exc).__name__}: {text[0][:300] if text else ''}"
+    """The cause of a store failure in one line: the error at the bottom of the chain
+    (MLflow wraps SQLAlchemy, which wraps sqlite3: 'attempt to write a readonly
+    database', 'database is locked', 'file is not a database'), not a wrapper's advice."""
+    chain = [exc]
+    while (inner := chain[-1].__cause__ or chain[-1].__context__) is not None and inner not in chain:
+        chain.append(inner)
+    root = next((e for e in reversed(chain) if isinstance(e, (sqlite3.Error, OSError))), chain[-1])
+    text = str(root).strip().splitlines()
+    return f"{type(root).__name__}: {text[0][:300] if text else ''}"
+
+
+# Loggers that print a failing store's traceback (MLflow's session wrapper logs every
+# SQLAlchemy error with its stack): the failure is told once, by the TrackingWarning.
+_STORE_LOGGERS = ("sqlalchemy", "alembic", "mlflow.store")
+
+
+@contextlib.contextmanager
+def _store_logs_silenced() -> Iterator[None]:
+    loggers = [logging.getLogger(name) for name in _STORE_LOGGERS]
+    levels = [named.level for named in loggers]
+    for named in loggers:
+        named.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for named, level in zip(loggers, levels):
+            named.setLevel(level)
 
 
 class StageRun:
@@ -192,7 +217,8 @@ class StageRun:
         if not self.active:
             return None
         try:
-            return getattr(self._client, method)(*args, **kwargs)
+            with _store_logs_silenced():
+                return getattr(self._client, method)(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001 - whatever the store does, the stage goes on
             _warn(f"{what} failed, the rest of this run is not tracked ({_one_line(exc)}); store {self.uri}")
             with contextlib.suppress(Exception):
@@ -288,8 +314,11 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path, fixed_name: boo
     client = MlflowClient(tracking_uri=uri)
     experiment = client.get_experiment_by_name(EXPERIMENT)
     if experiment is None:
-        with contextlib.suppress(Exception):  # another process may create it first
+        try:
             client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root))
+        except Exception:
+            if client.get_experiment_by_name(EXPERIMENT) is None:  # else another process created it first
+                raise
         experiment = client.get_experiment_by_name(EXPERIMENT)
     dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
     run_name = stage if fixed_name else dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
@@ -322,7 +351,8 @@ def stage_run(
     root_path = Path(root).resolve() if root is not None else repository_root()
     uri = tracking_uri(root)
     try:
-        run = _open(stage, dataset, uri, root_path, fixed_name)
+        with _store_logs_silenced():
+            run = _open(stage, dataset, uri, root_path, fixed_name)
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot open the store, this run is not tracked ({_one_line(exc)}); store {uri}")
         run = StageRun(uri=uri)
@@ -403,16 +433,17 @@ def log_results(name: str, dataset: str | None, metrics: Mapping, keys: tuple[st
     digest = results_digest(name, metrics)
     uri = tracking_uri(root)
     try:
-        _check_sqlite(uri)
-        from mlflow import MlflowClient
+        with _store_logs_silenced():
+            _check_sqlite(uri)
+            from mlflow import MlflowClient
 
-        _quiet_store_logs()
-        experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
-        if experiment is not None:
-            found = MlflowClient(tracking_uri=uri).search_runs(
-                [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1)
-            if found:
-                return "present"
+            _quiet_store_logs()
+            experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
+            if experiment is not None:
+                found = MlflowClient(tracking_uri=uri).search_runs(
+                    [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1)
+                if found:
+                    return "present"
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot read the store, results of {name} not tracked ({_one_line(exc)}); store {uri}")
         return "not tracked"
