@@ -146,6 +146,63 @@ def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, mo
     assert (tmp_path / "reports/exp2/figure.png").is_file()
 
 
+def read_only(path: Path) -> list[str]:
+    """The command prefix that runs a command with ``path`` read-only. Not root: a
+    chmod. Root writes through any mode, so there a read-only bind mount of ``path`` in
+    a private mount namespace, for that command only."""
+    if os.geteuid() != 0:
+        path.chmod(0o555 if path.is_dir() else 0o444)
+        return []
+    if shutil.which("unshare") is None or subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode:
+        pytest.skip("as root a read-only store needs a private mount namespace (unshare -m), not available here")
+    return ["unshare", "-m", "sh", "-c", 'mount --bind -o ro "$0" "$0" && exec "$@"', str(path)]
+
+
+@pytest.mark.parametrize("case,cause", [
+    ("read-only", "OperationalError: attempt to write a readonly database"),
+    ("read-only, experiment made", "OperationalError: attempt to write a readonly database"),
+    ("locked", "OperationalError: database is locked"),
+    ("not a database", "DatabaseError: file is not a database"),
+    ("unwritable directory", "OperationalError: unable to open database file"),
+])
+def test_a_store_failure_is_one_line_naming_its_cause(tmp_path, empty_store, case, cause):
+    """The real ingest stage on a small robot with a store it cannot use: exit 0, the
+    outputs written, and on stderr one tracking line with sqlite's own words, no traceback."""
+    from tests.test_faults import environment, make_robot, stage_folder
+
+    work = stage_folder(tmp_path / "work", make_robot(tmp_path / "robot"))
+    store, env, prefix, lock = work / tracking.STORE, environment(), [], None
+    if case.startswith("read-only"):
+        shutil.copy(empty_store, store)
+        if case.endswith("experiment made"):  # the run's insert fails, not the experiment's
+            MlflowClient(tracking_uri=tracking.tracking_uri(work)).create_experiment(tracking.EXPERIMENT)
+        prefix = read_only(store)
+    elif case == "locked":
+        shutil.copy(empty_store, store)
+        lock = sqlite3.connect(store, isolation_level=None)
+        lock.execute("BEGIN EXCLUSIVE")  # another writer holds the store
+    elif case == "not a database":
+        store.write_bytes(bytes(range(256)) * 64)
+    else:
+        (tmp_path / "store").mkdir()
+        env["MLFLOW_TRACKING_URI"] = f"sqlite:///{tmp_path / 'store' / tracking.STORE}"
+        prefix = read_only(tmp_path / "store")
+    try:
+        result = subprocess.run([*prefix, sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"], cwd=work, env=env,
+                                capture_output=True, text=True, timeout=300)
+    finally:
+        if lock is not None:
+            lock.close()
+    assert result.returncode == 0, result.stderr
+    lines = result.stderr.splitlines()
+    told = [line for line in lines if "MLflow tracking" in line]
+    assert len(told) == 1 and cause in told[0] and "not tracked" in told[0], result.stderr
+    assert [line for line in lines if not line.startswith("INFO ")] == told, result.stderr
+    assert "Traceback" not in result.stderr and "sqlalchemy" not in result.stderr.lower()
+    assert json.loads((work / "reports" / "data" / "custom.json").read_text())["n_objects"] == 10
+    assert (work / "data" / "processed" / "custom" / "objects.parquet").is_file()
+
+
 def test_a_failure_midway_warns_once_and_the_stage_goes_on(tmp_path, monkeypatch, empty_store):
     monkeypatch.chdir(store_at(tmp_path, empty_store))
     with pytest.warns(TrackingWarning) as caught, tracking.stage_run("s", {"a": 1}, root=tmp_path) as run:
@@ -194,6 +251,7 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
     repo = store_at(tmp_path / "repo", empty_store)
     (repo / "stages").mkdir(parents=True)
     shutil.copy(ROOT / "stages" / "_common.py", repo / "stages" / "_common.py")
+    shutil.copytree(ROOT / "src" / "guided_exploration", repo / "src" / "guided_exploration")  # _common runs its tree's
     (repo / "stages" / "fake.py").write_text(
         "import json\nfrom pathlib import Path\nfrom _common import params, run\n"
         "from guided_exploration.tracking import Nested, Tracked\n\n"
