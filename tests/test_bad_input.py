@@ -234,7 +234,7 @@ def test_bad_protocol_config(tmp_path, params):
 def test_state_graph_naming_an_unknown_behavior(tmp_path):
     root = make_custom(tmp_path / "mine")
     _edit(root / "behaviors.yaml", "  lift:", "  shake: {seconds: 2.0}\n  lift:")
-    with pytest.raises(DataError, match=r"behaviors\.yaml: behavior 'shake' has no observations in the dataset"):
+    with pytest.raises(DataError, match=r"behaviors\.yaml, row 4: behavior 'shake' has no observations in the dataset"):
         read_custom(root)
 
 

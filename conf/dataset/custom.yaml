@@ -13,6 +13,9 @@ dataset:
     path: data/custom  # the folder holding your layout
     # Seed of the random half split when objects.csv has no split column.
     split_seed: 0
+    # The largest file read, in MiB: a larger one stops ingest with an error naming it
+    # (files are streamed, so memory grows with the features, not the file's text).
+    max_file_mib: 2048
     max_uses: 5
     exclude_contexts: []
     min_examples: 2

@@ -14,6 +14,9 @@ dataset:
     path: data/raw_recordings  # the folder holding your layout
     # Seed of the random half split when objects.csv has no split column.
     split_seed: 0
+    # The largest file read, in MiB: a larger one stops ingest with an error naming it
+    # (files are streamed, so memory grows with the features, not the file's text).
+    max_file_mib: 2048
     # null: as many uses of a behavior as the fewest trials of any context.
     max_uses: null
     exclude_contexts: []

@@ -87,6 +87,18 @@ class BehaviorGraph:
             int(max_uses),
         )
 
+    def unreachable(self) -> list[str]:
+        """The behaviors no walk can take: available in no state reachable from the
+        initial state (budgets and the use cap aside)."""
+        reached, frontier = set(), [self.states.index(self.initial_state)]
+        while frontier:
+            state = frontier.pop()
+            if state not in reached:
+                reached.add(state)
+                frontier += [int(s) for s in self._next[state] if s >= 0]
+        available = self._available[sorted(reached)].any(axis=0)
+        return [b for b, ok in zip(self.behaviors, available) if not ok]
+
     def value_array(self, values) -> np.ndarray:
         """``values`` as a float array in the order of :attr:`behaviors`: a Series (or a
         DataFrame, one row per policy) or a mapping is aligned by behavior name, an

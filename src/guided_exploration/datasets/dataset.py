@@ -76,12 +76,26 @@ class Dataset:
         """A Dataset with the protocol settings every layout takes from its config: the use
         cap, the excluded contexts and the thresholds for known/test predicates and
         for keeping behavior annotators."""
+        def integer(key: str, default: int) -> int:
+            value = config.get(key)
+            if value is None:
+                return default
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise DataError("params.yaml", f"dataset.{name}.{key} must be an integer >= 1, got {value!r}")
+            return int(value)
+
+        kappa = config.get("min_annotator_kappa", 0.4)
+        if isinstance(kappa, bool) or not isinstance(kappa, (int, float)) or not -1 <= kappa <= 1:
+            raise DataError("params.yaml", f"dataset.{name}.min_annotator_kappa must be a number in [-1, 1], got {kappa!r}")
+        excluded = config.get("exclude_contexts") or []
+        if not isinstance(excluded, list) or not all(isinstance(c, str) for c in excluded):
+            raise DataError("params.yaml", f"dataset.{name}.exclude_contexts must be a list of context names, got {excluded!r}")
         return cls(
             name=name,
-            max_uses=int(config.get("max_uses") or default_max_uses),
-            excluded_contexts=list(config.get("exclude_contexts") or []),
-            min_examples=int(config.get("min_examples", 2)),
-            min_annotator_kappa=float(config.get("min_annotator_kappa", 0.4)),
+            max_uses=integer("max_uses", default_max_uses),
+            excluded_contexts=list(excluded),
+            min_examples=integer("min_examples", 2),
+            min_annotator_kappa=float(kappa),
             **tables,
         )
 

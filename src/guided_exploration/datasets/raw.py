@@ -19,6 +19,7 @@ from .. import extractors
 from ..errors import DataError
 from ..progress import progress
 from .custom import read_behavior_marks, read_behaviors, read_labels, read_objects
+from .features import max_file_mib
 from .dataset import Dataset, Observations, behaviors_from_config, context_name, majority_labels
 
 log = logging.getLogger(__name__)
@@ -168,7 +169,8 @@ def extract(recordings: Recordings, params: dict[str, dict]) -> tuple[dict[str, 
 
 def read(root: Path, config: dict, name: str = "raw") -> Dataset:
     params = extractor_params(config, name)
-    objects = read_objects(root / "objects.csv", int(config.get("split_seed", 0)))
+    limit = max_file_mib(config, name)
+    objects = read_objects(root / "objects.csv", int(config.get("split_seed", 0)), limit)
     names = list(objects["name"])
     index = dict(zip(names, objects["object"]))
     recordings, skipped, behavior_folders = scan(root, names, list(params))
@@ -186,15 +188,14 @@ def read(root: Path, config: dict, name: str = "raw") -> Dataset:
     unobserved = sorted(behavior_folders - set(behavior_names))
     if unobserved:
         log.info("%s: behaviors left out, no selected modality recorded them: %s", root, ", ".join(unobserved))
-    spec = read_behaviors(root / "behaviors.yaml", sorted(behavior_folders))
-    spec["behaviors"] = {b: v for b, v in spec["behaviors"].items() if b in behavior_names}
+    spec = read_behaviors(root / "behaviors.yaml", sorted(behavior_folders), keep=behavior_names, max_mib=limit)
     behaviors, transitions, initial = behaviors_from_config(spec)
-    votes = read_labels(root / "labels.csv", index)
+    votes = read_labels(root / "labels.csv", index, limit)
     labels = majority_labels(votes)
     marks_path = root / "behavior_annotations.csv"
     marks = None
     if marks_path.is_file():
-        marks = read_behavior_marks(marks_path, set(labels["predicate"]), sorted(behavior_folders))
+        marks = read_behavior_marks(marks_path, set(labels["predicate"]), sorted(behavior_folders), limit)
         marks = marks[marks["behavior"].isin(behavior_names)].reset_index(drop=True)
     types = {word: kind for kind, words in (config.get("predicate_types") or {}).items() for word in words}
     return Dataset.configured(
