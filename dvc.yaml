@@ -155,6 +155,7 @@ stages:
         - stages/_common.py
         - src/guided_exploration
         - data/processed/protocols/${key}/results
+        - reports/${key}/contexts.json  # a side analysis skipped is said in summary.md
       params:
         - estimator
         - protocol.${key}

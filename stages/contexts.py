@@ -23,8 +23,11 @@ def main() -> Tracked:
             write_parquet(table, out / f"{name}.parquet")
     shared = protocol.figure1(protocol.known_weights(tables))
     write_json({"dataset": protocol.dataset_name, "structure": shared}, protocol.reports / "contexts.json")
-    print(f"{protocol.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
-          f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
+    if "skipped" in shared:
+        print(f"{protocol.name}: Mantel test of embedding vs sensorimotor distances skipped: {shared['skipped']}")
+    else:
+        print(f"{protocol.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
+              f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
     figure = protocol.sensorimotor_figure
     return Tracked(f"contexts@{protocol.name}", protocol.dataset_name, {"structure": shared}, [protocol.reports / "contexts.json", figure])
 

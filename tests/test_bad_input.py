@@ -256,3 +256,167 @@ def test_configuration_names_what_is_missing_and_the_command(tmp_path):
         check({**custom, "protocol": "quick"}, root=tmp_path)
     # The paper's datasets read data/raw, which their fetch stages make.
     assert "exp2" in check(yaml.safe_load((ROOT / "params.yaml").read_text()), root=tmp_path)["protocols"]
+
+
+# behaviors.yaml: every field checked at ingest, each error with its line ------------------
+# The valid file (make_custom): row 1 initial_state, row 2 behaviors, row 3 look, row 4 lift.
+BEHAVIOR_CASES = {
+    "nan seconds": ("seconds: 0.8", "seconds: .nan", r"row 3: behavior 'look': seconds must be a finite number > 0, got nan"),
+    "infinite seconds": ("seconds: 11.1", "seconds: .inf", r"row 4: behavior 'lift': seconds must be a finite number > 0, got inf"),
+    "boolean seconds": ("seconds: 0.8", "seconds: true", r"row 3: behavior 'look': seconds must be a finite number > 0, got True"),
+    "text seconds": ("seconds: 0.8", "seconds: '0.8'", r"row 3: behavior 'look': seconds must be a finite number > 0, got '0.8'"),
+    "negative seconds": ("seconds: 0.8", "seconds: -0.8", r"row 3: behavior 'look': seconds must be a finite number > 0, got -0.8"),
+    "zero seconds": ("seconds: 11.1", "seconds: 0", r"row 4: behavior 'lift': seconds must be a finite number > 0, got 0"),
+    "no seconds": ("seconds: 0.8, ", "", r"row 3: behavior 'look': seconds must be a finite number > 0, got None"),
+    "unknown initial state": ("initial_state: table", "initial_state: shelf", r"row 1: initial_state 'shelf' is not a state of any behavior \(states: table\)"),
+    "unreachable behavior": ("seconds: 11.1, from: table", "seconds: 11.1, from: grasped",
+                             r"row 4: behavior 'lift' can never run: no state it starts from is reachable from the initial state 'table'"),
+    "unknown behavior key": ("from: table, to: table}\n  lift", "from: table, to: table, speed: 2}\n  lift",
+                             r"row 3: behavior 'look': unknown key 'speed' \(the keys are seconds, from, to, paper_name\)"),
+    "unknown top-level key": ("initial_state: table\n", "initial_state: table\nmax_speed: 3\n", r"row 2: unknown key 'max_speed'"),
+    "behavior given twice": ("  lift:", "  look: {seconds: 2.0}\n  lift:", r"row 4: behaviors\.look given twice \(first at row 3\)"),
+    "state that is a number": ("from: table, to: table}\n  lift", "from: 1, to: table}\n  lift",
+                               r"row 3: behavior 'look': from must be a state or a list of states, got 1"),
+    "behaviors as a list": ("behaviors:\n  look: {seconds: 0.8, from: table, to: table}\n  lift: {seconds: 11.1, from: table, to: table}\n",
+                            "behaviors: [look, lift]\n", r"behaviors\.yaml, row 2: expected a mapping with a 'behaviors' mapping"),
+    "not YAML": ("to: table}\n  lift", "to: table\n  lift", r"row 4: not valid YAML: while parsing a flow mapping"),
+    "a Python tag": ("seconds: 0.8", "seconds: !!python/object/apply:os.system [echo]", r"row 3: not valid YAML: .*could not determine a constructor"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BEHAVIOR_CASES))
+def test_bad_behaviors_yaml(tmp_path, case):
+    old, new, pattern = BEHAVIOR_CASES[case]
+    root = make_custom(tmp_path / "mine")
+    _edit(root / "behaviors.yaml", old, new)
+    with pytest.raises(DataError, match=pattern) as info:
+        read_custom(root)
+    assert info.value.file == str(root / "behaviors.yaml")
+
+
+def test_behaviors_yaml_state_graph_with_lists_and_any_state(tmp_path):
+    """States as lists, a behavior without ``from`` (any state), one reached only through
+    another: every behavior reachable, so it is accepted as the graph it describes."""
+    root = make_custom(tmp_path / "mine")
+    (root / "behaviors.yaml").write_text(
+        "initial_state: table\nbehaviors:\n  look: {seconds: 0.8}\n  lift: {seconds: 11.1, from: [held, table], to: held}\n"
+    )
+    ds = read_custom(root)
+    edges = sorted(ds.transitions.itertuples(index=False, name=None))
+    assert edges == [("lift", "held", "held"), ("lift", "table", "held"), ("look", "held", "held"), ("look", "table", "table")]
+
+
+# CSV headers: a column named twice, unnamed or unknown ------------------------------------
+HEADER_CASES = {
+    "label named twice": ("labels.csv", "predicate,object,label\n", "predicate,object,label,label\n",
+                          r"labels\.csv, row 1: column 'label' named twice in the header \(columns 3 and 4\)"),
+    "object named twice": ("objects.csv", "object,split\n", "object,object,split\n", r"objects\.csv, row 1: column 'object' named twice"),
+    "feature named twice": ("contexts/lift__haptics.csv", "object,trial,f0,f1\n", "object,trial,f0,f0\n",
+                            r"lift__haptics\.csv, row 1: column 'f0' named twice in the header \(columns 3 and 4\)"),
+    "unknown column in objects": ("objects.csv", "object,split\n", "object,split,colour\n",
+                                  r"objects\.csv, row 1: unknown column 'colour' \(the columns are object, split\)"),
+    "unknown column in labels": ("labels.csv", "predicate,object,label\n", "predicate,object,label,who\n", r"labels\.csv, row 1: unknown column 'who'"),
+    "unknown column in annotations": ("behavior_annotations.csv", "annotator,predicate,behavior\n", "annotator,predicate,behavior,when\n",
+                                      r"behavior_annotations\.csv, row 1: unknown column 'when'"),
+    "unnamed column": ("contexts/look__color.csv", "object,trial,f0,f1,f2\n", "object,trial,f0,,f2\n",
+                       r"look__color\.csv, row 1: column 4 of the header has no name"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HEADER_CASES))
+def test_bad_csv_header(tmp_path, case):
+    file, old, new, pattern = HEADER_CASES[case]
+    root = make_custom(tmp_path / "mine")
+    _edit(root / file, old, new)
+    # Every body row gets one more cell, so only the header is wrong.
+    path = root / file
+    head, *body = path.read_text().splitlines()
+    if head.count(",") > old.count(","):
+        path.write_text("\n".join([head, *(f"{line},0" for line in body)]) + "\n")
+    with pytest.raises(DataError, match=pattern):
+        read_custom(root)
+
+
+# Files read in bounded memory: size, cell length and encoding are named errors -------------
+def test_file_over_the_size_limit(tmp_path):
+    root = make_custom(tmp_path / "mine")
+    config = {"format": "custom", "path": str(root), "max_file_mib": 100 / 2**20}  # 100 bytes
+    size = (root / "contexts" / "lift__haptics.csv").stat().st_size
+    with pytest.raises(DataError, match=rf"lift__haptics\.csv: file is {size:,} bytes, over the limit of 9.5\d*e-05 MiB"):
+        datasets.read("custom", config)
+    with pytest.raises(DataError, match=r"params\.yaml: dataset\.custom\.max_file_mib must be a number of MiB > 0, got 'big'"):
+        datasets.read("custom", {**config, "max_file_mib": "big"})
+
+
+def test_cell_over_the_csv_field_limit(tmp_path):
+    root = make_custom(tmp_path / "mine")
+    _edit(root / "contexts" / "look__color.csv", "box,1,1.0,", "box,1," + "1" * 200_000 + ",")
+    with pytest.raises(DataError, match=r"look__color\.csv, row 6: a cell is longer than 131072 characters"):
+        read_custom(root)
+
+
+@pytest.mark.parametrize(
+    "encode, pattern",
+    [
+        (lambda text: text.replace("mug", "mügg").encode("latin-1"), r"objects\.csv, row 2: not UTF-8 text \(byte 0xfc at position 2\)"),
+        (lambda text: text.encode("utf-16"), r"objects\.csv, row 1: text is UTF-16: save the file as UTF-8"),
+    ],
+    ids=["latin-1", "utf-16"],
+)
+def test_file_not_utf8(tmp_path, encode, pattern):
+    root = make_custom(tmp_path / "mine")
+    (root / "objects.csv").write_bytes(encode((root / "objects.csv").read_text()))
+    with pytest.raises(DataError, match=pattern):
+        read_custom(root)
+
+
+def test_utf8_byte_order_mark_is_read(tmp_path):
+    root = make_custom(tmp_path / "mine")
+    for name in ("objects.csv", "contexts/look__color.csv"):
+        (root / name).write_bytes(b"\xef\xbb\xbf" + (root / name).read_bytes())
+    assert sorted(read_custom(root).objects["name"]) == sorted(OBJECTS)
+
+
+def test_context_file_streamed_in_chunks(tmp_path):
+    """A file longer than one parsing chunk: the matrix is the rows in order, and a bad
+    value far down names its row."""
+    from guided_exploration.datasets import features
+
+    root = make_custom(tmp_path / "mine")
+    n = features.CHUNK_CELLS // 3 + 7  # rows of 3 features: two chunks
+    lines = ["object,trial,a,b,c"] + [f"{o},{t},{t},{-t},{i}" for i, o in enumerate(OBJECTS) for t in range(1, n + 1)]
+    (root / "contexts" / "look__color.csv").write_text("\n".join(lines) + "\n")
+    obs = read_custom(root).observations["look__color"]
+    assert obs.features.shape == (4 * n, 3) and obs.trials.max() == n
+    assert obs.features[n + 4].tolist() == [5.0, -5.0, 1.0] and obs.objects[n + 4] == 1
+    lines[3 * n] = lines[3 * n].rsplit(",", 1)[0] + ",1e999"
+    (root / "contexts" / "look__color.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(DataError, match=rf"look__color\.csv, row {3 * n + 1}: column 5: '1e999' is not a finite number"):
+        read_custom(root)
+
+
+def test_dataset_config_values_are_checked(tmp_path):
+    root = make_custom(tmp_path / "mine")
+    for key, value, message in [("max_uses", 0, "an integer >= 1, got 0"), ("max_uses", True, "an integer >= 1, got True"),
+                                ("min_examples", 2.5, "an integer >= 1, got 2.5"), ("min_annotator_kappa", 3, "a number in \\[-1, 1\\], got 3")]:
+        with pytest.raises(DataError, match=rf"params\.yaml: dataset\.custom\.{key} must be {message}"):
+            datasets.read("custom", {"format": "custom", "path": str(root), key: value})
+
+
+@pytest.mark.parametrize(
+    "file, old, new, message",
+    [
+        ("behaviors.yaml", "seconds: 0.8", "seconds: .nan", "behaviors.yaml, row 3: behavior 'look': seconds must be a finite number > 0, got nan"),
+        ("labels.csv", "predicate,object,label\n", "predicate,object,label,label\n", "labels.csv, row 1: column 'label' named twice"),
+    ],
+)
+def test_ingest_stage_stops_at_the_door(tmp_path, file, old, new, message):
+    """Through the real stage script: exit 2, one line naming the file, nothing written."""
+    root = make_custom(tmp_path / "mine")
+    _edit(root / file, old, new)
+    result = _stage(tmp_path, "ingest.py", {"dataset": {"custom": {"format": "custom", "path": str(root)}}}, "custom")
+    assert result.returncode == 2, result.stderr
+    assert f"error: {root / file}" in result.stderr and message in result.stderr
+    assert "Traceback" not in result.stderr
+    work = tmp_path / "work"
+    assert sorted(p.name for p in work.rglob("*")) == ["params.yaml"]  # no Parquet, no report, no .tmp

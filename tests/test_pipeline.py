@@ -80,7 +80,7 @@ ROBOT = {
 ROBOT_WORDS = {"red": 0, "blue": 0, "hard": 1, "soft": 1, "loud": 2, "quiet": 2}
 
 
-def make_robot(root: Path) -> Path:
+def make_robot(root: Path, words: dict[str, int] = ROBOT_WORDS) -> Path:
     import numpy as np
 
     rng = np.random.default_rng(7)
@@ -96,7 +96,7 @@ def make_robot(root: Path) -> Path:
             for t in range(1, 4):
                 lines.append(f"{n},{t}," + ",".join(f"{signal * w + rng.normal(0, 0.3):.4f}" for w in (1.0, 0.5, -0.5)))
         (root / "contexts" / f"{context}.csv").write_text("\n".join(lines) + "\n")
-    labels = ["predicate,object,label"] + [f"{w},{n},{int(ROBOT[n][p] == w)}" for w, p in ROBOT_WORDS.items() for n in names]
+    labels = ["predicate,object,label"] + [f"{w},{n},{int(ROBOT[n][p] == w)}" for w, p in words.items() for n in names]
     (root / "labels.csv").write_text("\n".join(labels) + "\n")
     (root / "behaviors.yaml").write_text(
         "initial_state: table\nbehaviors:\n  look: {seconds: 1.5, from: table, to: table}\n"
@@ -126,6 +126,28 @@ def test_own_data_through_the_whole_method(repo, tmp_path):
     plan = run([str(Path(sys.executable).with_name("guided-exploration")), "plan", "soft", "--dataset", "custom", "--json"], repo)
     answer = json.loads(plan.stdout)
     assert answer["dataset"] == "custom" and answer["budget"] == 8.0 and set(answer["sequence"]) <= {"look", "squeeze", "tap"}
+
+
+def test_small_dataset_skips_the_mantel_test(tmp_path, monkeypatch):
+    """3 predicates: too few for Figure 1b's Mantel test, which is skipped and said (in
+    contexts.json, the stage's log and the protocol's summary), never fatal."""
+    from guided_exploration import protocols
+
+    root = make_robot(tmp_path / "robot", {"red": 0, "hard": 1, "loud": 2})
+    work = tmp_path / "work"
+    work.mkdir()
+    compose(ROOT, ["dataset=custom", f"dataset.custom.path={root}", "profile=quick"], output=work / "params.yaml")
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "stages"), "GUIDED_EXPLORATION_TRACKING": "0"}
+    for stage in ("ingest", "embed", "contexts"):
+        result = subprocess.run([sys.executable, str(ROOT / "stages" / f"{stage}.py"), "custom"], cwd=work, env=env, capture_output=True, text=True)
+        assert result.returncode == 0 and "Traceback" not in result.stderr, result.stderr
+    reason = "a Mantel test needs at least 4 known predicates with a word vector, this dataset has 3"
+    assert f"custom: Mantel test of embedding vs sensorimotor distances skipped: {reason}" in result.stdout
+    assert json.loads((work / "reports" / "custom" / "contexts.json").read_text())["structure"] == {"skipped": reason, "n_predicates": 3}
+    assert (work / "reports" / "custom" / "sensorimotor_mds.png").stat().st_size > 10_000  # the MDS of 3 points is drawn
+    monkeypatch.chdir(work)
+    protocol = protocols.load("custom", yaml.safe_load((work / "params.yaml").read_text()))
+    assert f"Skipped: the Mantel test of Figure 1b against the embedding ({reason})." in protocol.skipped_markdown()
 
 
 # The quick profile, with the classifier study on a few known predicates.

@@ -9,14 +9,20 @@ from scipy.spatial.distance import squareform
 from scipy.stats import spearmanr
 
 
+# Fewer labels leave at most 3 distances: too few to rank, and 3! = 6 permutations.
+MIN_LABELS = 4
+
+
 def mantel(a: pd.DataFrame, b: pd.DataFrame, permutations: int = 999, seed: int = 0) -> dict:
     """Spearman's rho between the upper triangles of distance frames ``a`` and ``b`` over
-    their common labels, and the one-sided permutation p-value (labels of ``b`` shuffled)."""
+    their common labels, and the one-sided permutation p-value (labels of ``b`` shuffled).
+    With fewer than :data:`MIN_LABELS` labels the test is not run: ``skipped`` says why."""
     common = [p for p in a.index if p in b.index]
     # A predicate with no word vector has no distances: it is left out of both.
     labels = [p for p in common if a.loc[p, common].drop(p).notna().any()]
-    if len(labels) < 4:
-        raise ValueError(f"a Mantel test needs at least 4 common predicates, got {len(labels)}")
+    if len(labels) < MIN_LABELS:
+        return {"skipped": f"a Mantel test needs at least {MIN_LABELS} known predicates with a word vector, "
+                f"this dataset has {len(labels)}", "n_predicates": len(labels)}
     da = a.loc[labels, labels].to_numpy(float)
     db = b.loc[labels, labels].to_numpy(float)
     x = squareform((da + da.T) / 2, checks=False)

@@ -23,7 +23,7 @@ import yaml
 from ..errors import DataError
 from ..policies import BehaviorGraph
 from .dataset import behaviors_from_config
-from .features import MAX_FILE_MIB
+from .features import MAX_FILE_MIB, check_file
 
 KEYS = ("initial_state", "behaviors")
 BEHAVIOR_KEYS = ("seconds", "from", "to", "paper_name")
@@ -51,9 +51,7 @@ def _name(where: tuple) -> str:
 
 
 def _load(path: Path, max_mib: float) -> tuple[object, dict[tuple, int]]:
-    size = path.stat().st_size
-    if size > max_mib * 2**20:
-        raise DataError(path, f"file is {size / 2**20:.0f} MiB, over the limit of {max_mib:g} MiB (max_file_mib)")
+    check_file(path, max_mib)
     loader = yaml.SafeLoader(path.read_bytes())
     try:
         node = loader.get_single_node()
@@ -92,8 +90,6 @@ def read_behaviors(path: Path, behaviors: list[str], keep: list[str] | None = No
     keep = behaviors if keep is None else keep
     if not path.exists():
         return {"behaviors": {b: {"seconds": 1.0} for b in keep}}
-    if not path.is_file():
-        raise DataError(path, "not a file")
     spec, lines = _load(path, max_mib)
 
     def fail(problem: str, *where) -> DataError:
@@ -102,7 +98,7 @@ def read_behaviors(path: Path, behaviors: list[str], keep: list[str] | None = No
         return DataError(path, problem, lines.get(tuple(map(str, where))))
 
     if not isinstance(spec, dict) or not isinstance(spec.get("behaviors"), dict):
-        raise fail("expected a mapping with a 'behaviors' mapping (and optionally 'initial_state')")
+        raise fail("expected a mapping with a 'behaviors' mapping (and optionally 'initial_state')", "behaviors")
     for key in spec:
         if key not in KEYS:
             raise fail(f"unknown key {key!r} (the keys are {', '.join(KEYS)})", key)

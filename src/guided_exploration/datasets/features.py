@@ -1,7 +1,7 @@
 """Parsing and validating pre-extracted feature files (one row per observation).
 
 Files are streamed, never read whole: memory holds one row of text, one chunk of
-:data:`CHUNK` rows being parsed and the float matrix being built. A file over its size
+about :data:`CHUNK_CELLS` cells being parsed and the float matrix being built. A file over its size
 limit, a row over :data:`ROW_BYTES`, a cell over the csv module's field limit, text that
 is not UTF-8 or a row the csv module cannot parse is an error naming the file and row."""
 
@@ -18,7 +18,7 @@ from ..errors import DataError
 
 MAX_FILE_MIB = 2048  # the default of dataset.<name>.max_file_mib
 ROW_BYTES = 16 * 2**20
-CHUNK = 4096  # rows parsed into floats at a time
+CHUNK_CELLS = 2**16  # cells parsed into floats at a time (a few MB of text objects)
 MAX_TRIALS = 32767  # trials are stored as int16
 
 
@@ -38,13 +38,18 @@ def _lines(path: Path, handle: BinaryIO) -> Iterator[str]:
             raise DataError(path, f"not UTF-8 text (byte {line[exc.start]:#04x} at position {exc.start + 1}): save the file as UTF-8", number) from None
 
 
-def rows(path: Path, delimiter: str = ",", max_mib: float = MAX_FILE_MIB) -> Iterator[tuple[int, list[str]]]:
-    """Stream the non-blank rows of a CSV file with the 1-based line each starts on."""
+def check_file(path: Path, max_mib: float = MAX_FILE_MIB) -> None:
+    """``path`` is a file of at most ``max_mib`` MiB."""
     if not path.is_file():
         raise DataError(path, "not a file" if path.exists() else "file is missing")
     size = path.stat().st_size
     if size > max_mib * 2**20:
-        raise DataError(path, f"file is {size / 2**20:.0f} MiB, over the limit of {max_mib:g} MiB (max_file_mib)")
+        raise DataError(path, f"file is {size:,} bytes, over the limit of {max_mib:g} MiB (dataset.<name>.max_file_mib)")
+
+
+def rows(path: Path, delimiter: str = ",", max_mib: float = MAX_FILE_MIB) -> Iterator[tuple[int, list[str]]]:
+    """Stream the non-blank rows of a CSV file with the 1-based line each starts on."""
+    check_file(path, max_mib)
     with path.open("rb") as handle:
         reader = csv.reader(_lines(path, handle), delimiter=delimiter)
         while True:
@@ -106,8 +111,8 @@ def _parse(path: Path, chunk: list[tuple[int, list[str]]], id_columns: int) -> n
 def feature_matrix(
     path: Path, rows: Iterable[tuple[int, list[str]]], id_columns: int, dimension: int | None = None
 ) -> np.ndarray:
-    """Stack the feature part of ``rows`` (any iterable, consumed :data:`CHUNK` rows at a
-    time); every row must have the same number of columns."""
+    """Stack the feature part of ``rows`` (any iterable, parsed a chunk of about
+    :data:`CHUNK_CELLS` cells at a time); every row must have the same number of columns."""
     expected = (dimension + id_columns) if dimension is not None else None
     blocks, chunk = [], []
     for number, cells in rows:
@@ -118,7 +123,7 @@ def feature_matrix(
         if len(cells) != expected:
             raise DataError(path, f"expected {expected} columns, got {len(cells)}", number)
         chunk.append((number, cells))
-        if len(chunk) == CHUNK:
+        if len(chunk) * expected >= CHUNK_CELLS:
             blocks.append(_parse(path, chunk, id_columns))
             chunk = []
     if chunk:

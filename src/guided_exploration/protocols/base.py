@@ -8,6 +8,7 @@ per object for ``budget``, the number of distinct behaviors for ``count``),
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import ClassVar
 
@@ -151,9 +152,16 @@ class Protocol:
         return run, skipped
 
     def skipped_markdown(self) -> str:
-        if not self.skipped:
-            return ""
-        return "\nNot run: " + "; ".join(f"`{n}` ({why})" for n, why in self.skipped.items()) + ".\n"
+        """The estimators not run and the side analyses skipped (the contexts stage's
+        Mantel test on too few predicates), with why."""
+        lines = []
+        if self.skipped:
+            lines.append("Not run: " + "; ".join(f"`{n}` ({why})" for n, why in self.skipped.items()) + ".")
+        path = self.reports / "contexts.json"
+        structure = json.loads(path.read_text()).get("structure", {}) if path.is_file() else {}
+        if "skipped" in structure:
+            lines.append(f"Skipped: the Mantel test of Figure 1b against the embedding ({structure['skipped']}).")
+        return "".join(f"\n{line}\n" for line in lines)
 
     def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
         """The evaluate stage's tables: ``decisions`` (what :meth:`evaluate` gives) and any
