@@ -52,8 +52,9 @@ def _name(where: tuple) -> str:
 
 def _load(path: Path, max_mib: float) -> tuple[object, dict[tuple, int]]:
     check_file(path, max_mib)
-    loader = yaml.SafeLoader(path.read_bytes())
+    loader = None
     try:
+        loader = yaml.SafeLoader(path.read_bytes())  # decoding starts here
         node = loader.get_single_node()
         lines = _lines(path, node) if node is not None else {}
         return (loader.construct_document(node) if node is not None else None), lines
@@ -66,7 +67,8 @@ def _load(path: Path, max_mib: float) -> tuple[object, dict[tuple, int]]:
     except RecursionError:
         raise DataError(path, "not valid YAML: nested too deeply") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _positive(seconds) -> bool:

@@ -61,6 +61,8 @@ def rows(path: Path, delimiter: str = ",", max_mib: float = MAX_FILE_MIB) -> Ite
             except csv.Error as exc:
                 if "field limit" in str(exc):
                     raise DataError(path, f"a cell is longer than {csv.field_size_limit()} characters", start) from None
+                if "new-line character" in str(exc):
+                    raise DataError(path, "a carriage return inside a cell: lines must end in \\n or \\r\\n", start) from None
                 raise DataError(path, f"not a CSV row: {exc}", start) from None
             if any(cell.strip() for cell in cells):
                 yield start, cells
