@@ -61,10 +61,11 @@ def _bytes(text: str) -> bytes:
 def corrupt_csv(draw, data: bytes) -> bytes:
     """One change to a CSV file's cells, header or rows."""
     lines = [line.split(",") for line in _text(data).splitlines()] or [[""]]
-    row = draw(st.integers(0, len(lines) - 1))
-    column = draw(st.integers(0, max(len(lines[row]) - 1, 0)))
     kind = draw(st.sampled_from(["cell", "header_twice", "header_drop", "header_rename", "header_extra", "column_extra",
                                  "row_drop", "row_twice", "row_truncate", "row_extend", "row_blank", "rows_swap"]))
+    row = 0 if kind.startswith("header") else draw(st.integers(0, len(lines) - 1))
+    lines[row] = lines[row] or [""]
+    column = draw(st.integers(0, len(lines[row]) - 1))
     if kind == "cell":
         lines[row][column] = draw(CELLS)
     elif kind == "header_twice":

@@ -143,8 +143,10 @@ def read_behaviors(path: Path, behaviors: list[str], keep: list[str] | None = No
     spec = {**spec, "behaviors": {b: described[b] for b in keep}}
     if spec["behaviors"]:
         table, transitions, start = behaviors_from_config(spec)
-        graph = BehaviorGraph.from_tables(table, transitions, start, 1)
-        never = graph.unreachable()
+        if start in set(transitions["from_state"]) | set(transitions["to_state"]):
+            never = BehaviorGraph.from_tables(table, transitions, start, 1).unreachable()
+        else:  # only behaviors left out (raw: no selected modality) touch the initial state
+            never = list(table["behavior"])
         if never:
             raise fail(
                 f"behavior {never[0]!r} can never run: no state it starts from is reachable from the initial state {start!r}",

@@ -24,11 +24,9 @@ from .behaviors import read_behaviors
 from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
 from .features import MAX_FILE_MIB, MAX_TRIALS, check_trials, feature_matrix, max_file_mib, rows
 
-__all__ = ["read", "read_behavior_marks", "read_behaviors", "read_labels", "read_modality_norms", "read_objects"]
-
 
 def _table(
-    path: Path, required: list[str], optional: list[str] | None = (), max_mib: float = MAX_FILE_MIB
+    path: Path, required: list[str], optional: list[str] | None, max_mib: float
 ) -> tuple[list[str], int, Iterator[tuple[int, list[str]]]]:
     """The header of a CSV file, its row and the body rows, streamed, each of the header's length.
     Every column must be named once; ``optional`` None allows columns beyond
@@ -39,11 +37,13 @@ def _table(
     except StopIteration:
         raise DataError(path, "file is empty") from None
     header = [c.strip() for c in cells]
-    for position, column in enumerate(header):
+    first: dict[str, int] = {}
+    for position, column in enumerate(header, start=1):
         if not column:
-            raise DataError(path, f"column {position + 1} of the header has no name", number)
-        if column in header[:position]:
-            raise DataError(path, f"column {column!r} named twice in the header (columns {header.index(column) + 1} and {position + 1})", number)
+            raise DataError(path, f"column {position} of the header has no name", number)
+        if column in first:
+            raise DataError(path, f"column {column!r} named twice in the header (columns {first[column]} and {position})", number)
+        first[column] = position
     missing = [c for c in required if c not in header]
     if missing:
         raise DataError(path, f"header lacks column {missing[0]!r} (has {header})", number)

@@ -18,7 +18,8 @@ import numpy as np
 from .. import extractors
 from ..errors import DataError
 from ..progress import progress
-from .custom import read_behavior_marks, read_behaviors, read_labels, read_objects
+from .behaviors import read_behaviors
+from .custom import read_behavior_marks, read_labels, read_objects
 from .features import max_file_mib
 from .dataset import Dataset, Observations, behaviors_from_config, context_name, majority_labels
 
