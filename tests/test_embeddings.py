@@ -9,6 +9,7 @@ import math
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -275,6 +276,11 @@ def test_mds_is_seeded_and_skips_predicates_without_vectors(tmp_path):
     near, far = (np.linalg.norm(first.loc[p] - first.loc[q]) for p, q in (("a", "b"), ("a", "d")))
     assert near < far
     assert projection.mds(distances.loc[["a", "b"], ["a", "b"]], seed=0).shape == (2, 2)
+    # Points all at distance 0 (a small dataset's weights all clipped to 0) coincide, quietly.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        same = projection.mds(pd.DataFrame(np.zeros((3, 3)), index=list("abc"), columns=list("abc")), seed=0)
+    assert same.to_numpy().tolist() == [[0.0, 0.0]] * 3
     projection.plot(first, tmp_path / "f.png", "title", {"a": "x", "b": "x"})
     assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
 

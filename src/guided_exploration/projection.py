@@ -19,8 +19,9 @@ def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
     distances = distances.dropna(how="all").dropna(axis=1, how="all")
     labels = [p for p in distances.index if p in distances.columns]
     d = distances.loc[labels, labels].to_numpy(dtype=float)
-    if len(labels) < 3:
-        # MDS needs at least three points; two sit apart at their distance.
+    if len(labels) < 3 or not np.nan_to_num(d).any():
+        # MDS needs at least three points apart (all at distance 0, e.g. a small dataset's
+        # weights all clipped to 0, coincide); two sit apart at their distance.
         xy = np.zeros((len(labels), 2))
         if len(labels) == 2:
             xy[1, 0] = d[0, 1]
