@@ -8,10 +8,10 @@ time fits the remaining budget) with probability proportional to its value v(b) 
 and it stops when no behavior is available. A behavior of value 0 is never taken, so a
 walk also stops when every available behavior has value 0.
 
-All walks of a call step in lockstep as numpy arrays, one column per walk; a walk has
-at most ``max_uses`` x |B| steps, so a call costs a few dozen vectorised steps whatever
-the number of walks. Each step costs a fixed numpy overhead, so drawing many policies in
-one call (:func:`choose_policies`) is several times faster per policy than one by one."""
+The walks of a call run in a compiled loop (walk_kernel.py, numba), a few nanoseconds
+per step, with the draws and the floats of the numpy lockstep reference
+(:func:`_walks_reference`: all walks step together as arrays, one column per walk).
+Drawing many policies in one call (:func:`choose_policies`) saves the per-call costs."""
 
 from __future__ import annotations
 
@@ -21,11 +21,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from . import walk_kernel
 from .seeding import task_rng  # noqa: F401  (re-exported: exp1, exp2 and cli import it from here)
 
 # A behavior fits when t(b) <= remaining + TOLERANCE: the remaining time is a running
 # difference of floats, and a budget spent exactly must not be refused by rounding.
 TOLERANCE = 1e-9
+# Steps of uniforms per block of the compiled walks (_walks): at most one block is drawn
+# past the last step and then rewound.
+BLOCK = 8
 
 
 @dataclass(frozen=True)
@@ -107,18 +111,71 @@ class BehaviorGraph:
         return array
 
 
-def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int):
-    """``n`` walks in lockstep, arrays laid out [behavior, walk]; ``values`` is (B,) or
+def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int, group: int = 1):
+    """``n`` walks; ``values`` is (B,), or (G, B) with each row serving ``group``
+    consecutive walks (G x group = n). Returns the behavior taken at each step [step,
+    walk] (B once the walk has stopped) and the use counts [walk, behavior]: those of
+    :func:`_walks_reference` (with ``values`` repeated), bit for bit, from the same draws.
+
+    The compiled loop (walk_kernel.advance) takes one walk at a time through a block of
+    :data:`BLOCK` steps of uniforms, drawn as the reference draws them: one per walk of
+    the call at each step until the first step where no walk can move. The last block is
+    drawn before that step is known, so the generator is then rewound to the draws used."""
+    _check_walks(budget, n)
+    shared = values.ndim == 1
+    table = np.ascontiguousarray(values[None, :] if shared else values)
+    group = n if shared else group
+    if len(table) * group != n:
+        raise ValueError(f"{len(table)} rows of values x {group} walks each is not {n} walks")
+    n_behaviors, max_steps = len(graph.behaviors), graph.max_uses * len(graph.behaviors)
+    step = np.zeros(n, dtype=np.intp)
+    state = np.full(n, graph.states.index(graph.initial_state), dtype=np.intp)
+    remaining = np.full(n, float(budget) + TOLERANCE)
+    uses = np.zeros((n, n_behaviors), dtype=np.int8 if graph.max_uses < 127 else np.int64)
+    history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
+    pending, drawn = np.arange(n), 0
+    while len(pending):
+        rows = min(BLOCK, max_steps - drawn)
+        before = rng.bit_generator.state
+        pending = walk_kernel.advance(
+            graph._next, graph._available, graph._seconds, table, group, graph.max_uses,
+            rng.random((rows, n)), drawn, pending, step, state, remaining, uses, history,
+        )
+        drawn += rows
+    steps = int(step.max())
+    if steps < drawn:
+        rng.bit_generator.state = before
+        _skip(rng, steps - (drawn - rows), n)
+    return history[:steps], uses.astype(np.int64)
+
+
+def _skip(rng: np.random.Generator, rows: int, n: int) -> None:
+    """Advance ``rng`` as ``rng.random((rows, n))`` does: PCG64 draws one 64-bit word per
+    uniform and jumps ahead (advance) unless it holds a buffered 32-bit half-word."""
+    bit_generator = rng.bit_generator
+    if isinstance(bit_generator, np.random.PCG64 | np.random.PCG64DXSM) and not bit_generator.state["has_uint32"]:
+        bit_generator.advance(rows * n)
+    else:
+        rng.random((rows, n))
+
+
+def _check_walks(budget: float, n: int) -> None:
+    if not (np.isfinite(budget) and budget >= 0):
+        raise ValueError(f"budget must be a finite number of seconds >= 0, got {budget}")
+    if n < 1:
+        raise ValueError(f"the number of walks must be >= 1, got {n}")
+
+
+def _walks_reference(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int):
+    """The numpy reference of :func:`_walks` (the tests hold the compiled loop to it):
+    ``n`` walks in lockstep, arrays laid out [behavior, walk]; ``values`` is (B,) or
     (n, B). Returns the behavior taken at each step [step, walk] (B once the walk has
     stopped: a "stay" that changes nothing) and the use counts [walk, behavior].
 
     A stopped walk (no available behavior of positive value) stays stopped, so the
     arrays are compacted to the walks still going once a fifth of them has stopped; each
     step still draws one uniform per walk of the call, so the draws do not depend on it."""
-    if not (np.isfinite(budget) and budget >= 0):
-        raise ValueError(f"budget must be a finite number of seconds >= 0, got {budget}")
-    if n < 1:
-        raise ValueError(f"the number of walks must be >= 1, got {n}")
+    _check_walks(budget, n)
     n_behaviors, n_states = len(graph.behaviors), len(graph.states)
     max_steps = graph.max_uses * n_behaviors
     # The states each behavior is available in, as masks of the walks' current state.
@@ -245,8 +302,7 @@ def choose_policies(
     values = graph.value_array(values)
     if values.ndim == 2 and len(values) != n_policies:
         raise ValueError(f"values have {len(values)} rows for {n_policies} policies")
-    per_walk = np.repeat(values, n_walks, axis=0) if values.ndim == 2 else values
-    history, uses = _walks(graph, per_walk, budget, rng, n_policies * n_walks)
+    history, uses = _walks(graph, values, budget, rng, n_policies * n_walks, n_walks)
     counts = uses.reshape(n_policies, n_walks, -1)
     if values.ndim == 2:
         total_value = np.einsum("gwb,gb->gw", counts, values)

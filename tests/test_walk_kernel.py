@@ -1,0 +1,110 @@
+"""The compiled walks (walk_kernel.py) against the numpy lockstep reference: the same
+histories, use counts and generator state afterwards, and the same chosen policies, on
+random graphs, values and budgets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from guided_exploration import policies, walk_kernel
+from guided_exploration.policies import BehaviorGraph, _walks, _walks_reference, choose_policies
+
+
+def random_graph(rng: np.random.Generator, n_behaviors: int) -> BehaviorGraph:
+    """1..5 states; each behavior leaves from a random non-empty set of states, some to
+    another state; times with ties, from 0.1 to 30 s; max_uses 1..3."""
+    n_states = int(rng.integers(1, 6))
+    names = [f"b{i}" for i in range(n_behaviors)]
+    states = [f"s{i}" for i in range(n_states)]
+    edges = []
+    for name in names:
+        starts = np.flatnonzero(rng.random(n_states) < 0.5)
+        for start in starts if len(starts) else [rng.integers(n_states)]:
+            edges.append((name, states[start], states[rng.integers(n_states)]))
+    seconds = rng.choice([0.1, 0.8, 5.7, 9.8, 10.6, 11.1, 22.0, 30.0], n_behaviors)
+    used = sorted({s for _, a, b in edges for s in (a, b)})
+    return BehaviorGraph(tuple(names), tuple(seconds), tuple(edges), str(rng.choice(used)), int(rng.integers(1, 4)))
+
+
+def random_values(rng: np.random.Generator, shape) -> np.ndarray:
+    """Values with exact zeros, subnormal and tiny ones, ties and ordinary ones."""
+    kinds = rng.integers(0, 5, shape)
+    return np.choose(kinds, [np.zeros(shape), np.full(shape, 5e-324), rng.random(shape) * 1e-300, np.ones(shape), rng.random(shape)])
+
+
+def random_budget(rng: np.random.Generator, graph: BehaviorGraph) -> float:
+    cheapest, total = min(graph.seconds), sum(graph.seconds) * graph.max_uses
+    return float(rng.choice([0.0, cheapest * 0.99, cheapest, rng.uniform(0, total), total * 2]))
+
+
+def bit_generators(seed: int):
+    """PCG64 (the pipeline's; rewound by advance), PCG64 holding a 32-bit half-word and
+    MT19937 (both rewound by drawing)."""
+    halfword = np.random.Generator(np.random.PCG64(seed))
+    halfword.random(dtype=np.float32)
+    return [np.random.default_rng(seed), halfword, np.random.Generator(np.random.MT19937(seed))]
+
+
+def plain(state):
+    """A bit generator's state with its arrays (MT19937's key) as lists."""
+    if isinstance(state, dict):
+        return {k: plain(v) for k, v in state.items()}
+    return state.tolist() if isinstance(state, np.ndarray) else state
+
+
+def assert_same_generator(a: np.random.Generator, b: np.random.Generator) -> None:
+    assert plain(a.bit_generator.state) == plain(b.bit_generator.state)
+    assert a.random() == b.random()
+
+
+@pytest.mark.parametrize("case", range(240))
+def test_kernel_walks_equal_the_reference(case):
+    rng = np.random.default_rng([20261217, case])
+    # Up to 14 behaviors: past walk_kernel.MEMO_BEHAVIORS the sums are not memoised.
+    n_behaviors = int(rng.integers(1, 8)) if case % 4 else int(rng.integers(8, walk_kernel.MEMO_BEHAVIORS + 3))
+    graph = random_graph(rng, n_behaviors)
+    budget = random_budget(rng, graph)
+    n_rows, group = int(rng.integers(1, 8)), int(rng.integers(1, 30))
+    shared = case % 3 == 0
+    values = random_values(rng, n_behaviors if shared else (n_rows, n_behaviors))
+    n = int(rng.integers(1, 200)) if shared else n_rows * group
+    for a, b in zip(bit_generators(case), bit_generators(case)):
+        history, uses = _walks(graph, values, budget, a, n, 1 if shared else group)
+        reference = values if shared else np.repeat(values, group, axis=0)
+        expected_history, expected_uses = _walks_reference(graph, reference, budget, b, n)
+        assert history.shape == expected_history.shape
+        np.testing.assert_array_equal(history, expected_history)
+        np.testing.assert_array_equal(uses, expected_uses)
+        assert_same_generator(a, b)
+
+
+def reference_walks(graph, values, budget, rng, n, group=1):
+    return _walks_reference(graph, values if values.ndim == 1 else np.repeat(values, group, axis=0), budget, rng, n)
+
+
+@pytest.mark.parametrize("case", range(60))
+def test_choose_policies_equal_with_the_reference(case, monkeypatch):
+    rng = np.random.default_rng([20261218, case])
+    graph = random_graph(rng, int(rng.integers(1, 9)))
+    budget = random_budget(rng, graph)
+    n_policies, n_walks = int(rng.integers(1, 20)), int(rng.integers(1, 40))
+    values = random_values(rng, len(graph.behaviors) if case % 2 else (n_policies, len(graph.behaviors)))
+    a, b = np.random.default_rng(case), np.random.default_rng(case)
+    chosen = choose_policies(graph, values, budget, a, n_policies, n_walks)
+    monkeypatch.setattr(policies, "_walks", reference_walks)
+    assert choose_policies(graph, values, budget, b, n_policies, n_walks) == chosen
+    assert_same_generator(a, b)
+
+
+def test_a_block_past_the_last_step_is_rewound():
+    """Walks of one behavior end after max_uses steps, inside the first block: the
+    generator is rewound to one draw per walk and step taken."""
+    graph = BehaviorGraph(("a",), (1.0,), (("a", "s", "s"),), "s", 3)
+    rng = np.random.default_rng(0)
+    history, uses = _walks(graph, np.ones(1), 10.0, rng, 5)
+    assert history.shape == (3, 5) and (uses == 3).all()
+    expected = np.random.default_rng(0)
+    expected.random((3, 5))
+    assert_same_generator(rng, expected)
+    assert policies.BLOCK > 3
