@@ -297,6 +297,13 @@ def choose_policies(
     """``n_policies`` independent policies, each chosen from its own ``n_walks`` walks as
     :func:`choose_policy` does; ``values`` is shared (one per behavior) or one row per
     policy. Far faster per policy than calling :func:`choose_policy` in a loop."""
+    return choose_policies_counted(graph, values, budget, rng, n_policies, n_walks)[0]
+
+
+def choose_policies_counted(
+    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_policies: int, n_walks: int = 100
+) -> tuple[list[tuple[str, ...]], np.ndarray]:
+    """:func:`choose_policies` and the policies' use counts [policy, behavior] (int8)."""
     if n_policies < 1 or n_walks < 1:
         raise ValueError("n_policies and n_walks must be >= 1")
     values = graph.value_array(values)
@@ -323,7 +330,7 @@ def choose_policies(
     pick = rng.integers(first.sum(axis=1))
     position = np.argmax(first & (np.cumsum(first, axis=1) - 1 == pick[:, None]), axis=1)
     walks = order[np.arange(n_policies), position] + np.arange(n_policies) * n_walks
-    return _sequences(graph, history, walks)
+    return _sequences(graph, history, walks), uses[walks].astype(np.int8)
 
 
 def choose_policy(

@@ -19,7 +19,7 @@ from ..datasets import EXPLORED, UNEXPLORED, Dataset
 from ..errors import DataError
 from ..evaluation import decisions, fold_tables, heldout_counts
 from ..fidelity import Fidelity
-from ..policies import BehaviorGraph, choose_policies, task_rng
+from ..policies import BehaviorGraph, choose_policies_counted, task_rng
 from ..progress import progress
 from ..reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
 from ..surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build
@@ -264,8 +264,7 @@ def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, ob
 
 
 def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple):
-    chosen = choose_policies(graph, rows, budget, task_rng(seed, "policy", *key), len(rows), n_walks)
-    counts = np.array([[p.count(b) for b in graph.behaviors] for p in chosen], dtype=np.int8)
+    chosen, counts = choose_policies_counted(graph, rows, budget, task_rng(seed, "policy", *key), len(rows), n_walks)
     return [",".join(p) for p in chosen], counts
 
 
