@@ -42,7 +42,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .policies import TOLERANCE, BehaviorGraph
+from .policies import TOLERANCE, BehaviorGraph, _multiset_codes
 
 RULES = ("adaptive", "adaptive_authors")
 THRESHOLD = 0.5  # the authors' stopping vote
@@ -99,18 +99,21 @@ class Explored:
 def _best_moves(graph: BehaviorGraph, look: Paths, state, uses, remaining, worth, left) -> np.ndarray:
     """The behavior each trial takes next (-1: nothing affordable is worth anything)."""
     choice = np.full(len(state), -1, dtype=np.intp)
-    depth = max(int(c.max(initial=0)) for c in look.counts)
     for s in np.unique(state):
         rows = np.flatnonzero(state == s)
         counts, first, seconds = look.counts[s], look.first[s], look.seconds[s]
         if not len(first):
             continue
+        worth_s, left_s = worth[rows], left[rows]
+        # A path overruns the cap when it uses b more often than b has uses left; the
+        # trials share a few patterns of uses left, each checked once.
+        room = graph.max_uses - uses[rows]
+        _, pattern, inverse = np.unique(_multiset_codes(room)[0], return_index=True, return_inverse=True)
+        over = (counts[None, :, :] > room[pattern][:, None, :]).any(axis=2)[inverse]
         value = np.zeros((len(rows), len(first)))
-        over = np.zeros((len(rows), len(first)), dtype=bool)
-        for j in range(1, depth + 1):
-            uses_j = (counts >= j).astype(float).T  # [behavior, path]
-            value += (worth[rows] * (left[rows] >= j)) @ uses_j
-            over |= ((uses[rows] > graph.max_uses - j).astype(float) @ uses_j) > 0
+        # j-th uses along each path: 0/1 [behavior, path]; j past the path's counts adds 0.
+        for j in range(1, int(counts.max(initial=0)) + 1):
+            value += (worth_s * (left_s >= j)) @ (counts >= j).astype(float).T
         fits = (seconds[None, :] <= remaining[rows, None]) & ~over
         rate = np.where(fits & (value > 0), value / seconds[None, :], -np.inf)
         best = rate.argmax(axis=1)
