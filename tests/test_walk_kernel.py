@@ -108,3 +108,14 @@ def test_a_block_past_the_last_step_is_rewound():
     expected.random((3, 5))
     assert_same_generator(rng, expected)
     assert policies.BLOCK > 3
+
+
+def test_more_behaviors_than_bits_take_the_reference():
+    """Past walk_kernel.MAX_BEHAVIORS (sets of behaviors as int64 bits) the numpy walks run."""
+    rng = np.random.default_rng(7)
+    graph = random_graph(rng, walk_kernel.MAX_BEHAVIORS + 8)
+    values = random_values(rng, (3, len(graph.behaviors)))
+    history, uses = _walks(graph, values, 100.0, np.random.default_rng(1), 30, 10)
+    expected_history, expected_uses = _walks_reference(graph, np.repeat(values, 10, axis=0), 100.0, np.random.default_rng(1), 30)
+    np.testing.assert_array_equal(history, expected_history)
+    np.testing.assert_array_equal(uses, expected_uses)

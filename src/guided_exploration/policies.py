@@ -128,6 +128,8 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     if len(table) * group != n:
         raise ValueError(f"{len(table)} rows of values x {group} walks each is not {n} walks")
     n_behaviors, max_steps = len(graph.behaviors), graph.max_uses * len(graph.behaviors)
+    if n_behaviors > walk_kernel.MAX_BEHAVIORS:
+        return _walks_reference(graph, values if shared else np.repeat(values, group, axis=0), budget, rng, n)
     step = np.zeros(n, dtype=np.intp)
     state = np.full(n, graph.states.index(graph.initial_state), dtype=np.intp)
     remaining = np.full(n, float(budget) + TOLERANCE)

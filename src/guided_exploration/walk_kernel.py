@@ -19,6 +19,8 @@ import numba
 import numpy as np
 
 MEMO_BEHAVIORS = 12
+# Sets of behaviors are bits of an int64: policies._walks takes the numpy reference past it.
+MAX_BEHAVIORS = 62
 
 
 @numba.njit(cache=True, nogil=True)
