@@ -8,7 +8,7 @@ export DVC_NO_ANALYTICS := 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: help install install-extras repro test params dag ui clean
+.PHONY: help install install-extras repro test bench bench-scale params dag ui clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-15s %s\n", $$1, $$2}'
@@ -41,6 +41,9 @@ test: $(EXTRAS_STAMP)  ## run the test suite on the real data (set GUIDED_EXPLOR
 bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator (reports/bench.json)
 	$(BIN)/dvc repro embed
 	$(BIN)/python benchmarks/exp2.py
+
+bench-scale: $(EXTRAS_STAMP)  ## the cost curve on synthetic data: 32-256 objects, 80-640 predicates, a Dask run (reports/bench_scale.json)
+	$(BIN)/python benchmarks/scale.py
 
 params: $(STAMP)  ## recompose params.yaml from conf/ after editing conf/ by hand
 	$(BIN)/python -m guided_exploration.params
