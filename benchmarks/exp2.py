@@ -35,7 +35,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 from joblib import Parallel, delayed
-from measure import MIB, Phases, TreeMemory, machine, warm_up
+from measure import Phases, TreeMemory, machine, warm_up
 
 from guided_exploration import datasets, protocols
 from guided_exploration.parallel import n_jobs

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import yaml
-from measure import MIB, Phases, TreeMemory, machine, warm_up
+from measure import Phases, TreeMemory, machine, warm_up
 from scipy.stats import linregress
 from tqdm.auto import tqdm
 
@@ -151,7 +151,8 @@ def in_subprocess(config_path: Path, point: dict, backend: str, tables: Path | N
                    "--backend", backend, "--result", result.name]
         if tables is not None:
             command += ["--tables", str(tables)]
-        subprocess.run(command, check=True, cwd=ROOT)
+        if subprocess.run(command, cwd=ROOT).returncode != 0:
+            raise SystemExit(f"error: the point {label(point)} ({backend}) failed (its output above)")
         return json.loads(Path(result.name).read_text())
 
 
