@@ -1,15 +1,16 @@
 """make bench-scale: the cost curve of the Exp 2 protocol past the paper's 32 objects and
 81 predicates, on feature-level synthetic datasets (guided_exploration.synthetic_features).
 
-Each point of each axis of the config (benchmarks/scale.yaml: objects at 80 predicates,
-predicates at 32 objects) runs in a fresh subprocess, so its peak is its own: generate
-the dataset, write it and its similarity where the stages would (a temporary folder),
-and run the budget protocol (params.yaml's protocol.exp2 with the config's overrides) on
-every ``evaluate_every``-th test predicate, through the protocol interface the stages
-call: contexts, surrogate, policies, evaluate, scores. Each point records its wall-clock and CPU seconds (process tree) and its sampled
-peak memory (benchmarks/measure.py); per axis, the growth exponent of each (the slope of
-log cost against log size, scipy.stats.linregress, with its standard error) against the
-config's target. The point with the most objects runs again on a dask.distributed LocalCluster
+Each distinct point of the config's axes (benchmarks/scale.yaml: objects at 80
+predicates, predicates at 32 objects) runs in a fresh subprocess, so its peak is its
+own: generate the dataset, write it and its similarity where the stages would (a
+temporary folder), and run the budget protocol (params.yaml's protocol.exp2 with the
+config's overrides) on every ``evaluate_every``-th test predicate, through the protocol
+interface the stages call: contexts, surrogate, policies, evaluate, scores. Each point
+records its wall-clock and CPU seconds (process tree) and its sampled peak memory
+(benchmarks/measure.py); per axis, the growth exponent of each (the slope of log cost
+against log size, scipy.stats.linregress, with its standard error) against the config's
+target. The point with the most objects runs again on a dask.distributed LocalCluster
 (joblib's dask backend); its decisions and scores must equal the local run's.
 
 Writes reports/bench_scale.json and reports/figures/bench_scale.png. Exits 1 when a point
