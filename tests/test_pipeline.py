@@ -202,7 +202,9 @@ def test_quick_profile_through_dvc_exp_run(repo):
     written = [f for top in ("reports", "data/processed") for f in (repo / top).rglob("*") if f.is_file()]
     undeclared = sorted(str(f.relative_to(repo)) for f in written if not any(f == o or f.is_relative_to(o) for o in outs))
     committed = set(run(["git", "ls-files", "reports"], repo).stdout.split())
-    assert [f for f in undeclared if f not in committed or "figures" in f] == [], undeclared
+    # What `make bench` and `make bench-scale` write (committed; no DVC stage makes them).
+    benchmarks = {"reports/bench.json", "reports/bench_scale.json", "reports/figures/bench_scale.png"}
+    assert [f for f in undeclared if f not in benchmarks and (f not in committed or "figures" in f)] == [], undeclared
     assert "| ba+lex |" in (repo / "reports" / "exp2" / "summary.md").read_text()
     # Beyond the paper (stage beyond@exp2): fixed and adaptive test-time policies, the priors
     # against the annotators, the ablation table and the kappa-vs-seconds figure.
