@@ -189,6 +189,8 @@ stages:
       - stages/_common.py
       - src/guided_exploration
       - reports/verdicts
+    params:
+      - protocol  # which protocols' verdicts it reads
     outs:
       - reports/claims.md:
           cache: false

@@ -15,9 +15,10 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 from guided_exploration.params import compose
-from tests.test_pipeline import copy_repository, make_robot
+from tests.helpers import copy_repository, make_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLFLOW_TRACKING_URI", "PYTHONPATH")
@@ -101,11 +102,14 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
     assert f"removed 1 temporary output left by a killed run: {left[0]}" in rerun.stdout + rerun.stderr
     assert temporaries(repo) == []
     resumed = outputs(repo, "ispy32")
-    assert json.loads(resumed["reports/data/ispy32.json"])["n_test_predicates"] == 48
-    run(["dvc", "repro", "--force", "--single-item", "ingest@ispy32"], repo, env)
-    uninterrupted = outputs(repo, "ispy32")
-    assert sorted(resumed) == sorted(uninterrupted) and len(resumed) > 20
-    assert [name for name in resumed if resumed[name] != uninterrupted[name]] == []
+    assert json.loads(resumed["reports/data/ispy32.json"])["n_test_predicates"] == 48 and len(resumed) > 20
+    # An uninterrupted run's outputs are the committed ones (make repro's): the same
+    # hashes of every file in dvc.lock, the same bytes of the data report.
+    lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]["ingest@ispy32"]["outs"]
+    committed = yaml.safe_load((ROOT / "dvc.lock").read_text())["stages"]["ingest@ispy32"]["outs"]
+    assert lock == committed
+    for name in ("reports/data/ispy32.json", "reports/data/ispy32.md"):
+        assert resumed[name] == (ROOT / name).read_bytes(), name
 
 
 def experiment_metrics(repo: Path, env: dict[str, str], name: str, metrics: str) -> dict:

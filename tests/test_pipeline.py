@@ -3,28 +3,15 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
 from guided_exploration.params import compose
+from tests.helpers import ROOT, copy_repository, run
 
-
-ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow
-
-
-def run(cmd: list[str], cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "DVC_NO_ANALYTICS": "1"}
-    result = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
-    if check and result.returncode != 0:
-        raise AssertionError(f"{' '.join(cmd)} failed ({result.returncode}):\n{result.stdout}\n{result.stderr}")
-    return result
 
 
 @pytest.fixture(scope="module")
@@ -33,18 +20,6 @@ def repo(tmp_path_factory, mirror) -> Path:
     if mirror is None:
         pytest.skip("needs the local mirror")
     return copy_repository(tmp_path_factory.mktemp("clone") / "repo", ["-co", "--exclude-standard"])
-
-
-def copy_repository(dest: Path, which: list[str]) -> Path:
-    """The files `git ls-files <which>` lists, committed in a new git repository at ``dest``."""
-    files = subprocess.run(["git", "ls-files", *which], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    for rel in files:
-        if (ROOT / rel).is_file():
-            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / rel, dest / rel)
-    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"]):
-        run(cmd, dest)
-    return dest
 
 
 def test_params_yaml_is_the_composed_conf(tmp_path):
@@ -69,95 +44,24 @@ def test_repro_twice_reruns_nothing(repo):
     assert "didn't change" in second.stdout
 
 
-# A robot of the test's own: 10 objects, 3 behaviors with their times and state graph
-# (behaviors.yaml), no behavior annotations. Each object has a color, a hardness and a sound.
-ROBOT = {
-    "apple": ("red", "hard", "quiet"), "cherry": ("red", "soft", "loud"), "brick": ("red", "hard", "loud"),
-    "tomato": ("red", "soft", "quiet"), "sky_ball": ("blue", "soft", "loud"), "lapis": ("blue", "hard", "quiet"),
-    "jeans": ("blue", "soft", "quiet"), "anvil": ("blue", "hard", "loud"), "plum": ("blue", "soft", "quiet"),
-    "stone": ("red", "hard", "loud"),
-}
-ROBOT_WORDS = {"red": 0, "blue": 0, "hard": 1, "soft": 1, "loud": 2, "quiet": 2}
-
-
-def make_robot(root: Path, words: dict[str, int] = ROBOT_WORDS) -> Path:
-    import numpy as np
-
-    rng = np.random.default_rng(7)
-    (root / "contexts").mkdir(parents=True)
-    names = list(ROBOT)
-    rows = ["object,split"] + [f"{n},{'explored' if i % 2 == 0 else 'unexplored'}" for i, n in enumerate(names)]
-    (root / "objects.csv").write_text("\n".join(rows) + "\n")
-    sense = {"look__rgb": 0, "squeeze__force": 1, "tap__sound": 2}
-    for context, prop in sense.items():
-        lines = ["object,trial,a,b,c"]
-        for n in names:
-            signal = float(ROBOT[n][prop] in ("red", "hard", "loud"))
-            for t in range(1, 4):
-                lines.append(f"{n},{t}," + ",".join(f"{signal * w + rng.normal(0, 0.3):.4f}" for w in (1.0, 0.5, -0.5)))
-        (root / "contexts" / f"{context}.csv").write_text("\n".join(lines) + "\n")
-    labels = ["predicate,object,label"] + [f"{w},{n},{int(ROBOT[n][p] == w)}" for w, p in words.items() for n in names]
-    (root / "labels.csv").write_text("\n".join(labels) + "\n")
-    (root / "behaviors.yaml").write_text(
-        "initial_state: table\nbehaviors:\n  look: {seconds: 1.5, from: table, to: table}\n"
-        "  squeeze: {seconds: 4.0, from: table, to: table}\n  tap: {seconds: 2.5, from: table, to: table}\n"
-    )
-    return root
-
-
-def test_own_data_through_the_whole_method(repo, tmp_path):
-    """The README's own-data command on a folder of the user's: the method runs on it alone
-    (no fetch, no stage of the paper's datasets), budgets by the paper's rule, every
-    estimator its data supports, and `plan` answers on it afterwards."""
-    root = make_robot(tmp_path / "robot")
-    result = run(["dvc", "exp", "run", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
-    ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
-    shared = ("Running stage 'check':", "Running stage 'claims':", "Running stage 'track':")
-    assert ran and all("@custom" in line or line in shared for line in ran), ran
-    assert "Running stage 'report@custom'" in result.stdout
-    metrics = json.loads((repo / "reports" / "custom" / "metrics.json").read_text())
-    assert {"uniform", "lex", "random", "oracle"} <= set(metrics) and not {"ba", "ba+lex"} & set(metrics)
-    # No budgets configured: each behavior once, twice, three times (1.5 + 4 + 2.5 = 8 s).
-    assert all(sorted(cells, key=float) == ["8", "16", "24"] for cells in metrics.values()), {m: list(c) for m, c in metrics.items()}
-    assert all(cell["n_predicates"] == 6 for cells in metrics.values() for cell in cells.values())
-    summary = (repo / "reports" / "custom" / "summary.md").read_text()
-    assert "Not run: `ba` (custom has no behavior annotations); `ba+lex` (custom has no behavior annotations)." in summary
-    assert "results@custom" in result.stdout or "custom: logged (" in result.stdout
-    plan = run([str(Path(sys.executable).with_name("guided-exploration")), "plan", "soft", "--dataset", "custom", "--json"], repo)
-    answer = json.loads(plan.stdout)
-    assert answer["dataset"] == "custom" and answer["budget"] == 8.0 and set(answer["sequence"]) <= {"look", "squeeze", "tap"}
-
-
-def test_small_dataset_skips_the_mantel_test(tmp_path, monkeypatch):
-    """3 predicates: too few for Figure 1b's Mantel test, which is skipped and said (in
-    contexts.json, the stage's log and the protocol's summary), never fatal."""
-    from guided_exploration import protocols
-
-    root = make_robot(tmp_path / "robot", {"red": 0, "hard": 1, "loud": 2})
-    work = tmp_path / "work"
-    work.mkdir()
-    compose(ROOT, ["dataset=custom", f"dataset.custom.path={root}", "profile=quick"], output=work / "params.yaml")
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "stages"), "GUIDED_EXPLORATION_TRACKING": "0"}
-    for stage in ("ingest", "embed", "contexts"):
-        result = subprocess.run([sys.executable, str(ROOT / "stages" / f"{stage}.py"), "custom"], cwd=work, env=env, capture_output=True, text=True)
-        assert result.returncode == 0 and "Traceback" not in result.stderr, result.stderr
-    reason = "a Mantel test needs at least 4 known predicates with a word vector, this dataset has 3"
-    assert f"custom: Mantel test of embedding vs sensorimotor distances skipped: {reason}" in result.stdout
-    assert json.loads((work / "reports" / "custom" / "contexts.json").read_text())["structure"] == {"skipped": reason, "n_predicates": 3}
-    assert (work / "reports" / "custom" / "sensorimotor_mds.png").stat().st_size > 10_000  # the MDS of 3 points is drawn
-    monkeypatch.chdir(work)
-    protocol = protocols.load("custom", yaml.safe_load((work / "params.yaml").read_text()))
-    assert f"Skipped: the Mantel test of Figure 1b against the embedding ({reason})." in protocol.skipped_markdown()
-
-
-# The quick profile, with the classifier study on a few known predicates.
-QUICK = ["-S", "profile=quick", "-S", "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]"]
+# The quick profile on three protocols (the others are the same code on other settings:
+# the balanced classifier, random explored objects), with the classifier study on a few
+# known predicates and four of its candidates.
+DROPPED = ["exp2_balanced", "exp2_authors_balanced", "exp1_random"]
+CANDIDATES = ["linear_std", "linear_std_balanced_C0p1", "rbf_std_balanced_C10", "logreg_std_balanced"]
+QUICK = [
+    "-S", "profile=quick", "-S", "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]",
+    "-S", "classifier_study.exp2.context_only=[]",
+    *(arg for name in DROPPED for arg in ("-S", f"~protocol.{name}")),
+    *(arg for c in CANDIDATES for arg in ("-S", f"~classifier_study.exp2.candidates.{c}")),
+]
 
 
 def test_quick_profile_through_dvc_exp_run(repo):
     """Both experiments through the same stages on the reduced profile, as
     `dvc exp run -S profile=quick`."""
     result = run(["dvc", "exp", "run", *QUICK], repo)
+    assert not any(f"@{name}'" in line for name in DROPPED for line in result.stdout.splitlines()), result.stdout
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
         for experiment in ("exp1", "exp2", "exp2_authors"):
             # A stage whose inputs come out identical to the committed lock is skipped.

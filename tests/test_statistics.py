@@ -41,6 +41,21 @@ def test_wilcoxon_matches_scipy_and_the_exact_table():
     assert stats.wilcoxon_p(np.zeros(6)) == 1.0
 
 
+@pytest.mark.parametrize("d", [
+    [0.1, 0.1, -0.2, 0.3, 0.0, 0.2],  # ties and a zero, n = 6
+    [0.25, -0.25, 0.25, 0.5, 0.5, -0.75, 0.25, 1.0, 0.0, 0.0, 0.5, -0.25, 0.75],  # n = 13, the largest
+    [0.3, -0.1, 0.2, 0.0, 0.4],  # a zero, no tie
+    [1 / 3, 1 / 3, 2 / 3, -1 / 3, 1e-13, 0.25, -0.25, 0.5],  # a difference within TIE counts as zero
+    [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, -0.2],  # n = 14: scipy's normal approximation
+])
+def test_wilcoxon_exact_permutation_path_is_scipys_p(d):
+    """Ties or zeros among at most 13 differences: scipy.stats.wilcoxon's p is its exact
+    permutation test, which wilcoxon_p takes vectorised; the same p, to the last bit."""
+    x = np.asarray(d, dtype=float)
+    expected = scipy_stats.wilcoxon(np.where(np.abs(x) > stats.TIE, x, 0.0), zero_method="wilcox").pvalue
+    assert stats.wilcoxon_p(x) == float(expected)
+
+
 def test_paired_counts_wins_ties_losses():
     result = stats.paired([0.5, 0.2, 0.3, 0.1], [0.1, 0.2, 0.4, 0.0], seed=0)
     assert (result["wins"], result["ties"], result["losses"]) == (2, 1, 1)

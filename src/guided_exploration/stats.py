@@ -52,16 +52,41 @@ def mean_interval(values: Sequence[float], seed: int = 0, key: Iterable = ()) ->
     return mean, float(low), float(high)
 
 
+# scipy.stats.wilcoxon's own rule: with zeros or ties among at most this many differences
+# its p is the exact permutation test over all 2^n sign patterns.
+EXACT_PERMUTATION_N = 13
+
+
 def wilcoxon_p(differences: Sequence[float]) -> float:
     """Two-sided Wilcoxon signed-rank p of paired differences; zero differences are
-    dropped (``zero_method='wilcox'``), and all-zero differences give p = 1."""
+    dropped (``zero_method='wilcox'``), and all-zero differences give p = 1.
+
+    This is ``scipy.stats.wilcoxon``'s p. Where scipy takes its exact permutation test
+    (zeros or ties among at most 13 differences), the same ``stats.permutation_test`` is
+    called with a vectorised statistic (:func:`_positive_rank_sum`), all 2^n sign
+    patterns at once, instead of scipy's one pattern at a time (0.4 s a call)."""
     d = np.asarray(differences, dtype=float)
     if not np.any(np.abs(d) > TIE):
         return 1.0
     d = np.where(np.abs(d) > TIE, d, 0.0)
+    ties = bool((d == 0).any()) or np.unique(np.abs(d)).size < d.size
+    if d.size <= EXACT_PERMUTATION_N and ties:
+        return float(stats.permutation_test(
+            (d,), _positive_rank_sum, permutation_type="samples", vectorized=True, n_resamples=N_RESAMPLES,
+            alternative="two-sided", axis=-1,
+        ).pvalue)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # scipy warns on small samples
         return float(stats.wilcoxon(d, zero_method="wilcox").pvalue)
+
+
+def _positive_rank_sum(d: np.ndarray, axis: int = -1) -> np.ndarray:
+    """The signed-rank statistic R+ along ``axis``: the ranks of |d| (ties averaged) of
+    the positive differences summed, zeros ranked last (so they move no other rank) and
+    never counted, as scipy.stats.wilcoxon's ``zero_method='wilcox'`` ranks them."""
+    d = np.moveaxis(d, axis, -1)
+    ranks = stats.rankdata(np.where(d == 0, np.inf, np.abs(d)), axis=-1)
+    return ((d > 0) * ranks).sum(axis=-1)
 
 
 def paired(method: Sequence[float], baseline: Sequence[float], seed: int = 0, key: Iterable = ()) -> dict:

@@ -187,6 +187,8 @@ def surrogate_values(
             heldout_weights=None if heldout is None else behavior_kappas(heldout, context_behavior, ["predicate", "object"]),
         )
     seconds = setup.seconds
+    # Per (estimator, q, repetition, object): its keys, fallback, and the weights (and
+    # values) with their labels; one table of each at the end (:func:`_long`).
     context_rows, behavior_rows = [], []
     for name in progress(estimators, desc="surrogate estimators"):
         settings = {"k": k, "ties": fidelity.ties, "share": fidelity.annotation_share}
@@ -213,10 +215,24 @@ def surrogate_values(
                     else:
                         wb = behavior_weights(w, context_behavior)
                     v = behavior_values(wb, seconds, epsilon, value)
-                    keys = {"estimator": name, "predicate": q, "repetition": r, "object": o}
-                    context_rows.append(pd.DataFrame(keys | {"context": w.index, "weight": w.to_numpy(), "fallback": fallback}))
-                    behavior_rows.append(pd.DataFrame(keys | {"behavior": wb.index, "weight": wb.to_numpy(), "value": v[wb.index].to_numpy(), "fallback": fallback}))
-    return pd.concat(context_rows, ignore_index=True), pd.concat(behavior_rows, ignore_index=True)
+                    keys = (name, q, r, o, fallback)
+                    context_rows.append((keys, w.index, {"weight": w.to_numpy()}))
+                    behavior_rows.append((keys, wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
+    return _long(context_rows, "context"), _long(behavior_rows, "behavior")
+
+
+def _long(rows: list[tuple[tuple, pd.Index, dict]], label: str) -> pd.DataFrame:
+    """One long table [estimator, predicate, repetition, object, ``label``, <values>,
+    fallback] from (keys, labels, {column: values}) per case, each case's keys repeated
+    over its labels."""
+    sizes = [len(labels) for _, labels, _ in rows]
+    keys = list(zip(*(k for k, _, _ in rows)))
+    columns = {c: np.repeat(np.array(keys[i], dtype=object if i < 2 else None), sizes) for i, c in enumerate(("estimator", "predicate", "repetition", "object"))}
+    columns[label] = np.concatenate([labels.to_numpy(dtype=object) for _, labels, _ in rows])
+    for column in rows[0][2]:
+        columns[column] = np.concatenate([values[column] for _, _, values in rows])
+    columns["fallback"] = np.repeat(np.array(keys[4], dtype=bool), sizes)
+    return pd.DataFrame(columns)
 
 
 def modality_norms(ds: Dataset) -> pd.DataFrame | None:
@@ -314,9 +330,11 @@ def sample_policies(
 
 def categorical(policies: pd.DataFrame) -> pd.DataFrame:
     """The policy table's text columns as categories (concatenated tables' categories
-    differ, so each is rebuilt from its strings)."""
+    differ and come out as strings, so each is rebuilt from them; a column already
+    categorical is left as it is)."""
     for column in ("variant", "estimator", "predicate", "policy"):
-        policies[column] = policies[column].astype(str).astype("category")
+        if not isinstance(policies[column].dtype, pd.CategoricalDtype):
+            policies[column] = policies[column].astype("category")
     return policies
 
 

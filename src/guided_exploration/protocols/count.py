@@ -221,8 +221,8 @@ def behavior_value_table(
                     found[name] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
                 else:
                     lexical = "similarity" in ESTIMATORS[name].needs
-                    for i, (backend, similarity) in enumerate(similarities.items() if lexical else [(None, None)]):
-                        inputs = SurrogateInputs(setup.context_behavior, known_weights=known, similarity=similarity, **(extras or {}))
+                    for i, (backend, cosines) in enumerate(similarities.items() if lexical else [(None, None)]):
+                        inputs = SurrogateInputs(setup.context_behavior, known_weights=known, similarity=cosines, **(extras or {}))
                         estimator = build(name, settings).fit(inputs)
                         label = name if i == 0 else f"{name}[{backend}]"
                         found[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
@@ -406,7 +406,7 @@ class CountProtocol(Protocol):
         counts = sorted({int(n) for cells in metrics.values() for n in cells})
         name = scoring.METRIC_NAMES[self.primary]
         lines = [f"# {self.name} ({self.dataset_name}): {name} by number of behaviors", "",
-                 f"Each cell: the mean over predicates [95% bootstrap interval over predicates]. `lex` is the paper's guided",
+                 "Each cell: the mean over predicates [95% bootstrap interval over predicates]. `lex` is the paper's guided",
                  "exploration, `random` its random baseline; `majority`: each run's",
                  "explored majority label (no skill); `oracle`: the held-out word's own weights on the explored objects;",
                  "`oracle_upper`: its kappas on the test objects themselves (an upper bound, not a method).", "",
