@@ -44,11 +44,14 @@ def test_repro_twice_reruns_nothing(repo):
     assert "didn't change" in second.stdout
 
 
-# The quick profile on three protocols (the others are the same code on other settings:
-# the balanced classifier, random explored objects), with the classifier study on a few
-# known predicates and four of its candidates.
-DROPPED = ["exp2_balanced", "exp2_authors_balanced", "exp1_random"]
-CANDIDATES = ["linear_std", "linear_std_balanced_C0p1", "rbf_std_balanced_C10", "logreg_std_balanced"]
+# The quick profile on one protocol of each kind, exp2 and exp1 (the others are the same
+# code on other settings: the authors' fidelity mode, the balanced classifier, random
+# explored objects; the fidelity modes are held to each other in test_fidelity.py and
+# test_exp2_engine.py), with the classifier study on a few known predicates and two of its
+# candidates.
+DROPPED = ["exp2_authors", "exp2_balanced", "exp2_authors_balanced", "exp1_random"]
+CANDIDATES = ["linear_std", "linear_std_balanced", "linear_std_balanced_C0p1", "rbf_std_balanced", "rbf_std_balanced_C10",
+              "logreg_std_balanced"]
 QUICK = [
     "-S", "profile=quick", "-S", "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]",
     "-S", "classifier_study.exp2.context_only=[]",
@@ -59,23 +62,20 @@ QUICK = [
 
 def test_quick_profile_through_dvc_exp_run(repo):
     """Both experiments through the same stages on the reduced profile, as
-    `dvc exp run -S profile=quick`."""
+    `dvc exp run -S profile=quick` (the other protocols removed with ``~protocol.<name>``)."""
     result = run(["dvc", "exp", "run", *QUICK], repo)
     assert not any(f"@{name}'" in line for name in DROPPED for line in result.stdout.splitlines()), result.stdout
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
-        for experiment in ("exp1", "exp2", "exp2_authors"):
+        for experiment in ("exp1", "exp2"):
             # A stage whose inputs come out identical to the committed lock is skipped.
             name = f"{stage}@{experiment}"
             assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
     assert "Running stage 'policies@exp2'" in result.stdout
-    assert "Running stage 'policies@exp2_authors'" in result.stdout
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
-    authors = json.loads((repo / "reports" / "exp2_authors" / "metrics.json").read_text())
     paper = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
     # exp2 names its own estimators: the paper's, the annotation-free priors, the authors' ablations.
     assert sorted(metrics) == sorted([*paper, "norms", "text", "text+lex", "prior", "lex_all", "majority"])
-    assert sorted(authors) == sorted([*paper, "majority"])
-    for name, cells in [*metrics.items(), *authors.items()]:
+    for name, cells in metrics.items():
         assert sorted(cells) == ["108", "212", "316"]
         for cell in cells.values():
             assert {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions",
@@ -96,8 +96,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)
     assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
     assert "| guided reaches kappa > 0.95" in (repo / "reports" / "claims.md").read_text()
-    assert json.loads((repo / "reports" / "exp2_authors" / "summary.json").read_text())["setting"]["primary"] == "kappa_reference"
-    for figure in ("exp2/figures/kappa_by_budget", "exp2_authors/figures/kappa_by_budget", "exp1/figures/kappa_by_behaviors",
+    for figure in ("exp2/figures/kappa_by_budget", "exp1/figures/kappa_by_behaviors",
                    "exp1/figures/kappa_n1", "exp2/sensorimotor_mds", "exp1/sensorimotor_mds", "figures/exp2_classifiers"):
         assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure
     # Every file the pipeline wrote under reports/ and data/processed/ lies in a declared output.
