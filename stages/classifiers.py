@@ -13,10 +13,11 @@ from _common import params, run
 
 from guided_exploration import classifier_study, protocols
 from guided_exploration.errors import DataError
+from guided_exploration.io import write_json, write_text
 from guided_exploration.parallel import n_jobs
 from guided_exploration.protocols.budget import Setup
-from guided_exploration.io import write_json, write_text
 from guided_exploration.tracking import Tracked
+
 
 def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)

@@ -3,12 +3,11 @@ and per-predicate scores (Cohen's kappa, the authors' formula, accuracy, F1)."""
 
 import argparse
 
-import pandas as pd
 from _common import params, run
 
 from guided_exploration import protocols
-from guided_exploration.tracking import Tracked
 from guided_exploration.io import atomic_dir, write_parquet
+from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:
@@ -16,7 +15,7 @@ def main() -> Tracked:
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
     tables = protocols.read_tables(protocol.out / "contexts")
-    results = protocol.evaluate_tables(tables, pd.read_parquet(protocol.out / "policies.parquet"), protocol.jobs)
+    results = protocol.evaluate_tables(tables, protocol.read_policies(protocol.out / "policies.parquet"), protocol.jobs)
     decided = results["decisions"]
     scores = protocol.scores(decided)
     with atomic_dir(protocol.out / "results") as out:

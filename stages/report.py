@@ -8,8 +8,8 @@ import pandas as pd
 from _common import params, run
 
 from guided_exploration import protocols
-from guided_exploration.tracking import Tracked
 from guided_exploration.io import atomic_file, write_json, write_text
+from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:

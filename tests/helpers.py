@@ -33,6 +33,12 @@ def copy_repository(dest: Path, which: list[str]) -> Path:
     return dest
 
 
+def working_copy(dest: Path) -> Path:
+    """The working tree's files (tracked and new, not ignored) committed in a new git
+    repository at ``dest``: what a clean clone of them would hold."""
+    return copy_repository(dest, ["-co", "--exclude-standard"])
+
+
 # A robot of the test's own: 10 objects, 3 behaviors with their times and state graph
 # (behaviors.yaml), no behavior annotations. Each object has a color, a hardness and a sound.
 ROBOT = {

@@ -71,6 +71,28 @@ def test_adaptive_never_breaks_the_graph_the_cap_or_the_budget(seed, n_trials, b
         assert explored.seconds["adaptive"][t] <= budgets[t] + TOLERANCE
 
 
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_trials=st.integers(2, 40), zero_share=st.floats(0.0, 1.0))
+def test_each_trial_explores_as_it_would_alone(seed, n_trials, zero_share):
+    """Trials in lockstep (compacted as they stop) give each trial exactly what exploring
+    it alone gives: decisions, seconds to the last bit, and its steps."""
+    rng = np.random.default_rng(seed)
+    n_c = len(CONTEXT_BEHAVIOR)
+    weights = rng.random((n_trials, n_c)) * (rng.random((n_trials, n_c)) > zero_share)
+    predictions = rng.choice(np.array([-1, 1], dtype=np.int8), size=(n_trials, n_c, 5))
+    trained = rng.integers(0, 6, size=(n_trials, len(BEHAVIORS)))
+    budgets = rng.random(n_trials) * 3 * sum(GRAPH.seconds)
+    together = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
+    for t in range(n_trials):
+        alone = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights[t : t + 1], predictions[t : t + 1], trained[t : t + 1], budgets[t : t + 1])
+        for rule in adaptive.RULES:
+            assert together.decisions[rule][t] == alone.decisions[rule][0]
+            assert together.seconds[rule][t].tobytes() == alone.seconds[rule][0].tobytes()
+        steps = len(alone.history)
+        np.testing.assert_array_equal(together.history[:steps, t], alone.history[:, 0])
+        assert (together.history[steps:, t] == len(BEHAVIORS)).all()
+
+
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n_trials=st.integers(1, 6))
 def test_adaptive_decides_as_reading_every_trained_observation(seed, n_trials):

@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from guided_exploration.params import compose
-from tests.helpers import copy_repository, make_robot
+from tests.helpers import make_robot, working_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLFLOW_TRACKING_URI", "PYTHONPATH")
@@ -80,7 +80,7 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
     folder and writes what an uninterrupted run writes, byte for byte."""
     if mirror is None:
         pytest.skip("needs the local mirror")
-    repo = copy_repository(tmp_path / "repo", ["-co", "--exclude-standard"])
+    repo = working_copy(tmp_path / "repo")
     env = environment(GUIDED_EXPLORATION_TRACKING="0")
     processed = repo / "data" / "processed"
     killed = subprocess.Popen(["dvc", "repro", "ingest@ispy32"], cwd=repo, env=env, start_new_session=True,
@@ -128,7 +128,7 @@ def test_queued_and_temporary_experiments_run_their_own_code(tmp_path):
     the code it was queued with although the workspace is edited before the queue runs,
     and a --temp experiment runs its copy's code, not the tree the install points at."""
     robot = make_robot(tmp_path / "robot")
-    repo = copy_repository(tmp_path / "repo", ["-co", "--exclude-standard"])
+    repo = working_copy(tmp_path / "repo")
     custom = ["-S", "dataset=custom", "-S", f"dataset.custom.path={robot}"]
     data_report = "reports/data/custom.json"
     installed = tmp_path / "installed"

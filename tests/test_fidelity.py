@@ -14,7 +14,7 @@ from guided_exploration.evaluation import heldout_counts
 from guided_exploration.fidelity import Fidelity
 from guided_exploration.kappa import weight_counts
 from guided_exploration.params import compose
-from guided_exploration.reliability import behavior_kappas, label_vector, loo_counts, with_weights
+from guided_exploration.reliability import behavior_kappas, label_vector, loo_counts, loo_counts_many, with_weights
 
 from .conftest import ROOT
 
@@ -95,3 +95,27 @@ def test_oracle_weights_ignore_the_held_out_objects_features(ispy32):
         return [loo_counts(KernelCache(spec, observations[c].reshape(-1, observations[c].shape[2])), labels, observations[c].shape[1]) for c in contexts]
 
     assert upper(cubes) != upper(changed)
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "linear"])
+def test_one_fold_per_held_out_object_serves_every_predicate(ispy32, kernel):
+    """reliability.loo_counts_many builds each held-out object's kernel once for all
+    predicates: its counts are those of fitting every (predicate, object) on its own, the
+    way reliability.loo_counts did, a predicate with one class among the objects included."""
+    objects = ispy32.objects["object"].to_numpy()[:10]
+    spec = ClassifierSpec(kernel=kernel)
+    predicates = ["heavy", "red", "empty", "tall"]
+    labels = np.stack([label_vector(ispy32, p, objects) for p in predicates])
+    labels[3] = 1  # one class only: every fit is the constant answer
+    for context in ["drop__audio", "look__color"]:
+        cube = ispy32.observations[context].cube(objects)
+        n_trials = cube.shape[1]
+        cache = KernelCache(spec, cube.reshape(-1, cube.shape[2]))
+        rows = np.arange(len(objects) * n_trials).reshape(len(objects), n_trials)
+        for p, y in enumerate(labels):
+            predicted = [cache.fit_predict(np.delete(rows, o, axis=0).ravel(), np.repeat(np.delete(y, o), n_trials), rows[o]) for o in range(len(objects))]
+            truth = np.repeat(y, n_trials)
+            said = np.concatenate(predicted) > 0
+            expected = [int((truth > 0)[said].sum()), int((truth < 0)[said].sum()), int((truth > 0)[~said].sum()), int((truth < 0)[~said].sum())]
+            assert loo_counts_many(cache, labels, n_trials)[p].tolist() == expected
+            assert list(loo_counts(cache, y, n_trials)) == expected

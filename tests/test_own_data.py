@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from guided_exploration.params import compose
-from tests.helpers import ROOT, copy_repository, make_robot, run
+from tests.helpers import ROOT, make_robot, run, working_copy
 
 pytestmark = pytest.mark.slow
 
@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow
 def repo(tmp_path_factory) -> Path:
     """A fresh git repository holding the project's files (as a clean clone would); the
     custom layout needs no mirror and fetches nothing."""
-    return copy_repository(tmp_path_factory.mktemp("clone") / "repo", ["-co", "--exclude-standard"])
+    return working_copy(tmp_path_factory.mktemp("clone") / "repo")
 
 
 def test_own_data_through_the_whole_method(repo, tmp_path):

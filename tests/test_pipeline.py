@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from guided_exploration.params import compose
-from tests.helpers import ROOT, copy_repository, run
+from tests.helpers import ROOT, copy_repository, run, working_copy
 
 pytestmark = pytest.mark.slow
 
@@ -19,7 +19,7 @@ def repo(tmp_path_factory, mirror) -> Path:
     """A fresh git repository holding the project's files (as a clean clone would)."""
     if mirror is None:
         pytest.skip("needs the local mirror")
-    return copy_repository(tmp_path_factory.mktemp("clone") / "repo", ["-co", "--exclude-standard"])
+    return working_copy(tmp_path_factory.mktemp("clone") / "repo")
 
 
 def test_params_yaml_is_the_composed_conf(tmp_path):

@@ -162,12 +162,16 @@ def explore(
     stopped = {r: np.zeros(n_t, dtype=bool) for r in RULES}
     max_steps = graph.max_uses * n_b
     history = np.full((max_steps, n_t), n_b, dtype=np.int16)
+    # ids: the trials still exploring (index into n_t). A trial that stops moving is
+    # stopped for both rules and never changes again, so the per-trial arrays below are
+    # compacted to the others once enough have stopped (every computation is row by row).
+    ids = np.arange(n_t)
     for step in range(max_steps + 1):
         left = np.maximum(trained - uses, 0)
         reads = np.minimum(uses, trained)[:, context_behavior]
         vote = (weights * np.where(reads > 0, sums / np.maximum(reads, 1), 0.0)).sum(axis=1)
         worth = worth_all * (left > 0)
-        move = _best_moves(graph, look, state, uses, remaining, worth, left) if step < max_steps else np.full(n_t, -1)
+        move = _best_moves(graph, look, state, uses, remaining, worth, left) if step < max_steps else np.full(len(ids), -1)
         # The reads each context may still make, and the vote's range over them.
         more = np.minimum(np.minimum(left, graph.max_uses - uses), np.floor(remaining[:, None] / t_b[None, :])).astype(np.int64)
         more_c = np.maximum(more[:, context_behavior], 0)
@@ -181,15 +185,21 @@ def explore(
         ):
             new = now & ~stopped[rule]
             decided = vote > 0 if rule == "adaptive" else pos > neg
-            decisions[rule][new] = np.where(decided[new], 1, -1)
-            seconds[rule][new] = spent[new]
+            decisions[rule][ids[new]] = np.where(decided[new], 1, -1)
+            seconds[rule][ids[new]] = spent[new]
             stopped[rule] |= new
         going = ~(stopped["adaptive"] & stopped["adaptive_authors"]) & (move >= 0)
         if not going.any():
             break
+        if np.count_nonzero(going) <= 0.8 * len(ids):
+            keep = going
+            ids, move, going = ids[keep], move[keep], going[keep]
+            weights, predictions, trained, worth_all, per_read = (a[keep] for a in (weights, predictions, trained, worth_all, per_read))
+            state, uses, remaining, spent, sums, pos, neg = (a[keep] for a in (state, uses, remaining, spent, sums, pos, neg))
+            stopped = {rule: flags[keep] for rule, flags in stopped.items()}
         rows = np.flatnonzero(going)
         b = move[rows]
-        history[step, rows] = b
+        history[step, ids[rows]] = b
         # Read the object's next observation of b's contexts, if c's classifier has one.
         j = uses[rows, b]
         readable = (j < trained[rows, b])[:, None] & (context_behavior[None, :] == b[:, None])

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .classifiers import ClassifierSpec, KernelCache
+from .classifiers import ClassifierSpec, KernelCache, _constant
 from .datasets import Dataset
 from .kappa import confusion_counts, weight_counts
 from .progress import progress
@@ -24,16 +24,26 @@ def loo_counts(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int | N
     """(tp, fp, fn, tn) of leave-one-object-out over the objects of ``cache`` (rows
     object-major, ``n_trials`` per object), each observation of the held-out object
     predicted separately, using each object's first ``n`` observations."""
-    n_objects = len(labels)
+    return tuple(int(x) for x in loo_counts_many(cache, labels[None, :], n_trials, n)[0])
+
+
+def loo_counts_many(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int | None = None) -> np.ndarray:
+    """:func:`loo_counts` of every row of ``labels`` [predicate, object], as [predicate,
+    (tp, fp, fn, tn)]: a held-out object's training kernel (its classifiers.Fold) does not
+    depend on the labels, so it is built once for every predicate."""
+    n_predicates, n_objects = labels.shape
     n = n_trials if n is None else n
     rows = observation_rows((n_objects, n_trials), n)
-    truth, predicted = [], []
+    predicted = np.empty((n_predicates, n_objects, n), dtype=np.int8)
     for o in range(n_objects):
-        train = np.delete(rows, o, axis=0).ravel()
-        y_train = np.repeat(np.delete(labels, o), n)
-        predicted.append(cache.fit_predict(train, y_train, rows[o]))
-        truth.append(np.full(n, labels[o]))
-    return tuple(int(x) for x in confusion_counts(np.concatenate(truth), np.concatenate(predicted)))
+        train, fold = np.delete(rows, o, axis=0).ravel(), None
+        for p in range(n_predicates):
+            y_train = np.repeat(np.delete(labels[p], o), n)
+            constant = _constant(y_train, n)
+            if constant is None and fold is None:
+                fold = cache.fold(train, rows[o])
+            predicted[p, o] = constant if constant is not None else cache.predict(fold, y_train)
+    return np.stack(confusion_counts(np.repeat(labels, n, axis=1), predicted.reshape(n_predicates, -1)), axis=1)
 
 
 def loo_kappa(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int | None = None, metric: str = "cohen") -> float:

@@ -565,3 +565,19 @@ def behavior_values(
     if not (t > 0).all():
         raise ValueError("behavior times must be > 0")
     return values / t
+
+
+def long_table(cases: list[tuple[tuple, pd.Index, dict]], keys: tuple[str, ...], label: str) -> pd.DataFrame:
+    """The surrogate stage's long tables, built once from arrays instead of one small
+    frame per case: ``cases`` are (key values, labels, {column: values}); the columns are
+    ``keys`` (each case's key repeated over its labels; text as Python strings, numbers
+    and flags as numpy gives them), ``label`` (the labels), then the value columns."""
+    sizes = [len(labels) for _, labels, _ in cases]
+    columns = {}
+    for name, values in zip(keys, zip(*(key for key, _, _ in cases)), strict=True):
+        array = np.array(values)
+        columns[name] = np.repeat(array.astype(object) if array.dtype.kind == "U" else array, sizes)
+    columns[label] = np.concatenate([labels.to_numpy(dtype=object) for _, labels, _ in cases])
+    for column in cases[0][2]:
+        columns[column] = np.concatenate([values[column] for _, _, values in cases])
+    return pd.DataFrame(columns)

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import ClassVar
 
 import pandas as pd
+import pyarrow.parquet as pq
 from scipy.spatial.distance import pdist, squareform
 
 from .. import claims, datasets, figures, projection, similarity, surrogate
@@ -167,6 +168,15 @@ class Protocol:
         """Per-predicate scores of :meth:`evaluate_tables`' side tables (written beside
         them as ``<name>.parquet``), so that later stages need not re-score their rows."""
         return {}
+
+    # Columns of the policy table the evaluate stage does not read.
+    unread_policy_columns: tuple[str, ...] = ()
+
+    def read_policies(self, path: Path) -> pd.DataFrame:
+        """The policy table as the evaluate stage reads it: without
+        :attr:`unread_policy_columns`."""
+        names = pq.read_schema(path).names
+        return pd.read_parquet(path, columns=[c for c in names if c not in self.unread_policy_columns])
 
     def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
         """The evaluate stage's tables: ``decisions`` (what :meth:`evaluate` gives) and any

@@ -22,7 +22,7 @@ from ..fidelity import Fidelity
 from ..policies import BehaviorGraph, choose_policies_counted, task_rng
 from ..progress import progress
 from ..reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
-from ..surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build
+from ..surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build, long_table
 from .base import Protocol, register
 
 
@@ -188,7 +188,7 @@ def surrogate_values(
         )
     seconds = setup.seconds
     # Per (estimator, q, repetition, object): its keys, fallback, and the weights (and
-    # values) with their labels; one table of each at the end (:func:`_long`).
+    # values) with their labels; one table of each at the end (surrogate.long_table).
     context_rows, behavior_rows = [], []
     for name in progress(estimators, desc="surrogate estimators"):
         settings = {"k": k, "ties": fidelity.ties, "share": fidelity.annotation_share}
@@ -221,18 +221,11 @@ def surrogate_values(
     return _long(context_rows, "context"), _long(behavior_rows, "behavior")
 
 
-def _long(rows: list[tuple[tuple, pd.Index, dict]], label: str) -> pd.DataFrame:
-    """One long table [estimator, predicate, repetition, object, ``label``, <values>,
-    fallback] from (keys, labels, {column: values}) per case, each case's keys repeated
-    over its labels."""
-    sizes = [len(labels) for _, labels, _ in rows]
-    keys = list(zip(*(k for k, _, _ in rows)))
-    columns = {c: np.repeat(np.array(keys[i], dtype=object if i < 2 else None), sizes) for i, c in enumerate(("estimator", "predicate", "repetition", "object"))}
-    columns[label] = np.concatenate([labels.to_numpy(dtype=object) for _, labels, _ in rows])
-    for column in rows[0][2]:
-        columns[column] = np.concatenate([values[column] for _, _, values in rows])
-    columns["fallback"] = np.repeat(np.array(keys[4], dtype=bool), sizes)
-    return pd.DataFrame(columns)
+def _long(cases: list, label: str) -> pd.DataFrame:
+    """[estimator, predicate, repetition, object, ``label``, <values>, fallback]."""
+    table = long_table(cases, ("estimator", "predicate", "repetition", "object", "fallback"), label)
+    table["fallback"] = table.pop("fallback")
+    return table
 
 
 def modality_norms(ds: Dataset) -> pd.DataFrame | None:
@@ -534,6 +527,9 @@ class BudgetProtocol(Protocol):
     """Exp 2: fixed split, time budgets, the state graph, nested re-estimation."""
 
     budget_label = "{budget} s"
+    # The sequences: the evaluator reads the use counts (n_<behavior>); the sequences'
+    # categories take most of the table's read time (11.6 of 12.4 s for exp2).
+    unread_policy_columns = ("policy",)
 
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)

@@ -30,8 +30,16 @@ from ..decision import decide
 from ..errors import DataError
 from ..policies import task_rng
 from ..progress import progress
-from ..reliability import label_vector, loo_kappa
-from ..surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, make_estimator
+from ..reliability import label_vector, loo_counts_many
+from ..surrogate import (
+    ESTIMATORS,
+    SurrogateInputs,
+    behavior_values,
+    behavior_weights,
+    build,
+    long_table,
+    make_estimator,
+)
 from .base import TRIAL, Protocol, register
 
 # The estimators of ``estimator.names`` read as in Exp 1: lex (the paper's "guided") with
@@ -134,16 +142,18 @@ def _run_task(cubes: dict[str, np.ndarray], labels: dict[str, np.ndarray], n_exp
     test_kappa = np.zeros((len(predicates), n_contexts))
     n_test = next(iter(cubes.values())).shape[0] - n_explored
     means = np.zeros((len(predicates), n_contexts, n_test))
+    explored_labels = np.stack([labels[p][:n_explored] for p in predicates])
     for ci, cube in enumerate(cubes.values()):
         n_objects, n_trials, _ = cube.shape
         explored_cache = KernelCache(spec, cube[:n_explored].reshape(n_explored * n_trials, -1))
         cache = KernelCache(spec, cube.reshape(n_objects * n_trials, -1))
-        train = np.arange(n_explored * n_trials)
-        test = np.arange(n_explored * n_trials, n_objects * n_trials)
+        # One kernel per training subset serves every predicate (classifiers.Fold).
+        fold = cache.fold(np.arange(n_explored * n_trials), np.arange(n_explored * n_trials, n_objects * n_trials))
+        loo = loo_counts_many(explored_cache, explored_labels, n_trials)
         for pi, p in enumerate(predicates):
             y = labels[p]
-            weights[pi, ci] = loo_kappa(explored_cache, y[:n_explored], n_trials)
-            predicted = cache.fit_predict(train, np.repeat(y[:n_explored], n_trials), test)
+            weights[pi, ci] = float(kappa.weight_counts(*(int(x) for x in loo[pi])))
+            predicted = cache.predict(fold, np.repeat(y[:n_explored], n_trials))
             means[pi, ci] = predicted.reshape(n_test, n_trials).mean(axis=1)
             truth = np.repeat(y[n_explored:], n_trials)
             test_kappa[pi, ci] = max(0.0, float(kappa.cohen_kappa_counts(*kappa.confusion_counts(truth, predicted))))
@@ -203,7 +213,7 @@ def behavior_value_table(
     prior reads the known weights only, lex_all the embedding as lex does."""
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
     equal = pd.Series(1.0 / len(setup.behaviors), index=pd.Index(setup.behaviors, name="behavior"))
-    rows = []
+    cases = []
     for run, part in progress(weights.groupby("repetition"), total=setup.runs, desc="surrogate values"):
         explored = part[part["objects"] == "explored"].pivot(index="predicate", columns="context", values="weight")
         test = part[part["objects"] == "test"].pivot(index="predicate", columns="context", values="weight")
@@ -228,9 +238,8 @@ def behavior_value_table(
                         found[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
             for label, wb in found.items():
                 v = behavior_values(wb, seconds, settings["epsilon"], settings["value"])
-                rows.append(pd.DataFrame({"estimator": label, "repetition": run, "predicate": q, "behavior": wb.index,
-                                          "weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
-    return pd.concat(rows, ignore_index=True)
+                cases.append(((label, run, q), wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
+    return long_table(cases, ("estimator", "repetition", "predicate"), "behavior")
 
 
 def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> pd.DataFrame:
