@@ -49,7 +49,8 @@ from guided_exploration.reliability import label_vector
 from guided_exploration.similarity import read_similarity
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGET_SECONDS, TARGET_MIB, TARGET_SPEEDUP = 600, 4096, 20
+# Issue 13: the full protocol within 60 s on 2 cores (an earlier issue asked for 600 s).
+TARGET_SECONDS, TARGET_MIB, TARGET_SPEEDUP = 60, 4096, 20
 
 
 def as_policy(text: str) -> tuple[str, ...]:
