@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from sklearn.metrics import confusion_matrix
 
 from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec, KernelCache
@@ -112,10 +113,10 @@ def test_one_fold_per_held_out_object_serves_every_predicate(ispy32, kernel):
         n_trials = cube.shape[1]
         cache = KernelCache(spec, cube.reshape(-1, cube.shape[2]))
         rows = np.arange(len(objects) * n_trials).reshape(len(objects), n_trials)
+        together = loo_counts_many(cache, labels, n_trials)
         for p, y in enumerate(labels):
             predicted = [cache.fit_predict(np.delete(rows, o, axis=0).ravel(), np.repeat(np.delete(y, o), n_trials), rows[o]) for o in range(len(objects))]
-            truth = np.repeat(y, n_trials)
-            said = np.concatenate(predicted) > 0
-            expected = [int((truth > 0)[said].sum()), int((truth < 0)[said].sum()), int((truth > 0)[~said].sum()), int((truth < 0)[~said].sum())]
-            assert loo_counts_many(cache, labels, n_trials)[p].tolist() == expected
+            tn, fp, fn, tp = confusion_matrix(np.repeat(y, n_trials), np.concatenate(predicted), labels=[-1, 1]).ravel()
+            expected = [int(tp), int(fp), int(fn), int(tn)]
+            assert together[p].tolist() == expected
             assert list(loo_counts(cache, y, n_trials)) == expected
