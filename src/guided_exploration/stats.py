@@ -8,8 +8,13 @@ better than a baseline on the same predicates?
 - :func:`paired`: a method against a baseline over the same predicates: the mean
   difference, its paired bootstrap interval, the Wilcoxon signed-rank p
   (``scipy.stats.wilcoxon``) and wins / ties / losses.
-- :func:`holm`: Holm's step-down adjustment of the p-values of one table.
-- :func:`table`: all of it for a per-predicate table, one cell per (method, level)."""
+- :func:`signed_rank`: one Wilcoxon signed-rank test of paired differences with its own
+  Hodges-Lehmann shift and distribution-free interval (the estimate, the interval and
+  the p of a claim all come from this one test).
+- :func:`equivalence_p`: two one-sided signed-rank tests (TOST) of |shift| < margin.
+- :func:`detectable`: the smallest shift a paired test over n units detects with a power.
+- :func:`holm`: Holm's step-down adjustment of the p-values of one family.
+- :func:`table`: a per-predicate table described, one cell per (method, level)."""
 
 from __future__ import annotations
 
@@ -18,7 +23,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+from scipy import optimize, special, stats
 
 from .seeding import task_rng
 
@@ -57,9 +62,10 @@ def mean_interval(values: Sequence[float], seed: int = 0, key: Iterable = ()) ->
 EXACT_PERMUTATION_N = 13
 
 
-def wilcoxon_p(differences: Sequence[float]) -> float:
-    """Two-sided Wilcoxon signed-rank p of paired differences; zero differences are
-    dropped (``zero_method='wilcox'``), and all-zero differences give p = 1.
+def wilcoxon_p(differences: Sequence[float], alternative: str = "two-sided") -> float:
+    """Wilcoxon signed-rank p of paired differences (``alternative`` as scipy's:
+    "two-sided", "greater" for a positive shift, "less"); zero differences are dropped
+    (``zero_method='wilcox'``), and all-zero differences give p = 1.
 
     This is ``scipy.stats.wilcoxon``'s p. Where scipy takes its exact permutation test
     (zeros or ties among at most 13 differences), the same ``stats.permutation_test`` is
@@ -73,11 +79,11 @@ def wilcoxon_p(differences: Sequence[float]) -> float:
     if d.size <= EXACT_PERMUTATION_N and ties:
         return float(stats.permutation_test(
             (d,), _positive_rank_sum, permutation_type="samples", vectorized=True, n_resamples=N_RESAMPLES,
-            alternative="two-sided", axis=-1,
+            alternative=alternative, axis=-1,
         ).pvalue)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # scipy warns on small samples
-        return float(stats.wilcoxon(d, zero_method="wilcox").pvalue)
+        return float(stats.wilcoxon(d, zero_method="wilcox", alternative=alternative).pvalue)
 
 
 def _positive_rank_sum(d: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -87,6 +93,103 @@ def _positive_rank_sum(d: np.ndarray, axis: int = -1) -> np.ndarray:
     d = np.moveaxis(d, axis, -1)
     ranks = stats.rankdata(np.where(d == 0, np.inf, np.abs(d)), axis=-1)
     return ((d > 0) * ranks).sum(axis=-1)
+
+
+# Up to this many differences the interval's critical value comes from the exact null
+# distribution of the signed-rank statistic (scipy's own exact threshold for its p).
+EXACT_INTERVAL_N = 50
+
+
+def _signed_rank_null_cdf(n: int) -> np.ndarray:
+    """P(T+ <= t), t = 0..n(n+1)/2, for n untied nonzero differences under no shift: the
+    number of subsets of the ranks 1..n summing to t, over 2^n."""
+    counts = np.zeros(n * (n + 1) // 2 + 1)
+    counts[0] = 1.0
+    for r in range(1, n + 1):
+        counts[r:] = counts[r:] + counts[:-r].copy()
+    return np.cumsum(counts) / 2.0**n
+
+
+def _critical_rank(n: int, confidence: float) -> int:
+    """k such that the interval [W_(k), W_(M+1-k)] of the sorted Walsh averages (1-based,
+    M = n(n+1)/2) inverts the two-sided signed-rank test at 1 - ``confidence``. Exact
+    (the smallest t with P(T+ <= t) >= alpha/2, as R's wilcox.test) up to
+    EXACT_INTERVAL_N, else the normal approximation (Hollander & Wolfe); at least 1, so
+    a sample too small for the confidence asked gets the widest interval it has."""
+    alpha = 1.0 - confidence
+    m = n * (n + 1) // 2
+    if n <= EXACT_INTERVAL_N:
+        k = int(np.searchsorted(_signed_rank_null_cdf(n), alpha / 2 - 1e-12))
+    else:
+        z = stats.norm.ppf(1 - alpha / 2)
+        k = int(np.round(m / 2 - z * np.sqrt(n * (n + 1) * (2 * n + 1) / 24)))
+    return min(max(k, 1), (m + 1) // 2)
+
+
+def signed_rank(differences: Sequence[float], confidence: float = CONFIDENCE) -> dict:
+    """One Wilcoxon signed-rank test of paired differences (one per predicate or word):
+    ``estimate`` the Hodges-Lehmann shift (the median of the n(n+1)/2 Walsh averages
+    (d_i + d_j) / 2, i <= j), ``ci_low``/``ci_high`` the test's own distribution-free
+    interval for that shift (the Walsh averages at the critical rank,
+    :func:`_critical_rank`), ``p`` its two-sided p (:func:`wilcoxon_p`), ``n``,
+    ``wins``/``ties``/``losses`` (signs of d) and ``sd`` (the SD of d, ddof 1)."""
+    d = np.asarray(differences, dtype=float)
+    if d.ndim != 1 or not len(d) or not np.isfinite(d).all():
+        raise ValueError(f"signed_rank needs finite paired differences, got {d!r}")
+    d = np.where(np.abs(d) > TIE, d, 0.0)
+    n = len(d)
+    i, j = np.triu_indices(n)
+    walsh = np.sort((d[i] + d[j]) / 2)
+    k = _critical_rank(n, confidence)
+    return {
+        "estimate": float(np.median(walsh)),
+        "ci_low": float(walsh[k - 1]),
+        "ci_high": float(walsh[len(walsh) - k]),
+        "p": wilcoxon_p(d),
+        "n": int(n),
+        "wins": int((d > 0).sum()),
+        "ties": int((d == 0).sum()),
+        "losses": int((d < 0).sum()),
+        "sd": float(d.std(ddof=1)) if n > 1 else 0.0,
+    }
+
+
+def equivalence_p(differences: Sequence[float], margin: float) -> float:
+    """Two one-sided signed-rank tests (TOST) of |shift| < ``margin``: the larger of the p
+    of "d + margin is shifted above 0" and of "d - margin is shifted below 0"; small
+    when the shift is shown to lie inside (-margin, margin)."""
+    if not margin > 0:
+        raise ValueError(f"an equivalence margin must be positive, got {margin!r}")
+    d = np.asarray(differences, dtype=float)
+    return max(wilcoxon_p(d + margin, "greater"), wilcoxon_p(d - margin, "less"))
+
+
+def detectable(sd: float, n: int, alpha: float = ALPHA, power: float = 0.8, sides: int = 2) -> float:
+    """The smallest mean shift a paired t test over ``n`` units detects with ``power`` at
+    level ``alpha`` (``sides`` 1 or 2), given the SD of the paired differences: the
+    noncentral t power solved for the shift. The t test stands in for the signed-rank
+    test, whose power it approximates (asymptotic relative efficiency 0.955 under
+    normal differences). Infinite below two units."""
+    if sides not in (1, 2):
+        raise ValueError(f"sides must be 1 or 2, got {sides!r}")
+    if n < 2:
+        return float("inf")
+    if sd <= 0:
+        return 0.0
+    df = n - 1
+    crit = stats.t.ppf(1 - alpha / sides, df)
+
+    def shortfall(effect: float) -> float:
+        # special.nctdtr, the noncentral t cdf (stats.nct's sf turns NaN far in the tail).
+        nc = effect * np.sqrt(n)
+        reached = 1.0 - special.nctdtr(df, nc, crit) + (special.nctdtr(df, nc, -crit) if sides == 2 else 0.0)
+        return reached - power
+
+    # The normal approximation's standardised effect, doubled until it is enough.
+    high = 2 * (stats.norm.ppf(1 - alpha / sides) + stats.norm.ppf(power)) / np.sqrt(n)
+    while shortfall(high) < 0:
+        high *= 2
+    return float(optimize.brentq(shortfall, 0.0, high, xtol=1e-12)) * float(sd)
 
 
 def paired(method: Sequence[float], baseline: Sequence[float], seed: int = 0, key: Iterable = ()) -> dict:
