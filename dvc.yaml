@@ -180,8 +180,8 @@ stages:
         - reports/${key}/figures:
             cache: false
 
-  # The paper's claims side by side, from every reported protocol (reports/verdicts/ holds
-  # one file per protocol, written by its report stage).
+  # The declared analysis plan (params `analysis`) tested on every reported protocol
+  # (reports/verdicts/ holds each protocol's per-predicate table, written by its report stage).
   claims:
     cmd: python stages/claims.py
     deps:
@@ -190,7 +190,8 @@ stages:
       - src/guided_exploration
       - reports/verdicts
     params:
-      - protocol  # which protocols' verdicts it reads
+      - analysis
+      - protocol  # which protocols' tables it reads
     outs:
       - reports/claims.md:
           cache: false

@@ -427,3 +427,93 @@ estimator:
   k: 3
   epsilon: 0.001
   value: paper
+analysis:
+  alpha: 0.05
+  power: 0.8
+  confidence: 0.95
+  claims:
+  - id: ba_vs_uniform
+    text: ba beats uniform
+    kind: budget
+    family: paper
+    a: ba
+    b: uniform
+    direction: greater
+    levels:
+    - 108
+    - 212
+    - 316
+    metric: primary
+    margin: 0.05
+  - id: ba+lex_vs_uniform
+    text: ba+lex beats uniform
+    kind: budget
+    family: paper
+    a: ba+lex
+    b: uniform
+    direction: greater
+    levels:
+    - 108
+    - 212
+    - 316
+    metric: primary
+    margin: 0.05
+  - id: ba+lex_vs_ba
+    text: ba+lex beats ba (word embeddings add to the annotations)
+    kind: budget
+    family: paper
+    a: ba+lex
+    b: ba
+    direction: greater
+    levels:
+    - 108
+    - 212
+    - 316
+    metric: primary
+    margin: 0.05
+  - id: ba+lex_vs_lex
+    text: ba+lex beats lex (the annotations add to the word embeddings)
+    kind: budget
+    family: paper
+    a: ba+lex
+    b: lex
+    direction: greater
+    levels:
+    - 108
+    - 212
+    - 316
+    metric: primary
+    margin: 0.05
+  - id: lex_vs_uniform
+    text: lex alone does not beat uniform
+    kind: budget
+    family: paper
+    a: lex
+    b: uniform
+    direction: equivalent
+    levels:
+    - 108
+    - 212
+    - 316
+    metric: primary
+    margin: 0.05
+  - id: lex_vs_random
+    text: guided exploration (lex) beats random behaviors
+    kind: count
+    family: paper
+    a: lex
+    b: random
+    direction: greater
+    levels:
+    - 1
+    - 2
+    - 3
+    - 4
+    - 5
+    - 6
+    - 7
+    - 8
+    - 9
+    - 10
+    metric: primary
+    margin: 0.05

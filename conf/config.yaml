@@ -5,6 +5,7 @@ defaults:
   - dataset: [ispy32, icra2014]
   - embedding: glove50
   - estimator: paper
+  - analysis: paper
 
 # Each dataset option (conf/dataset/<name>.yaml) contributes its `dataset.<name>` entry, the
 # protocols that run on it (`protocol.<name>`), the upstream sources it is fetched from

@@ -1,36 +1,41 @@
-"""Stage claims: the paper's claims, each protocol's verdicts side by side by (fidelity,
-classifier), from reports/verdicts/<protocol>.json (written by each report stage) into
-reports/claims.md (which the README quotes) and reports/claims.json."""
+"""Stage claims: the declared analysis plan (params.yaml `analysis`) put to the test on
+every reported protocol's per-predicate table (reports/verdicts/<protocol>.json, written
+by its report stage), into reports/claims.json and reports/claims.md (quoted by the README)."""
 
 import json
 from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import claims
+from guided_exploration import claims, plan, stats
 from guided_exploration.errors import DataError
 from guided_exploration.io import write_json, write_text
 from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:
-    results, skipped = {}, []
-    for name in params()["protocol"]:
+    config = params()
+    analysis = plan.load(config.get("analysis"))
+    results = {"plan": {"alpha": analysis.alpha, "power": analysis.power, "confidence": analysis.confidence},
+               "claims": [], "descriptions": [], "not_applicable": []}
+    skipped = []
+    for name in config["protocol"]:
         path = Path("reports/verdicts") / f"{name}.json"
         if not path.exists():
             skipped.append(name)
             continue
-        results[name] = json.loads(path.read_text())
-    if not results:
+        for key, rows in claims.protocol(analysis, name, json.loads(path.read_text())).items():
+            results[key] += rows
+    if not results["claims"] and not results["not_applicable"]:
         raise DataError("reports/verdicts/", "no protocol has been reported; run `dvc repro report` first")
-    table = claims.markdown(results)
     note = "" if not skipped else f"\nNot reported yet (no reports/verdicts/<protocol>.json): {', '.join(skipped)}.\n"
-    write_text(table + note, Path("reports/claims.md"))
-    write_json(results, Path("reports/claims.json"))
-    print(table + note)
-    verdicts = [row["verdict"] for r in results.values() for row in r["claims"]]
-    counts = {v: verdicts.count(v) for v in (claims.HOLDS, claims.FAILS, claims.NOT_SIGNIFICANT, claims.NOT_RUN)}
-    return Tracked("claims", metrics={k.replace(" ", "_"): n for k, n in counts.items()}, artifacts=[Path("reports/claims.md")])
+    table = claims.markdown(results) + note
+    write_text(table, Path("reports/claims.md"))
+    write_json(stats.rounded(results), Path("reports/claims.json"))
+    print(table)
+    verdicts = [row["verdict"].split(" ")[0] for row in results["claims"]]
+    counts = {v: verdicts.count(v) for v in (plan.SUPPORTED, plan.CONTRADICTED, "equivalent", "inconclusive")}
+    return Tracked("claims", metrics=counts, artifacts=[Path("reports/claims.md")])
 
 
 if __name__ == "__main__":

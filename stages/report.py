@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 from _common import params, run
 
-from guided_exploration import protocols
+from guided_exploration import claims, protocols
 from guided_exploration.io import atomic_file, write_json, write_text
 from guided_exploration.tracking import Tracked
 
@@ -16,11 +16,13 @@ def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
-    metrics, extra, summary = protocol.report(pd.read_parquet(protocol.out / "results" / "per_predicate.parquet"))
+    per_predicate = pd.read_parquet(protocol.out / "results" / "per_predicate.parquet")
+    metrics, extra, summary = protocol.report(per_predicate)
     write_json(metrics, protocol.reports / "metrics.json")
     write_json({k: v for k, v in extra.items() if isinstance(v, dict | list)}, protocol.reports / "summary.json")
-    # The protocol's verdicts on the paper's claims, for the claims stage (reports/verdicts/).
-    write_json({**extra["setting"], "claims": extra["claims"]}, Path("reports/verdicts") / f"{protocol.name}.json")
+    # The per-predicate table the claims stage tests the analysis plan on (reports/verdicts/).
+    write_json({**extra["setting"], "kind": protocol.config["kind"], **claims.units(per_predicate, protocol.primary)},
+               Path("reports/verdicts") / f"{protocol.name}.json")
     with atomic_file(protocol.reports / "series.csv") as handle:
         extra["series"].to_csv(handle, index=False)
     write_text(summary, protocol.reports / "summary.md")

@@ -1,20 +1,12 @@
-"""The paper's claims, put to the test on our results.
+"""The claims table: the declared plan (:mod:`plan`) put to the test on every reported
+protocol.
 
-Each report stage checks the claims its protocol can speak to, from its per-predicate
-table, with paired tests over predicates (:mod:`stats`) and Holm's adjustment over the
-comparisons the claims of that protocol make:
-
-- Exp 1 (count protocols), per predicate type: *guided reaches kappa > threshold with
-  fewer behaviors than random*. It holds when guided's smallest such N is below
-  random's (never = infinitely many); the paired comparison is guided - random at the
-  smaller of the two N (over the type's predicates).
-- Exp 2 (budget protocols), per budget: *lex does not beat uniform* (it fails only if
-  lex is significantly better), *ba beats uniform*, *ba+lex is best* (better than
-  uniform, lex and ba).
-
-A verdict is "holds", "does not hold" or "not significant" (the point estimate agrees
-with the claim, the Holm p is above 0.05). :func:`markdown` lays every protocol's
-claims side by side by (fidelity, classifier); the `claims` stage writes it to
+Each report stage leaves its per-unit table in reports/verdicts/<protocol>.json
+(:func:`units`: the primary metric per estimator, level and predicate). :func:`protocol`
+assesses the plan's claims that apply to one protocol (Holm within its families) and
+describes, without a test, every level of each claim's contrast (the signed-rank
+estimate and interval per budget or N) and, in Exp 1, each predicate type (3-4 words:
+too few for any test, see :data:`TYPE_NOTE`). :func:`markdown` lays it out for
 reports/claims.md, which the README quotes."""
 
 from __future__ import annotations
@@ -22,130 +14,159 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from . import stats
+from . import plan, stats
 
-HOLDS, FAILS, NOT_SIGNIFICANT, NOT_RUN = "holds", "does not hold", "not significant", "not run"
-RIVALS = {"lex does not beat uniform": ("uniform",), "ba beats uniform": ("uniform",), "ba+lex is best": ("uniform", "lex", "ba")}
-
-
-def _comparison(wide: pd.DataFrame, a: str, b: str, seed: int, key: tuple) -> dict | None:
-    if a not in wide or b not in wide:
-        return None
-    both = wide[[a, b]].dropna()
-    if both.empty:
-        return None
-    return stats.paired(both[a].to_numpy(), both[b].to_numpy(), seed, key)
+LEVEL_UNITS = {"budget": ("budget", " s", "predicates"), "count": ("N", "", "words")}
+TYPE_NOTE = (
+    "Per predicate type (3-4 words each) the contrast is described, not tested: the smallest two-sided "
+    "Wilcoxon signed-rank p of n words is 2/2^n (0.25 for 3 words, 0.125 for 4), above 0.05 however large the "
+    "effect; the interval of so few words is the range of their Walsh averages, whose real confidence is given."
+)
 
 
-def _adjust(comparisons: list[dict]) -> None:
-    for c, p in zip(comparisons, stats.holm([c["p"] for c in comparisons])):
-        c["p_holm"] = float(p)
+def units(per_predicate: pd.DataFrame, metric: str) -> dict:
+    """A protocol's per-unit table for the claims stage: ``metric``, ``units`` (the
+    predicates), ``levels`` and ``values`` {estimator: {level: [value per unit]}} (means
+    over any other column, e.g. repeated splits; None where a unit has no value), and
+    ``types`` {unit: type} where the table has a type column."""
+    table = per_predicate.pivot_table(index="predicate", columns=["estimator", "budget"], values=metric,
+                                      aggfunc="mean", observed=True).sort_index()
+    values: dict = {}
+    for (estimator, level), column in table.items():
+        values.setdefault(str(estimator), {})[stats.level(level)] = [None if np.isnan(v) else float(v) for v in column]
+    out = {"metric": metric, "units": [str(u) for u in table.index],
+           "levels": sorted({float(level) for _, level in table.columns}), "values": values}
+    if "type" in per_predicate:
+        out["types"] = {str(k): str(v) for k, v in per_predicate.drop_duplicates("predicate").set_index("predicate")["type"].items()}
+    return out
 
 
-def _significant(c: dict) -> bool:
-    return c["p_holm"] <= stats.ALPHA
+def wide(record: dict) -> pd.DataFrame:
+    """:func:`units`' values as a table: index the units, columns (estimator, level)."""
+    columns = {(e, float(level)): values for e, by in record["values"].items() for level, values in by.items()}
+    frame = pd.DataFrame({k: pd.Series(v, dtype=float) for k, v in columns.items()})
+    frame.index = record["units"]
+    return frame
 
 
-def budget_claims(per_predicate: pd.DataFrame, value: str = "kappa", seed: int = 0) -> list[dict]:
-    """The Exp 2 claims per budget, from a per-predicate table [estimator, budget,
-    predicate, <value>]."""
-    pending = []
-    for budget, part in per_predicate.groupby("budget", sort=True):
-        wide = part.pivot_table(index="predicate", columns="estimator", values=value, aggfunc="mean", observed=True)
-        level = f"{budget:g}"
-
-        def compare(a, b):
-            return _comparison(wide, a, b, seed, ("claim", value, level, a, b))
-
-        level = f"{level} s"
-        pending.append(("lex does not beat uniform", level, [compare("lex", "uniform")]))
-        pending.append(("ba beats uniform", level, [compare("ba", "uniform")]))
-        pending.append(("ba+lex is best", level, [compare("ba+lex", rival) for rival in RIVALS["ba+lex is best"]]))
-    _adjust([c for _, _, cs in pending for c in cs if c is not None])
-    rows = []
-    for claim, level, comparisons in pending:
-        if any(c is None for c in comparisons):
-            rows.append({"claim": claim, "level": level, "verdict": NOT_RUN})
-            continue
-        # The numbers shown are those of the closest rival (the smallest difference).
-        weakest = min(comparisons, key=lambda c: c["diff"])
-        if claim == "lex does not beat uniform":
-            verdict = FAILS if weakest["diff"] > 0 and _significant(weakest) else HOLDS
-        elif weakest["diff"] <= 0:
-            verdict = FAILS
-        else:
-            verdict = HOLDS if all(_significant(c) for c in comparisons) else NOT_SIGNIFICANT
-        rival = RIVALS[claim][comparisons.index(weakest)]
-        rows.append({"claim": claim, "level": level, "verdict": verdict, "against": rival, **_numbers(weakest)})
-    return rows
+def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
+    """One protocol's claims, descriptions and the claims of its kind that do not apply,
+    from its :func:`units` record (with its ``kind``, ``fidelity``, ``classifier``)."""
+    table = wide(record)
+    setting = {"protocol": name, "fidelity": record["fidelity"], "classifier": record["classifier"],
+               "kind": record["kind"], "metric": record["metric"]}
+    found = [{**setting, **row} for row in plan.family(analysis, record["kind"], table)]
+    tested = {row["claim"] for row in found}
+    not_applicable = [
+        {**setting, "claim": c.id, "reason": _why_not(c, table)}
+        for c in analysis.claims if c.kind == record["kind"] and c.id not in tested
+    ]
+    descriptions = []
+    for claim in (c for c in analysis.claims if c.id in tested):
+        for level in sorted({lvl for e, lvl in table.columns if e == claim.a} & {lvl for e, lvl in table.columns if e == claim.b}):
+            d = (table[(claim.a, level)] - table[(claim.b, level)]).dropna()
+            descriptions.append({**setting, "claim": claim.id, "contrast": claim.contrast, "by": "level",
+                                 "level": level, **_described(d.to_numpy(), analysis.confidence)})
+        types = record.get("types") or {}
+        d = plan.differences(claim, table)
+        for t in sorted(set(types.values())):
+            part = d[[u for u in d.index if types.get(u) == t]]
+            if len(part):
+                descriptions.append({**setting, "claim": claim.id, "contrast": claim.contrast, "by": "type", "level": t,
+                                     "levels": list(claim.levels), **_described(part.to_numpy(), analysis.confidence),
+                                     "smallest_p": 2 / 2.0 ** len(part)})
+    return {"claims": found, "descriptions": descriptions, "not_applicable": not_applicable}
 
 
-# Exp 1's claim compares guided exploration (the estimator lex) with the random policy.
-GUIDED_VS_RANDOM = {"guided": "lex", "random": "random"}
+def _described(d: np.ndarray, confidence: float) -> dict:
+    result = stats.signed_rank(d, confidence)
+    return {k: result[k] for k in ("estimate", "ci_low", "ci_high", "n", "wins", "ties", "losses")} | {
+        "coverage": stats.interval_coverage(result["n"], confidence)}
 
 
-def count_claims(
-    per_predicate: pd.DataFrame, types: dict[str, str], threshold: float, value: str = "kappa", seed: int = 0, sampling: str = "stratified"
-) -> list[dict]:
-    """The Exp 1 claim per predicate type, from a per-predicate table [estimator, budget
-    (= N), predicate, <value>] and the predicates' types; the level names the type and,
-    unless stratified, the sampling of the explored objects. Guided exploration is the
-    estimator ``lex``."""
-    table = per_predicate.assign(type=per_predicate["predicate"].map(types))
-    pending = []
-    for t in sorted(set(types.values())):
-        part = table[table["type"] == t]
-        means = part.groupby(["estimator", "budget"])[value].mean()
-        reach = {}
-        for method, estimator in GUIDED_VS_RANDOM.items():
-            if estimator not in means.index.get_level_values(0):
-                reach[method] = "missing"
-                continue
-            above = means.loc[estimator][means.loc[estimator] > threshold]
-            reach[method] = int(above.index.min()) if len(above) else None
-        if "missing" in reach.values():
-            pending.append((t, reach, None, None))
-            continue
-        reached = [n for n in reach.values() if n is not None]
-        n_star = min(reached) if reached else int(part["budget"].max())
-        at = part[part["budget"] == n_star].pivot_table(index="predicate", columns="estimator", values=value, aggfunc="mean")
-        at = at.rename(columns={v: k for k, v in GUIDED_VS_RANDOM.items()})
-        pending.append((t, reach, n_star, _comparison(at, "guided", "random", seed, ("claim", value, t, n_star))))
-    _adjust([c for *_, c in pending if c is not None])
-    rows = []
-    for t, reach, n_star, c in pending:
-        claim = f"guided reaches kappa > {threshold:g} with fewer behaviors than random"
-        if c is None:
-            rows.append({"claim": claim, "level": _type_level(t, sampling), "verdict": NOT_RUN})
-            continue
-        g, r = (np.inf if reach[m] is None else reach[m] for m in ("guided", "random"))
-        if not g < r:
-            verdict = FAILS
-        else:
-            verdict = HOLDS if c["diff"] > 0 and _significant(c) else NOT_SIGNIFICANT
-        rows.append({"claim": claim, "level": _type_level(t, sampling), "verdict": verdict, "guided_n": reach["guided"], "random_n": reach["random"],
-                     "compared_at_n": n_star, **_numbers(c)})
-    return rows
+def _why_not(claim: plan.Claim, table: pd.DataFrame) -> str:
+    estimators = {e for e, _ in table.columns}
+    missing = [e for e in (claim.a, claim.b) if e not in estimators]
+    if missing:
+        return f"not run: {', '.join(missing)}"
+    levels = [f"{v:g}" for v in claim.levels if any((e, v) not in table.columns for e in (claim.a, claim.b))]
+    return f"levels not run: {', '.join(levels)}"
 
 
-def _type_level(t: str, sampling: str) -> str:
-    return t if sampling == "stratified" else f"{t} ({sampling} sampling)"
+def _setting(row: dict) -> str:
+    return f"{row['fidelity']}, {row['classifier']}"
 
 
-def _numbers(c: dict) -> dict:
-    return {k: round(float(c[k]), 6) for k in ("diff", "ci_low", "ci_high", "p_holm")}
+def _interval(row: dict) -> str:
+    return f"{row['estimate']:+.3f} [{row['ci_low']:+.3f}, {row['ci_high']:+.3f}]"
 
 
-def cell_text(row: dict) -> str:
-    """One claim's verdict with its difference, interval and Holm p."""
-    if row["verdict"] == NOT_RUN:
-        return NOT_RUN
-    against = f" vs {row['against']}" if len(RIVALS.get(row["claim"], ())) > 1 else ""
-    text = f"{row['verdict']}: {row['diff']:+.3f}{against} [{row['ci_low']:+.3f}, {row['ci_high']:+.3f}], p={row['p_holm']:.2g}"
-    if "guided_n" in row:
-        n = {m: "never" if row[f"{m}_n"] is None else f"N={row[f'{m}_n']}" for m in ("guided", "random")}
-        text += f" (guided {n['guided']}, random {n['random']})"
-    return text
+def _span(levels: list[float], kind: str) -> str:
+    name, unit, _ = LEVEL_UNITS[kind]
+    values = [f"{v:g}" for v in levels]
+    if kind == "count" and levels == list(np.arange(levels[0], levels[-1] + 1)):
+        return f"{name} = {values[0]}..{values[-1]}"
+    return f"{name} " + "/".join(values) + unit
+
+
+def markdown(results: dict) -> str:
+    """reports/claims.md from the claims stage's ``results`` (:func:`protocol` of every
+    protocol, merged: "claims", "descriptions", "not_applicable", "plan")."""
+    a = results["plan"]
+    lines = [
+        f"Confirmatory claims (conf/analysis/, declared before the results were read): one Wilcoxon signed-rank test "
+        f"per claim over the units (each unit's difference averaged over the claim's levels): the Hodges-Lehmann "
+        f"estimate [its {a['confidence']:.0%} interval], the two-sided p and the two one-sided tests of equivalence "
+        f"within +-margin (TOST), each Holm-adjusted within the protocol's family (the family's size in brackets). "
+        f"Detectable: the smallest shift the test finds with {a['power']:.0%} power at alpha {a['alpha']:g} (at alpha "
+        f"/ family size in brackets), from the SD of the claim's differences.",
+        "",
+        "| claim | protocol | fidelity, classifier | contrast, levels, units | estimate [CI] | p | Holm p | TOST p (Holm) | detectable | verdict |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in results["claims"]:
+        lines.append(
+            f"| {r['text']} | {r['protocol']} | {_setting(r)} | {r['contrast']}, {_span(r['levels'], r['kind'])}, "
+            f"{r['n']} {LEVEL_UNITS[r['kind']][2]} | {_interval(r)} | {r['p']:.2g} | {r['p_holm']:.2g} ({r['family_size']}) | "
+            f"{r['p_equivalence']:.2g} ({r['p_equivalence_holm']:.2g}) | {r['mde']:.3f} ({r['mde_family']:.3f}) | {r['verdict']} |"
+        )
+    for r in results["not_applicable"]:
+        lines.append(f"| {r['claim']} | {r['protocol']} | {_setting(r)} | {r['reason']} | - | - | - | - | - | not run |")
+    for kind in LEVEL_UNITS:
+        lines += _level_table(results["descriptions"], kind)
+    types = [d for d in results["descriptions"] if d["by"] == "type"]
+    if types:
+        names = sorted({d["level"] for d in types})
+        lines += ["", TYPE_NOTE + " Cells: estimate [interval, its confidence], wins/ties/losses.", "",
+                  "| contrast | protocol | levels | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
+        for key in dict.fromkeys((d["contrast"], d["protocol"]) for d in types):
+            cells = {d["level"]: d for d in types if (d["contrast"], d["protocol"]) == key}
+            first = next(iter(cells.values()))
+            lines.append(f"| {key[0]} | {key[1]} | {_span(first['levels'], 'count')} | " + " | ".join(
+                f"{_interval(cells[t])[:-1]}, {cells[t]['coverage']:.1%}] ({cells[t]['n']} words) {_wtl(cells[t])}" if t in cells else "-"
+                for t in names) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _wtl(row: dict) -> str:
+    return f"{row['wins']}/{row['ties']}/{row['losses']}"
+
+
+def _level_table(descriptions: list[dict], kind: str) -> list[str]:
+    rows = [d for d in descriptions if d["by"] == "level" and d["kind"] == kind]
+    if not rows:
+        return []
+    name, unit, what = LEVEL_UNITS[kind]
+    levels = sorted({d["level"] for d in rows})
+    lines = ["", f"Per {name} (descriptions, not tests: the signed-rank estimate [95% interval] over the {what} at that "
+             f"{name} alone, wins/ties/losses):", "",
+             "| contrast | protocol | " + " | ".join(f"{name} {v:g}{unit}" if kind == "budget" else f"N = {v:g}" for v in levels) + " |",
+             "|---|---|" + "---|" * len(levels)]
+    for key in dict.fromkeys((d["contrast"], d["protocol"]) for d in rows):
+        cells = {d["level"]: d for d in rows if (d["contrast"], d["protocol"]) == key}
+        lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(
+            f"{_interval(cells[v])} {_wtl(cells[v])}" if v in cells else "-" for v in levels) + " |")
+    return lines
 
 
 def setting(config: dict, reference: dict) -> tuple[str, str]:
@@ -156,24 +177,3 @@ def setting(config: dict, reference: dict) -> tuple[str, str]:
     fidelity = config.get("fidelity") or "paper"
     spec = ClassifierSpec.from_params(config.get("classifier") or {})
     return fidelity, "reference" if spec == ClassifierSpec.from_params(reference) else spec.label()
-
-
-def markdown(results: dict[str, dict]) -> str:
-    """``results``: protocol -> {"fidelity", "classifier", "claims": [rows]}. One row per
-    (claim, level), one column per (fidelity, classifier) setting."""
-    settings = sorted({(r["fidelity"], r["classifier"]) for r in results.values()},
-                      key=lambda s: (s[0] != "paper", s[1] != "reference", s))
-    cells: dict[tuple, dict] = {}
-    order: list[tuple] = []
-    for r in results.values():
-        for row in r["claims"]:
-            key = (row["claim"], row["level"])
-            if key not in order:
-                order.append(key)
-            cells.setdefault(key, {})[(r["fidelity"], r["classifier"])] = row
-    head = "| claim | level | " + " | ".join(f"{f}, {c} classifier" for f, c in settings) + " |"
-    lines = [head, "|---|---|" + "---|" * len(settings)]
-    for key in order:
-        row = [cell_text(cells[key][s]) if s in cells[key] else NOT_RUN for s in settings]
-        lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(row) + " |")
-    return "\n".join(lines) + "\n"

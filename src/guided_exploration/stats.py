@@ -126,6 +126,15 @@ def _critical_rank(n: int, confidence: float) -> int:
     return min(max(k, 1), (m + 1) // 2)
 
 
+def interval_coverage(n: int, confidence: float = CONFIDENCE) -> float:
+    """The confidence :func:`signed_rank`'s interval of ``n`` differences really has: the
+    exact 1 - 2 P(T+ < k) up to EXACT_INTERVAL_N (below ``confidence`` where n is too
+    small to reach it: 75% for 3 differences), else ``confidence``."""
+    if n > EXACT_INTERVAL_N:
+        return float(confidence)
+    return float(1 - 2 * _signed_rank_null_cdf(n)[_critical_rank(n, confidence) - 1])
+
+
 def signed_rank(differences: Sequence[float], confidence: float = CONFIDENCE) -> dict:
     """One Wilcoxon signed-rank test of paired differences (one per predicate or word):
     ``estimate`` the Hodges-Lehmann shift (the median of the n(n+1)/2 Walsh averages

@@ -31,6 +31,9 @@ TRIAL = ["estimator", "budget", "predicate", "repetition"]
 KINDS: dict[str, type[Protocol]] = {}
 # How a skipped estimator's missing need reads in the report.
 NEED_NAMES = {"annotations": "behavior annotations", "norms": "modality norms", "descriptions": "behavior descriptions"}
+# The paper's claims are tested across protocols by the claims stage, from the declared plan.
+CLAIMS_NOTE = ("\n## The paper's claims\n\nTested by the claims stage from the declared analysis plan "
+               "(params.yaml `analysis`): reports/claims.md.\n")
 
 
 # Class decorator: ``@register("<kind>")`` makes a Protocol subclass that kind.

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .. import ablations, adaptive, claims, datasets, figures, scoring
+from .. import ablations, adaptive, datasets, figures, scoring
 from ..combine import transform_weights
 from ..classifiers import ClassifierSpec
 from ..datasets import EXPLORED, UNEXPLORED, Dataset
@@ -23,7 +23,7 @@ from ..policies import BehaviorGraph, choose_policies_counted, task_rng
 from ..progress import progress
 from ..reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
 from ..surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build, long_table
-from .base import Protocol, register
+from .base import CLAIMS_NOTE, Protocol, register
 
 
 @dataclass(frozen=True)
@@ -625,8 +625,7 @@ class BudgetProtocol(Protocol):
             "time budget per object (s)",
             ylabel=scoring.METRIC_NAMES[self.primary],
         )
-        found = claims.budget_claims(per_predicate, self.primary, self.seed)
         text = summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})") + self.skipped_markdown()
-        text += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
-        extra = {"series": rows, "claims": found, "setting": self.setting(), "budgets": self.budgets, "skipped": self.skipped}
+        text += CLAIMS_NOTE
+        extra = {"series": rows, "setting": self.setting(), "budgets": self.budgets, "skipped": self.skipped}
         return metrics, extra, text

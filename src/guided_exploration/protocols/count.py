@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .. import claims, embeddings, figures, kappa, scoring, similarity, stats
+from .. import embeddings, figures, kappa, scoring, similarity, stats
 from ..classifiers import ClassifierSpec, KernelCache
 from ..datasets import Dataset
 from ..decision import decide
@@ -40,7 +40,7 @@ from ..surrogate import (
     long_table,
     make_estimator,
 )
-from .base import TRIAL, Protocol, register
+from .base import CLAIMS_NOTE, TRIAL, Protocol, register
 
 # The estimators of ``estimator.names`` read as in Exp 1: lex (the paper's "guided") with
 # each embedding; oracle: q's own weights on the run's explored objects (its training
@@ -402,11 +402,9 @@ class CountProtocol(Protocol):
         rows = pd.DataFrame([{"estimator": m, "budget": int(n), "value": c[primary], "kappa": c["kappa"], "kappa_reference": c["kappa_reference"], "kappa_spread": c["kappa_spread"],
                               "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
         n1 = first.pivot(index="predicate", columns="estimator", values=primary)
-        found = claims.count_claims(per_predicate, self.ds.predicate_types, threshold, primary, self.seed, self.setup.sampling)
         sampling = self.setup.sampling_report()
-        text = self._markdown(metrics, reach, threshold, n1, sampling) + self.skipped_markdown()
-        text += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
-        extra = {"series": rows, "reach": {"threshold": threshold, "smallest_n": reach}, "n1": n1, "claims": found,
+        text = self._markdown(metrics, reach, threshold, n1, sampling) + self.skipped_markdown() + CLAIMS_NOTE
+        extra = {"series": rows, "reach": {"threshold": threshold, "smallest_n": reach}, "n1": n1,
                  "setting": self.setting(), "sampling": sampling, "skipped": self.skipped}
         return metrics, extra, text
 
