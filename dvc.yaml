@@ -27,6 +27,7 @@ stages:
       - sources
       - synthesize
       - estimator
+      - analysis
     outs:
       - data/processed/checked.json
 

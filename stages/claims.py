@@ -26,7 +26,7 @@ def main() -> Tracked:
             continue
         for key, rows in claims.protocol(analysis, name, json.loads(path.read_text())).items():
             results[key] += rows
-    if not results["claims"] and not results["not_applicable"]:
+    if len(skipped) == len(config["protocol"]):
         raise DataError("reports/verdicts/", "no protocol has been reported; run `dvc repro report` first")
     note = "" if not skipped else f"\nNot reported yet (no reports/verdicts/<protocol>.json): {', '.join(skipped)}.\n"
     table = claims.markdown(results) + note

@@ -174,3 +174,13 @@ def test_the_committed_claims_are_the_plan_on_the_committed_tables(analysis):
         assert [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in again] == \
             [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in mine]
         assert {r["family_size"] for r in mine} == {len(mine)}
+
+
+def test_the_check_stage_refuses_a_bad_plan_before_any_data_is_read(tmp_path):
+    from guided_exploration.configuration import check
+
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    assert "exp2" in check(params, root=tmp_path)["protocols"]
+    params["analysis"]["claims"][5]["direction"] = "bigger"
+    with pytest.raises(DataError, match=r"analysis.claims\[5\] \(lex_vs_random\).direction"):
+        check(params, root=tmp_path)

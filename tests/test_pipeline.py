@@ -80,7 +80,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
         for cell in cells.values():
             assert {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions",
                     "ci_low", "ci_high"} <= set(cell)
-            assert set(cell["vs_random" if name != "random" else "vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "p_holm", "wins", "ties", "losses"}
+            assert set(cell["vs_random" if name != "random" else "vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "wins", "ties", "losses"}
             assert cell["n_predicates"] == 4 and cell["repetitions"] == (1 if name == "majority" else 3)
             assert -1 <= cell["ci_low"] <= cell[cell["primary"]] <= cell["ci_high"] <= 1
             assert cell["kappa_reference"] >= cell["kappa"] - 1e-9
@@ -90,12 +90,14 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert sorted(exp1) == ["lex", "majority", "oracle", "oracle_upper", "random", "uniform"]
     assert sorted(exp1["lex"], key=int) == [str(n) for n in range(1, 12)]
     assert set(exp1["random"]["1"]["by_type"]) == {"color", "weight", "contents"}
-    assert set(exp1["lex"]["1"]["vs_random"]) >= {"diff", "p_holm", "wins"}
+    assert set(exp1["lex"]["1"]["vs_random"]) >= {"diff", "p", "wins"}
     summary = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())
     reach = summary["reach"]
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)
     assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
-    assert "| guided reaches kappa > 0.95" in (repo / "reports" / "claims.md").read_text()
+    claimed = json.loads((repo / "reports" / "claims.json").read_text())["claims"]
+    assert {(r["protocol"], r["claim"]) for r in claimed} >= {("exp1", "lex_vs_random"), ("exp2", "ba_vs_uniform")}
+    assert "| guided exploration (lex) beats random behaviors | exp1 |" in (repo / "reports" / "claims.md").read_text()
     for figure in ("exp2/figures/kappa_by_budget", "exp1/figures/kappa_by_behaviors",
                    "exp1/figures/kappa_n1", "exp2/sensorimotor_mds", "exp1/sensorimotor_mds", "figures/exp2_classifiers"):
         assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure

@@ -1,5 +1,5 @@
 """The statistics of every table (bootstrap intervals, paired Wilcoxon tests, Holm),
-the figure bands, and the claims table, against scipy and hand cases."""
+the figure bands, and the README's claims block, against scipy and hand cases."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
-from guided_exploration import claims, figures, scoring, stats
+from guided_exploration import figures, scoring, stats
 from guided_exploration.policies import task_rng
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,18 +86,14 @@ def _table(shift: dict[str, float], n: int = 30, seed: int = 0) -> pd.DataFrame:
 def test_every_cell_carries_its_interval_and_comparisons():
     metrics = scoring.summary(_table({"uniform": 0.0, "random": 0.0, "ba": 0.1, "lex": 0.0}), ["estimator", "budget"])
     cell = metrics["ba"]["108"]
-    assert set(cell["vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "p_holm", "wins", "ties", "losses"}
+    # Descriptions: the difference, its interval, the raw p; no Holm over the table (the plan tests the claims).
+    assert set(cell["vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "wins", "ties", "losses"}
     assert cell["ci_low"] <= cell["kappa"] <= cell["ci_high"]
-    assert cell["vs_uniform"]["p_holm"] < 0.05 and cell["vs_uniform"]["wins"] == 30
+    assert cell["vs_uniform"]["p"] < 1e-6 and cell["vs_uniform"]["wins"] == 30
     assert "vs_uniform" not in metrics["uniform"]["108"] and "vs_random" in metrics["uniform"]["108"]
-    # Holm over the table: every adjusted p is at least its raw p.
-    for cells in metrics.values():
-        for c in cells.values():
-            for key in ("vs_uniform", "vs_random"):
-                if key in c:
-                    assert c[key]["p_holm"] >= c[key]["p"]
     text = "\n".join(scoring.comparison_markdown(metrics, "estimator", ["108", "212"], " s"))
-    assert "n.s." in text  # lex vs uniform: identical scores
+    assert "+0.000 [+0.000, +0.000] p=1 0/30/0" in text  # lex vs uniform: identical scores
+    assert "Holm" not in text and "n.s." not in text
 
 
 def test_figure_bands_stay_inside_kappas_range():
@@ -128,21 +124,6 @@ def test_majority_decisions_by_hand():
     # Leaving out a positive leaves 1 positive vs 3 negatives; leaving out a negative 2 vs 2: a tie, negative.
     assert scoring.majority_decisions(labels, folds).tolist() == [-1] * 5
     assert scoring.majority_decisions(np.array([1, 1, 1, -1]), ~np.eye(4, dtype=bool)).tolist() == [1, 1, 1, 1]
-
-
-def test_claims_verdicts():
-    table = _table({"uniform": 0.0, "random": 0.0, "lex": 0.0, "ba": 0.1, "ba+lex": 0.2})
-    rows = {(r["claim"], r["level"]): r for r in claims.budget_claims(table)}
-    assert rows[("ba beats uniform", "108 s")]["verdict"] == claims.HOLDS
-    assert rows[("lex does not beat uniform", "108 s")]["verdict"] == claims.HOLDS
-    assert rows[("ba+lex is best", "212 s")]["verdict"] == claims.HOLDS
-    assert rows[("ba+lex is best", "212 s")]["against"] == "ba"
-    worse = {(r["claim"], r["level"]): r for r in claims.budget_claims(_table({"uniform": 0.0, "lex": 0.1, "ba": -0.1, "ba+lex": 0.0}))}
-    assert worse[("lex does not beat uniform", "108 s")]["verdict"] == claims.FAILS
-    assert worse[("ba beats uniform", "108 s")]["verdict"] == claims.FAILS
-    assert worse[("ba+lex is best", "108 s")]["verdict"] == claims.FAILS
-    missing = claims.budget_claims(_table({"uniform": 0.0, "lex": 0.0}))
-    assert {r["verdict"] for r in missing if r["claim"] != "lex does not beat uniform"} == {claims.NOT_RUN}
 
 
 def test_readme_quotes_the_generated_claims_table():

@@ -37,7 +37,8 @@ def units(per_predicate: pd.DataFrame, metric: str) -> dict:
     out = {"metric": metric, "units": [str(u) for u in table.index],
            "levels": sorted({float(level) for _, level in table.columns}), "values": values}
     if "type" in per_predicate:
-        out["types"] = {str(k): str(v) for k, v in per_predicate.drop_duplicates("predicate").set_index("predicate")["type"].items()}
+        types = per_predicate.drop_duplicates("predicate").set_index("predicate")["type"].dropna()
+        out["types"] = {str(k): str(v) for k, v in types.items()}
     return out
 
 

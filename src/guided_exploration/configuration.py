@@ -1,13 +1,14 @@
 """What the selected configuration must hold before any stage reads data (stage
 ``check``, upstream of every ingest and protocol stage): every protocol runs on a
 selected dataset, every dataset's folder exists or is made by a stage (fetch@<source>,
-synthesize@<dataset>), the estimator settings are valid. Each error names the key and
+synthesize@<dataset>), the estimator settings and the analysis plan are valid. Each error names the key and
 the command that mends it, where DVC would otherwise stop on a missing path."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from . import plan
 from .errors import DataError
 from .protocols.base import protocol_table
 from .surrogate import check_estimators
@@ -42,4 +43,6 @@ def check(params: dict, root: Path = Path(".")) -> dict:
                             f"(selected protocols: {', '.join(protocols) or 'none'})")
     e = params.get("estimator") or {}
     check_estimators(e.get("names") or [], e.get("k"), e.get("epsilon"), e.get("value"))
+    if "analysis" in params:
+        plan.load(params["analysis"])
     return {"datasets": sorted(datasets), "protocols": sorted(protocols)}

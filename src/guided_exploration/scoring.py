@@ -84,16 +84,16 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
 
 def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") -> list[str]:
     """Markdown lines: each method against each baseline per level: the mean difference
-    [its 95% interval], the Holm-adjusted Wilcoxon p and wins/ties/losses; "n.s." marks
-    a Holm p above 0.05."""
+    [its 95% interval], the raw Wilcoxon p and wins/ties/losses, as descriptions (the
+    paper's claims are tested in reports/claims.md)."""
     from . import stats
 
     baselines = [b for b in stats.BASELINES if any(f"vs_{b}" in c for cells in metrics.values() for c in cells.values())]
     lines = []
     for base in baselines:
         lines += [
-            f"Paired against `{base}` over the same predicates: difference [95% interval], Holm p, wins/ties/losses"
-            " (n.s.: Holm p > 0.05, Wilcoxon signed-rank):",
+            f"Paired against `{base}` over the same predicates, described: mean difference [95% bootstrap interval],"
+            " raw Wilcoxon signed-rank p, wins/ties/losses (no test of a claim: those are in reports/claims.md):",
             "",
             f"| {method} | " + " | ".join(f"{lvl}{unit}" for lvl in levels) + " |",
             "|---|" + "---|" * len(levels),
@@ -107,8 +107,7 @@ def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str
                 if c is None:
                     row.append("-")
                     continue
-                mark = " n.s." if c["p_holm"] > stats.ALPHA else ""
-                row.append(f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p_holm']:.3g}{mark} {c['wins']}/{c['ties']}/{c['losses']}")
+                row.append(f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p']:.3g} {c['wins']}/{c['ties']}/{c['losses']}")
             lines.append(f"| {name} | " + " | ".join(row) + " |")
         lines.append("")
     return lines

@@ -14,7 +14,8 @@ better than a baseline on the same predicates?
 - :func:`equivalence_p`: two one-sided signed-rank tests (TOST) of |shift| < margin.
 - :func:`detectable`: the smallest shift a paired test over n units detects with a power.
 - :func:`holm`: Holm's step-down adjustment of the p-values of one family.
-- :func:`table`: a per-predicate table described, one cell per (method, level)."""
+- :func:`table`: a per-predicate table described (raw p's, no test of a claim), one cell per
+  (method, level)."""
 
 from __future__ import annotations
 
@@ -234,25 +235,19 @@ def holm(pvalues: Sequence[float]) -> np.ndarray:
     return out
 
 
-def verdict(comparison: dict, alpha: float = ALPHA) -> str:
-    """'better' / 'worse' when the Holm p is at most ``alpha``, else 'not significant'."""
-    if comparison["p_holm"] > alpha:
-        return "not significant"
-    return "better" if comparison["diff"] > 0 else "worse"
-
-
 def table(
     per_predicate: pd.DataFrame, method: str, level_column: str, value: str = "kappa", seed: int = 0,
     baselines: Sequence[str] = BASELINES,
 ) -> dict:
     """Statistics of every (method, level) cell of a per-predicate table (columns
     ``method``, ``level_column``, ``predicate`` and ``value``): {method: {level: {"mean",
-    "ci_low", "ci_high", "vs_<baseline>": paired(...) + "p_holm"}}}, levels as strings
-    (:func:`level`). Comparisons pair the predicates both rows share; Holm's
-    adjustment runs over every comparison of the table."""
+    "ci_low", "ci_high", "vs_<baseline>": paired(...)}}}, levels as strings
+    (:func:`level`). Comparisons pair the predicates both rows share. They describe the
+    table, with raw p's: no adjustment over a table of every method and level, whose
+    size says nothing of a claim; the paper's claims are tested by the declared plan
+    (:mod:`plan`, the claims stage)."""
     wide = per_predicate.pivot_table(index="predicate", columns=[method, level_column], values=value, aggfunc="mean", observed=True)
     out: dict = {}
-    comparisons = []
     for (name, lvl), column in wide.items():
         label = level(lvl)
         values = column.dropna()
@@ -264,11 +259,7 @@ def table(
             both = pd.concat([column, wide[(base, lvl)]], axis=1).dropna()
             if len(both) < 1:
                 continue
-            result = paired(both.iloc[:, 0].to_numpy(), both.iloc[:, 1].to_numpy(), seed, (value, name, label, base))
-            cell[f"vs_{base}"] = result
-            comparisons.append(result)
-    for result, adjusted in zip(comparisons, holm([c["p"] for c in comparisons])):
-        result["p_holm"] = float(adjusted)
+            cell[f"vs_{base}"] = paired(both.iloc[:, 0].to_numpy(), both.iloc[:, 1].to_numpy(), seed, (value, name, label, base))
     return out
 
 
