@@ -86,7 +86,7 @@ def test_verdict_rules_on_a_hand_made_table(analysis):
     ba = next(r for r in found["claims"] if r["claim"] == "ba_vs_uniform")
     assert ba["estimate"] == pytest.approx(0.1, abs=0.005) and ba["ci_low"] < 0.1 < ba["ci_high"]
     assert (ba["n"], ba["wins"], ba["contrast"], ba["levels"]) == (48, 48, "ba - uniform", list(PAPER_BUDGETS))
-    assert EIGHT <= set(ba)
+    assert EIGHT <= set(ba) and ba["metric"] == "kappa"
 
 
 def test_noisy_small_samples_are_inconclusive_with_their_detectable_effect(analysis):

@@ -11,6 +11,8 @@ reports/claims.md, which the README quotes."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
@@ -56,10 +58,12 @@ def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
     table = wide(record)
     setting = {"protocol": name, "fidelity": record["fidelity"], "classifier": record["classifier"],
                "kind": record["kind"], "metric": record["metric"]}
-    found = [{**setting, **row} for row in plan.family(analysis, record["kind"], table)]
+    # A claim on another metric than the table's is not tested on it (the table holds the primary one).
+    usable = replace(analysis, claims=tuple(c for c in analysis.claims if c.metric in (plan.PRIMARY, record["metric"])))
+    found = [{**setting, **row, "metric": record["metric"]} for row in plan.family(usable, record["kind"], table)]
     tested = {row["claim"] for row in found}
     not_applicable = [
-        {**setting, "claim": c.id, "reason": _why_not(c, table)}
+        {**setting, "claim": c.id, "reason": _why_not(c, table, record["metric"])}
         for c in analysis.claims if c.kind == record["kind"] and c.id not in tested
     ]
     descriptions = []
@@ -85,7 +89,9 @@ def _described(d: np.ndarray, confidence: float) -> dict:
         "coverage": stats.interval_coverage(result["n"], confidence)}
 
 
-def _why_not(claim: plan.Claim, table: pd.DataFrame) -> str:
+def _why_not(claim: plan.Claim, table: pd.DataFrame, metric: str) -> str:
+    if claim.metric not in (plan.PRIMARY, metric):
+        return f"metric {claim.metric} not reported (the table holds {metric})"
     estimators = {e for e, _ in table.columns}
     missing = [e for e in (claim.a, claim.b) if e not in estimators]
     if missing:
@@ -144,9 +150,13 @@ def markdown(results: dict) -> str:
             cells = {d["level"]: d for d in types if (d["contrast"], d["protocol"]) == key}
             first = next(iter(cells.values()))
             lines.append(f"| {key[0]} | {key[1]} | {_span(first['levels'], 'count')} | " + " | ".join(
-                f"{_interval(cells[t])[:-1]}, {cells[t]['coverage']:.1%}] ({cells[t]['n']} words) {_wtl(cells[t])}" if t in cells else "-"
-                for t in names) + " |")
+                _type_cell(cells[t]) if t in cells else "-" for t in names) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _type_cell(row: dict) -> str:
+    return (f"{row['estimate']:+.3f} [{row['ci_low']:+.3f}, {row['ci_high']:+.3f}; {row['coverage']:.1%}] "
+            f"({row['n']} words) {_wtl(row)}")
 
 
 def _wtl(row: dict) -> str:

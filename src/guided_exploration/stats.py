@@ -142,7 +142,9 @@ def signed_rank(differences: Sequence[float], confidence: float = CONFIDENCE) ->
     (d_i + d_j) / 2, i <= j), ``ci_low``/``ci_high`` the test's own distribution-free
     interval for that shift (the Walsh averages at the critical rank,
     :func:`_critical_rank`), ``p`` its two-sided p (:func:`wilcoxon_p`), ``n``,
-    ``wins``/``ties``/``losses`` (signs of d) and ``sd`` (the SD of d, ddof 1)."""
+    ``wins``/``ties``/``losses`` (signs of d) and ``sd`` (the SD of d, ddof 1). Zero
+    differences count in the estimate and the interval (the Walsh averages of all n)
+    and are dropped from the p, as scipy's ``zero_method='wilcox'``."""
     d = np.asarray(differences, dtype=float)
     if d.ndim != 1 or not len(d) or not np.isfinite(d).all():
         raise ValueError(f"signed_rank needs finite paired differences, got {d!r}")
