@@ -31,7 +31,7 @@ def main() -> Tracked:
     note = "" if not skipped else f"\nNot reported yet (no reports/verdicts/<protocol>.json): {', '.join(skipped)}.\n"
     table = claims.markdown(results) + note
     write_text(table, Path("reports/claims.md"))
-    write_json(stats.rounded(results), Path("reports/claims.json"))
+    write_json({k: [stats.rounded(r) for r in v] if isinstance(v, list) else v for k, v in results.items()}, Path("reports/claims.json"))
     print(table)
     verdicts = [row["verdict"].split(" ")[0] for row in results["claims"]]
     counts = {v: verdicts.count(v) for v in (plan.SUPPORTED, plan.CONTRADICTED, "equivalent", "inconclusive")}

@@ -169,7 +169,7 @@ def test_the_committed_claims_are_the_plan_on_the_committed_tables(analysis):
     assert any(r["claim"] == "lex_vs_random" and r["protocol"] == "exp1" for r in rows)
     for name in {r["protocol"] for r in rows}:
         record = json.loads((ROOT / "reports" / "verdicts" / f"{name}.json").read_text())
-        again = stats.rounded(claims.protocol(analysis, name, record))["claims"]
+        again = [stats.rounded(r) for r in claims.protocol(analysis, name, record)["claims"]]
         mine = [r for r in rows if r["protocol"] == name]
         assert [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in again] == \
             [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in mine]

@@ -67,8 +67,11 @@ def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
         for c in analysis.claims if c.kind == record["kind"] and c.id not in tested
     ]
     descriptions = []
+    ran = {}
+    for estimator, level in table.columns:
+        ran.setdefault(estimator, set()).add(level)
     for claim in (c for c in analysis.claims if c.id in tested):
-        for level in sorted({lvl for e, lvl in table.columns if e == claim.a} & {lvl for e, lvl in table.columns if e == claim.b}):
+        for level in sorted(ran[claim.a] & ran[claim.b]):
             d = (table[(claim.a, level)] - table[(claim.b, level)]).dropna()
             descriptions.append({**setting, "claim": claim.id, "contrast": claim.contrast, "by": "level",
                                  "level": level, **_described(d.to_numpy(), analysis.confidence)})
