@@ -184,3 +184,19 @@ def test_the_check_stage_refuses_a_bad_plan_before_any_data_is_read(tmp_path):
     params["analysis"]["claims"][5]["direction"] = "bigger"
     with pytest.raises(DataError, match=r"analysis.claims\[5\] \(lex_vs_random\).direction"):
         check(params, root=tmp_path)
+
+
+def test_the_readme_summary_of_the_claims_is_what_claims_json_says():
+    """The README's "In short" paragraph after the claims table states verdicts, not
+    numbers; each statement is checked against reports/claims.json."""
+    readme = (ROOT / "README.md").read_text()
+    summary = " ".join(readme[readme.index("In short: under the declared plan"):].split("\n\n")[0].split())
+    rows = json.loads((ROOT / "reports" / "claims.json").read_text())["claims"]
+    count = {r["protocol"]: r["verdict"] for r in rows if r["kind"] == "count"}
+    budget = [r for r in rows if r["kind"] == "budget"]
+    assert "Exp 1's claim is supported under both samplings" in summary
+    assert set(count) == {"exp1", "exp1_random"} and set(count.values()) == {plan.SUPPORTED}
+    assert "each of them comes out equivalent within +-0.05" in summary
+    assert {r["verdict"] for r in budget} == {"equivalent within +-0.05"}
+    assert {(r["fidelity"], r["classifier"] == "reference") for r in budget} == {
+        (f, c) for f in ("paper", "authors") for c in (True, False)}
