@@ -63,7 +63,7 @@ def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
     found = [{**setting, **row, "metric": record["metric"]} for row in plan.family(usable, record["kind"], table)]
     tested = {row["claim"] for row in found}
     not_applicable = [
-        {**setting, "claim": c.id, "reason": _why_not(c, table, record["metric"])}
+        {**setting, "claim": c.id, "text": c.text, "reason": _why_not(c, table, record["metric"])}
         for c in analysis.claims if c.kind == record["kind"] and c.id not in tested
     ]
     descriptions = []
@@ -141,7 +141,7 @@ def markdown(results: dict) -> str:
             f"{r['p_equivalence']:.2g} ({r['p_equivalence_holm']:.2g}) | {r['mde']:.3f} ({r['mde_family']:.3f}) | {r['verdict']} |"
         )
     for r in results["not_applicable"]:
-        lines.append(f"| {r['claim']} | {r['protocol']} | {_setting(r)} | {r['reason']} | - | - | - | - | - | not run |")
+        lines.append(f"| {r['text']} | {r['protocol']} | {_setting(r)} | {r['reason']} | - | - | - | - | - | not run |")
     for kind in LEVEL_UNITS:
         lines += _level_table(results["descriptions"], kind)
     types = [d for d in results["descriptions"] if d["by"] == "type"]
