@@ -88,12 +88,14 @@ def paths(graph: BehaviorGraph, length: int | None = None) -> Paths:
 
 @dataclass(frozen=True)
 class Explored:
-    """Per rule: the decision (+1/-1) and the seconds spent on each trial; ``history``
-    [step, trial] the behavior taken at each step (len(behaviors) once stopped)."""
+    """Per rule: the decision (+1/-1), its margin (``adaptive``: the Eq. 1 vote at the
+    stop; ``adaptive_authors``: pos - neg) and the seconds spent on each trial;
+    ``history`` [step, trial] the behavior taken at each step (len(behaviors) once stopped)."""
 
     decisions: dict[str, np.ndarray]
     seconds: dict[str, np.ndarray]
     history: np.ndarray
+    margins: dict[str, np.ndarray]
 
 
 def _best_moves(graph: BehaviorGraph, look: Paths, state, uses, remaining, worth, left) -> np.ndarray:
@@ -158,6 +160,7 @@ def explore(
     per_read = normalised / np.maximum(trained[:, context_behavior], 1)
     pos, neg = np.zeros(n_t), np.zeros(n_t)
     decisions = {r: np.full(n_t, -1, dtype=np.int8) for r in RULES}
+    margins = {r: np.zeros(n_t) for r in RULES}
     seconds = {r: np.zeros(n_t) for r in RULES}
     stopped = {r: np.zeros(n_t, dtype=bool) for r in RULES}
     max_steps = graph.max_uses * n_b
@@ -184,8 +187,9 @@ def explore(
             ("adaptive_authors", (pos > THRESHOLD) | (neg > THRESHOLD) | (move < 0)),
         ):
             new = now & ~stopped[rule]
-            decided = vote > 0 if rule == "adaptive" else pos > neg
-            decisions[rule][ids[new]] = np.where(decided[new], 1, -1)
+            margin = vote if rule == "adaptive" else pos - neg
+            decisions[rule][ids[new]] = np.where(margin[new] > 0, 1, -1)
+            margins[rule][ids[new]] = margin[new]
             seconds[rule][ids[new]] = spent[new]
             stopped[rule] |= new
         going = ~(stopped["adaptive"] & stopped["adaptive_authors"]) & (move >= 0)
@@ -212,4 +216,4 @@ def explore(
         remaining[rows] -= t_b[b]
         spent[rows] += t_b[b]
         state[rows] = graph._next[state[rows], b]
-    return Explored(decisions, seconds, history[: step])
+    return Explored(decisions, seconds, history[: step], margins)

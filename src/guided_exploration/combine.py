@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .decision import decide
+from .decision import sign, vote
 
 
 def transform_weights(weights: np.ndarray, combine: str = "eq1", param: float | None = None) -> np.ndarray:
@@ -34,6 +34,11 @@ def transform_weights(weights: np.ndarray, combine: str = "eq1", param: float | 
     raise ValueError(f"unknown combine {combine!r}")
 
 
+def combine_vote(weights: np.ndarray, means: np.ndarray, combine: str = "eq1", param: float | None = None) -> np.ndarray:
+    """The vote (the decision's margin) as :func:`guided_exploration.decision.vote` on transformed weights."""
+    return vote(transform_weights(weights, combine, param), means)
+
+
 def combine_decide(weights: np.ndarray, means: np.ndarray, combine: str = "eq1", param: float | None = None) -> np.ndarray:
-    """Decisions (+1/-1) as :func:`guided_exploration.decision.decide` on transformed weights."""
-    return decide(transform_weights(weights, combine, param), means)
+    """Decisions (+1/-1): the sign of :func:`combine_vote` (a tie negative)."""
+    return sign(combine_vote(weights, means, combine, param))

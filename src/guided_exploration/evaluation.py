@@ -6,8 +6,11 @@ Nothing here depends on the sampled policy except which (context, number of
 observations) each decision reads, so :func:`fold_tables` fits every classifier once per
 (predicate, context, n, training objects): a fit on O_U minus {o, i} serves the nested
 fold i of outer fold o and the nested fold o of outer fold i. Every trial is then a
-lookup (:func:`decisions`). :func:`reference_decisions` is the straightforward per-trial
-evaluator, kept as the correctness reference."""
+lookup (:func:`votes`, :func:`decisions`). :func:`reference_votes` is the straightforward
+per-trial evaluator, kept as the correctness reference.
+
+Each decision comes with its margin, the Eq. 1 vote sum_c w_c G_c(o) whose sign it is
+(decision.vote; a tie negative), for the AUC beside kappa (scoring.py)."""
 
 from __future__ import annotations
 
@@ -17,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .classifiers import ClassifierSpec, KernelCache, fit_predict
-from .combine import combine_decide
+from .combine import combine_vote
+from .decision import sign
 from .kappa import confusion_counts, weight_counts
 from .reliability import observation_rows
 
@@ -108,23 +112,31 @@ def heldout_counts(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: Class
     return np.stack(out)
 
 
-def decisions(
+def votes(
     tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray, combine: str = "eq1", combine_param: float | None = None
 ) -> np.ndarray:
-    """Decisions for many trials at once: ``counts`` [..., object, behavior] holds how often
-    each policy used each behavior; ``context_behavior`` [context] the behavior index of
-    each context; ``combine`` (Eq. 1 by default) as in :mod:`guided_exploration.combine`.
-    Returns decisions shaped [..., object]."""
+    """The Eq. 1 votes (margins) for many trials at once: ``counts`` [..., object, behavior]
+    holds how often each policy used each behavior; ``context_behavior`` [context] the
+    behavior index of each context; ``combine`` (Eq. 1 by default) as in
+    :mod:`guided_exploration.combine`. Returns votes shaped [..., object]; their sign
+    (decision.sign) is the decision."""
     n = np.minimum(counts[..., context_behavior], tables.n_trials)  # [..., object, context]
     n_objects = counts.shape[-2]
     c = np.arange(len(tables.contexts))
     o = np.arange(n_objects)[:, None]
     weights = tables.nested_kappa[c, n, o]
     means = tables.outer_mean[c, n, o]
-    return combine_decide(weights, means, combine, combine_param)
+    return combine_vote(weights, means, combine, combine_param)
 
 
-def reference_decisions(
+def decisions(
+    tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray, combine: str = "eq1", combine_param: float | None = None
+) -> np.ndarray:
+    """Decisions (+1/-1) shaped [..., object]: the sign of :func:`votes`."""
+    return sign(votes(tables, counts, context_behavior, combine, combine_param))
+
+
+def reference_votes(
     cubes: dict[str, np.ndarray],
     labels: np.ndarray,
     context_behavior: dict[str, str],
@@ -133,9 +145,10 @@ def reference_decisions(
     metric: str = "cohen",
 ) -> np.ndarray:
     """The per-trial evaluator: for each held-out object o and its policy, fit every
-    classifier from raw features, as the protocol reads; ``metric`` as in fold_tables."""
+    classifier from raw features, as the protocol reads, and return o's Eq. 1 vote
+    (its sign is the decision: :func:`reference_decisions`); ``metric`` as in fold_tables."""
     n_objects = len(labels)
-    out = np.empty(n_objects, dtype=np.int8)
+    out = np.empty(n_objects)
     for o, policy in enumerate(policies):
         uses = Counter(policy)
         weights, means = np.zeros(len(cubes)), np.zeros(len(cubes))
@@ -153,5 +166,17 @@ def reference_decisions(
                 truth.append(np.full(n, labels[i]))
             counts = confusion_counts(np.concatenate(truth), np.concatenate(predicted))
             weights[ci] = float(weight_counts(*counts, metric=metric))
-        out[o] = combine_decide(weights[None], means[None], spec.combine, spec.combine_param)[0]
+        out[o] = combine_vote(weights[None], means[None], spec.combine, spec.combine_param)[0]
     return out
+
+
+def reference_decisions(
+    cubes: dict[str, np.ndarray],
+    labels: np.ndarray,
+    context_behavior: dict[str, str],
+    policies: list[tuple[str, ...]],
+    spec: ClassifierSpec,
+    metric: str = "cohen",
+) -> np.ndarray:
+    """The per-trial evaluator's decisions (+1/-1): the sign of :func:`reference_votes`."""
+    return sign(reference_votes(cubes, labels, context_behavior, policies, spec, metric))

@@ -1,25 +1,62 @@
-"""Result figures (Figure 8 and its kin): one line per method with its spread band."""
+"""Result figures (Figure 8 and its kin): one line per method through its means, its
+interval drawn as an error bar at each point, the methods side by side around each x so
+that their intervals do not hide one another; one colour per method in every figure of
+every protocol (:data:`COLORS`), the legend outside the data."""
 
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 
+import numpy as np
 
 from .io import atomic_file
 from .plotting import pyplot
 
-
 BANDS = {
-    "ci": "band: 95% bootstrap interval of the mean over predicates",
-    "spread": "dotted: the authors' error bar (per-predicate std over repetitions, averaged), clipped to the metric's range",
+    "ci": "bars: 95% bootstrap interval of the mean over predicates",
+    "spread": "bars: the authors' error bar (per-predicate std over repetitions, averaged), clipped to the metric's range",
 }
 
+# Figure 8 as the paper drew it: its four estimators, and the baselines beside them.
+FIGURE8 = ("uniform", "lex", "ba", "ba+lex", "random", "oracle", "oracle_upper")
 
-def _band(ax, x, low, high, color, bands: str) -> None:
-    ax.fill_between(x, low, high, color=color, alpha=0.12)
-    if bands == "spread":
-        ax.plot(x, low, ls=":", color=color, lw=0.8)
-        ax.plot(x, high, ls=":", color=color, lw=0.8)
+# One colour per method, the same in every figure (Tableau 10 and its light tones; black
+# for uniform, the reference every difference is taken from).
+COLORS = {
+    "uniform": "#000000",
+    "lex": "#1f77b4",
+    "ba": "#2ca02c",
+    "ba+lex": "#d62728",
+    "random": "#7f7f7f",
+    "oracle": "#9467bd",
+    "oracle_upper": "#c5b0d5",
+    "majority": "#8c564b",
+    "prior": "#e377c2",
+    "lex_all": "#17becf",
+    "norms": "#ff7f0e",
+    "text": "#bcbd22",
+    "text+lex": "#393b79",
+}
+# Methods without a colour of their own (e.g. lex[glove50] in Exp 1) draw one of these,
+# chosen by a checksum of the name: the same in every figure and every run.
+SPARE_COLORS = ("#637939", "#8c6d31", "#843c39", "#7b4173", "#3182bd", "#e6550d", "#31a354", "#756bb1",
+                "#636363", "#de9ed6", "#e7ba52", "#6baed6", "#fd8d3c", "#74c476", "#9e9ac8", "#ad494a")
+
+
+def color(method: str) -> str:
+    """The method's colour (:data:`COLORS`, else a fixed one of :data:`SPARE_COLORS`)."""
+    if method in COLORS:
+        return COLORS[method]
+    return SPARE_COLORS[zlib.crc32(method.encode()) % len(SPARE_COLORS)]
+
+
+def linestyle(method: str) -> str:
+    """Dashed for the upper bounds (they read the held-out objects), dotted for the
+    no-skill majority, solid otherwise."""
+    if method.endswith("_upper"):
+        return "--"
+    return ":" if method == "majority" else "-"
 
 
 def band_limits(mean: float, low: float, high: float, limits: tuple[float, float] = (-1.0, 1.0)) -> tuple[float, float]:
@@ -51,53 +88,96 @@ def band_series(
     return out
 
 
+Series = dict[str, list[tuple[float, float, float, float]]]
+
+
+def _x_values(panels: list[Series]) -> list[float]:
+    return sorted({p[0] for series in panels for points in series.values() for p in points})
+
+
+def _draw(ax, series: Series, log_x: bool, xs: list[float]) -> None:
+    """Each method's line and error bars, shifted around each x by its rank among the
+    panel's methods (on a log axis by a factor): a fraction of the closest two x apart."""
+    steps = np.diff(np.log10(xs) if log_x else np.asarray(xs, dtype=float))
+    width = 0.4 * (float(steps.min()) if len(steps) else 1.0) / max(len(series), 1)
+    for i, (name, points) in enumerate(series.items()):
+        x, mean, low, high = (np.array(v, dtype=float) for v in zip(*sorted(points)))
+        shift = (i - (len(series) - 1) / 2) * width
+        x = x * 10**shift if log_x else x + shift
+        err = np.vstack([mean - low, high - mean]).clip(min=0)
+        ax.errorbar(x, mean, yerr=err, color=color(name), ls=linestyle(name), marker="o", ms=3.5, lw=1.4,
+                    elinewidth=0.9, capsize=2, label=name)
+
+
+def _x_axis(ax, xs: list[float], log_x: bool) -> None:
+    """Ticks at the x values, labelled as numbers; a log axis for budgets in seconds, which
+    span 5 to 316 s (a budget of 0 s would have no place on it: symlog then)."""
+    if log_x:
+        positive = [x for x in xs if x > 0]
+        if len(positive) == len(xs):
+            ax.set_xscale("log")
+        else:
+            ax.set_xscale("symlog", linthresh=min(positive, default=1.0))
+        ax.minorticks_off()
+    ax.set_xticks(xs, [f"{x:g}" for x in xs])
+
+
+def _legend(fig, axes) -> None:
+    """One legend for the whole figure, right of the axes (outside every panel's data)."""
+    handles: dict = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, handle)
+    fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.93), fontsize=8, frameon=False)
+
+
+def _save(fig, path: str | Path) -> None:
+    with atomic_file(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=120, bbox_inches="tight")
+
+
 def lines_with_bands(
-    series: dict[str, list[tuple[float, float, float, float]]], path: str | Path, title: str, xlabel: str,
-    ylabel: str = "Cohen's kappa", bands: str = "ci",
+    series: Series, path: str | Path, title: str, xlabel: str, ylabel: str = "Cohen's kappa", bands: str = "ci",
+    log_x: bool = False, caption: str | None = None, zero: bool = False,
 ) -> None:
     """``series`` maps a method to (x, mean, low, high) points: a line through the means
-    and a band from low to high, drawn as given (:func:`band_series` and
-    :func:`band_limits` already keep it inside the metric's range); ``bands`` says what
-    the band is (``ci`` or ``spread``, :data:`BANDS`) in the caption."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 4.7))
-    for name, points in series.items():
-        x, mean, low, high = (list(v) for v in zip(*sorted(points)))
-        line = ax.plot(x, mean, marker="o", label=name, ls="--" if name.endswith("_upper") else "-")[0]
-        _band(ax, x, low, high, line.get_color(), bands)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(f"{title}\n{BANDS[bands]}", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
-    plt.close(fig)
+    and error bars from low to high, drawn as given (:func:`band_series` and
+    :func:`band_limits` already keep them inside the metric's range); the caption says
+    what the bars are (``caption``, else :data:`BANDS` [``bands``]); ``log_x`` a log x
+    axis (budgets); ``zero`` a line at 0 (differences)."""
+    panels({"": series}, path, title, xlabel, [ylabel], bands, log_x=log_x, caption=caption, zero=zero, size=(6.5, 4.5))
 
 
 def panels(
-    panels: dict[str, dict[str, list[tuple[float, float, float, float]]]], path: str | Path, title: str, xlabel: str,
-    ylabel: str = "Cohen's kappa", bands: str = "ci",
+    panels: dict[str, Series], path: str | Path, title: str, xlabel: str, ylabel: str | list[str] = "Cohen's kappa",
+    bands: str = "ci", rows: int = 1, log_x: bool = False, caption: str | None = None, zero: bool = False,
+    size: tuple[float, float] | None = None,
 ) -> None:
-    """Side-by-side panels (e.g. one per predicate type), each like :func:`lines_with_bands`
-    (bands drawn as given, already kept inside the metric's range)."""
+    """Panels (e.g. one per predicate type) in ``rows`` rows, each like
+    :func:`lines_with_bands`; a row shares its y axis, and ``ylabel`` may name each row's
+    metric (a list)."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.2), sharey=True, squeeze=False)
-    for ax, (name, series) in zip(axes[0], panels.items()):
-        for method, points in series.items():
-            x, mean, low, high = (list(v) for v in zip(*sorted(points)))
-            line = ax.plot(x, mean, marker="o", ms=3, label=method, ls="--" if method.endswith("_upper") else "-")[0]
-            _band(ax, x, low, high, line.get_color(), bands)
+    cols = -(-len(panels) // rows)
+    ylabels = [ylabel] * rows if isinstance(ylabel, str) else list(ylabel)
+    fig, axes = plt.subplots(rows, cols, figsize=size or (4.2 * cols, 3.8 * rows), sharey="row", squeeze=False)
+    xs = _x_values(list(panels.values()))
+    for ax, (name, series) in zip(axes.flat, panels.items()):
+        _draw(ax, series, log_x, xs)
+        _x_axis(ax, xs, log_x)
+        if zero:
+            ax.axhline(0.0, color=COLORS["uniform"], lw=0.8)
         ax.set_title(name, fontsize=10)
-        ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel(ylabel)
-    axes[0][-1].legend(fontsize=8)
-    fig.suptitle(f"{title}\n{BANDS[bands]}", fontsize=9)
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
+    for r in range(rows):
+        axes[r][0].set_ylabel(ylabels[r])
+    for ax in axes[-1]:
+        ax.set_xlabel(xlabel)
+    _legend(fig, axes.flat)
+    fig.suptitle(f"{title}\n{caption or BANDS[bands]}", fontsize=9)
     fig.tight_layout()
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
+    _save(fig, path)
     plt.close(fig)
 
 
@@ -110,13 +190,54 @@ def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: s
     fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(categories) + 2), 4.0))
     for i, name in enumerate(series):
         xs = [j + (i - (len(series) - 1) / 2) * width for j in range(len(categories))]
-        ax.bar(xs, [values[name].get(c, float("nan")) for c in categories], width, label=name)
+        ax.bar(xs, [values[name].get(c, float("nan")) for c in categories], width, label=name, color=color(name))
     ax.set_xticks(range(len(categories)), categories, rotation=30, ha="right")
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
+    _legend(fig, [ax])
     fig.tight_layout()
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
+    _save(fig, path)
     plt.close(fig)
+
+
+def comparison_series(metrics: dict, key: str, methods, limits: tuple[float, float] = (-2.0, 2.0)) -> Series:
+    """(level, difference, low, high) per method of ``methods`` from metrics.json cells'
+    paired comparison ``key`` (e.g. ``vs_uniform``: the mean over predicates of the
+    per-predicate difference and its paired bootstrap interval), kept inside ``limits``."""
+    out = {}
+    for name in methods:
+        cells = metrics.get(name, {})
+        points = [(float(level), c[key]["diff"], *band_limits(c[key]["diff"], c[key]["ci_low"], c[key]["ci_high"], limits))
+                  for level, c in cells.items() if key in c]
+        if points:
+            out[name] = points
+    return out
+
+
+def budget_figures(rows, metrics: dict, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci") -> None:
+    """A budget protocol's figures in ``folder``, from its plot series ``rows`` and metrics:
+    ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`), ``kappa_by_budget_others.png`` (the
+    other estimators, uniform beside them), ``differences_vs_uniform.png`` (each
+    estimator - uniform per budget, the ``primary`` metric and the AUC)."""
+    series = band_series(rows, "estimator", "budget", primary, bands)
+    xlabel = "time budget per object (s, log scale)"
+    paper = {m: series[m] for m in FIGURE8 if m in series}
+    others = {m: s for m, s in series.items() if m not in FIGURE8}
+    lines_with_bands(paper, folder / "kappa_by_budget.png", f"{title}: Figure 8, {metric_name} by budget", xlabel,
+                     metric_name, bands, log_x=True)
+    if others:
+        reference = {"uniform": series["uniform"]} if "uniform" in series else {}
+        lines_with_bands(reference | others, folder / "kappa_by_budget_others.png", f"{title}: the other estimators, {metric_name} by budget",
+                         xlabel, metric_name, bands, log_x=True)
+    if "uniform" not in metrics:
+        return
+    groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", list(others))) if ms]
+    grid = {
+        f"{label}: {group} - uniform": comparison_series(metrics, key, methods, limits)
+        for label, key, limits in ((metric_name, "vs_uniform", (-2.0, 2.0)), ("AUC", "auc_vs_uniform", (-1.0, 1.0)))
+        for group, methods in groups
+    }
+    panels(grid, folder / "differences_vs_uniform.png", f"{title}: paired differences against uniform", xlabel,
+           [f"{metric_name} difference", "AUC difference"], rows=2, log_x=True, zero=True,
+           caption="bars: paired 95% bootstrap interval of the mean per-predicate difference (same predicates, same budget)")

@@ -17,7 +17,8 @@ from ..combine import transform_weights
 from ..classifiers import ClassifierSpec
 from ..datasets import EXPLORED, UNEXPLORED, Dataset
 from ..errors import DataError
-from ..evaluation import decisions, fold_tables, heldout_counts
+from ..decision import sign
+from ..evaluation import fold_tables, heldout_counts, votes
 from ..fidelity import Fidelity
 from ..policies import BehaviorGraph, choose_policies_counted, task_rng
 from ..progress import progress
@@ -352,11 +353,11 @@ def _explore_task(tables, graph, spec, counts: np.ndarray, budgets: np.ndarray, 
 
 def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None):
     tables = fold_tables(cubes, labels, spec, metric)
-    decided = decisions(tables, counts, context_behavior, spec.combine, spec.combine_param)
+    margin = votes(tables, counts, context_behavior, spec.combine, spec.combine_param)
     if explore is None:
-        return decided, None
+        return margin, None
     graph, rows, budgets = explore
-    return decided, _explore_task(tables, graph, spec, counts[rows], budgets, context_behavior)
+    return margin, _explore_task(tables, graph, spec, counts[rows], budgets, context_behavior)
 
 
 KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
@@ -365,8 +366,9 @@ KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
 def evaluate_all(
     setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True, rules: tuple[str, ...] = ()
 ) -> dict[str, pd.DataFrame]:
-    """Decisions for every policy row (one per held-out object), with the truth; the
-    nested weights with the setup's fidelity metric. ``decisions``: the protocol's own
+    """Decisions for every policy row (one per held-out object), with their ``margin`` (the
+    Eq. 1 vote whose sign each is, float32; the adaptive rules' own, adaptive.Explored)
+    and the truth; the nested weights with the setup's fidelity metric. ``decisions``: the protocol's own
     rows (``variant`` base) and, with ``majority``, the no-skill baseline's rows
     (:func:`majority_rows`); ``variants``: the ablation variants' rows; ``adaptive``: for
     each of ``rules`` (adaptive.RULES), the base rows' training policies explored
@@ -402,16 +404,18 @@ def evaluate_all(
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
     frames, variant_frames, adaptive_frames = [], [], []
-    for (q, part), (decided, explored) in zip(groups, progress(results, total=len(groups), desc="evaluate")):
+    for (q, part), (margin, explored) in zip(groups, progress(results, total=len(groups), desc="evaluate")):
         truth = np.tile(label_vector(setup.ds, q, setup.unexplored), len(part) // n_objects)
-        rows = part[["variant", *KEYS]].assign(decision=decided.reshape(-1), label=truth)
+        margin = margin.reshape(-1)
+        rows = part[["variant", *KEYS]].assign(decision=sign(margin), margin=margin.astype(np.float32), label=truth)
         base = rows["variant"].to_numpy() == BASE
         frames.append(rows[base].drop(columns="variant"))
         variant_frames.append(rows[~base])
         if explored is not None:
             for rule in rules:
                 adaptive_frames.append(rows[base].drop(columns="variant").assign(
-                    policy=rule, decision=explored.decisions[rule], seconds=explored.seconds[rule].astype(np.float32),
+                    policy=rule, decision=explored.decisions[rule], margin=explored.margins[rule].astype(np.float32),
+                    seconds=explored.seconds[rule].astype(np.float32),
                 ))
     if majority:
         frames.append(majority_rows(setup, sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())))
@@ -446,7 +450,8 @@ def side_per_predicate(decided: pd.DataFrame, key: str) -> pd.DataFrame:
 
 def majority_rows(setup: Setup, budgets: list[float]) -> pd.DataFrame:
     """The ``majority`` rows: each held-out object of O_U decided by the majority label of
-    the other 15 (no exploration, so the same at every budget; one repetition)."""
+    the other 15 (no exploration, so the same at every budget; one repetition). It casts
+    no vote: its ``margin`` is NaN, and so is its AUC (scoring.scores)."""
     n = len(setup.unexplored)
     folds = ~np.eye(n, dtype=bool)
     frames = []
@@ -456,7 +461,7 @@ def majority_rows(setup: Setup, budgets: list[float]) -> pd.DataFrame:
         for budget in budgets:
             frames.append(pd.DataFrame({
                 "estimator": "majority", "budget": float(budget), "predicate": q, "repetition": np.int16(0),
-                "object": setup.unexplored.astype(np.int16), "decision": decided, "label": labels,
+                "object": setup.unexplored.astype(np.int16), "decision": decided, "margin": np.float32(np.nan), "label": labels,
             }))
     return pd.concat(frames, ignore_index=True)
 
@@ -478,17 +483,24 @@ def per_predicate(per_repetition: pd.DataFrame) -> pd.DataFrame:
 def summary(predicates: pd.DataFrame, seed: int = 0, primary: str = "kappa") -> dict:
     """metrics.json from the :func:`per_predicate` table: {estimator: {budget: {kappa,
     kappa_spread, kappa_reference, accuracy, f1, n_predicates, repetitions, primary,
-    ci_low, ci_high, vs_uniform, vs_random}}}: the interval is of the mean of the
+    ci_low, ci_high, vs_uniform, vs_random, auc, auc_ci_low, auc_ci_high,
+    auc_n_predicates, auc_vs_uniform, auc_vs_random}}}: the interval is of the mean of the
     ``primary`` metric over predicates, the comparisons pair the same predicates
-    (:func:`stats.table`)."""
+    (:func:`stats.table`); the AUC's (scoring.auc_cell, scoring.auc_comparisons) are
+    descriptions, None for the majority (it casts no vote)."""
     return scoring.summary(predicates, ["estimator", "budget"], seed, primary)
+
+
+AUC_COLUMNS = ("auc", "auc_ci_low", "auc_ci_high")
 
 
 def plot_rows(metrics: dict) -> pd.DataFrame:
     """The metrics as a long CSV series for DVC plots: estimator, budget, ``value`` (the
-    primary metric), the metrics, the spread and the interval of the primary metric."""
+    primary metric), the metrics, the spread and the interval of the primary metric, the
+    AUC and its interval (empty for the majority)."""
+    columns = ("kappa", "kappa_reference", "kappa_spread", "kappa_reference_spread", "ci_low", "ci_high", *AUC_COLUMNS)
     rows = [
-        {"estimator": name, "budget": float(budget), "value": cell[cell["primary"]], **{k: cell[k] for k in ("kappa", "kappa_reference", "kappa_spread", "kappa_reference_spread", "ci_low", "ci_high")}}
+        {"estimator": name, "budget": float(budget), "value": cell[cell["primary"]], **{k: cell.get(k) for k in columns}}
         for name, budgets in metrics.items()
         for budget, cell in budgets.items()
     ]
@@ -518,6 +530,8 @@ def summary_markdown(metrics: dict, value: str, title: str = "Experiment 2") -> 
         row = [f"{cells[b][primary]:.3f} [{cells[b]['ci_low']:.3f}, {cells[b]['ci_high']:.3f}] / {cells[b][other]:.3f}" for b in budgets]
         lines.append(f"| {estimator} | " + " | ".join(row) + " |")
     lines += ["", *scoring.comparison_markdown(metrics, "estimator", budgets, " s")]
+    if "auc" in any_cell:
+        lines += scoring.auc_markdown(metrics, "estimator", budgets, " s")
     lines += ["", f"{any_cell['n_predicates']} test predicates, {any_cell['repetitions']} repetitions."]
     return "\n".join(lines) + "\n"
 
@@ -614,16 +628,14 @@ class BudgetProtocol(Protocol):
     REFERENCE_CLASSIFIER = {"kernel": "linear", "C": 1.0, "gamma": "scale"}
 
     def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
-        """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
+        """(metrics, extra metrics, markdown summary); writes Figure 8, the other estimators'
+        figure and the differences against uniform (figures.budget_figures), and the plot series."""
         metrics = summary(per_predicate, self.seed, self.primary)
         rows = plot_rows(metrics)
         value = self.fidelity.value(self.estimator["value"])
-        figures.lines_with_bands(
-            figures.band_series(rows, "estimator", "budget", self.primary, self.bands),
-            self.figures / "kappa_by_budget.png",
-            f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
-            "time budget per object (s)",
-            ylabel=scoring.METRIC_NAMES[self.primary],
+        figures.budget_figures(
+            rows, metrics, self.figures, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}, values '{value}')",
+            self.primary, scoring.METRIC_NAMES[self.primary], self.bands,
         )
         found = claims.budget_claims(per_predicate, self.primary, self.seed)
         text = summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})") + self.skipped_markdown()

@@ -26,7 +26,7 @@ from joblib import Parallel, delayed
 from .. import claims, embeddings, figures, kappa, scoring, similarity, stats
 from ..classifiers import ClassifierSpec, KernelCache
 from ..datasets import Dataset
-from ..decision import decide
+from ..decision import sign, vote
 from ..errors import DataError
 from ..policies import task_rng
 from ..progress import progress
@@ -261,7 +261,8 @@ def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> p
 
 def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies: pd.DataFrame) -> pd.DataFrame:
     """Decisions on every test object of every (estimator, repetition, q, N): Eq. 1 over the
-    contexts of the chosen behaviors, with q's weights re-estimated on the explored objects."""
+    contexts of the chosen behaviors, with q's weights re-estimated on the explored objects;
+    ``margin`` the vote each decision is the sign of (float32; NaN for the majority)."""
     contexts = list(setup.context_behavior.index)
     behavior_of = setup.context_behavior.to_numpy()
     explored = weights[weights["objects"] == "explored"].set_index(["repetition", "predicate", "context"])["weight"].sort_index()
@@ -273,7 +274,7 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
         g = table.loc[(run, q)].unstack("object").reindex(contexts)
         objects = g.columns.to_numpy()
         chosen = np.array([np.isin(behavior_of, b.split(",")) for b in part["behaviors"]])  # [policy, context]
-        decided = decide((w * chosen)[:, None, :], g.to_numpy().T[None, :, :])  # [policy, object]
+        margin = vote((w * chosen)[:, None, :], g.to_numpy().T[None, :, :])  # [policy, object]
         truth = label_vector(setup.ds, q, objects)
         frames.append(
             pd.DataFrame(
@@ -283,7 +284,8 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
                     "predicate": q,
                     "budget": np.repeat(part["budget"].to_numpy(), len(objects)),
                     "object": np.tile(objects, len(part)),
-                    "decision": decided.ravel(),
+                    "decision": sign(margin).ravel(),
+                    "margin": margin.ravel().astype(np.float32),
                     "label": np.tile(truth, len(part)),
                 }
             )
@@ -294,13 +296,13 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
 
 def _majority(setup: Setup, explored: np.ndarray, run: int, q: str, objects: np.ndarray, truth: np.ndarray, counts: list[int]) -> pd.DataFrame:
     """``majority`` rows: every test object gets the majority label of the run's explored
-    objects (a tie is negative), the same at every N."""
+    objects (a tie is negative), the same at every N; it casts no vote (``margin`` NaN)."""
     labels = label_vector(setup.ds, q, explored)
     decided = scoring.majority_decisions(labels, np.ones((1, len(labels)), dtype=bool))[0]
     n = len(objects)
     return pd.DataFrame({
         "estimator": "majority", "repetition": run, "predicate": q, "budget": np.repeat(np.asarray(counts, dtype=int), n),
-        "object": np.tile(objects, len(counts)), "decision": np.int8(decided), "label": np.tile(truth, len(counts)),
+        "object": np.tile(objects, len(counts)), "decision": np.int8(decided), "margin": np.float32(np.nan), "label": np.tile(truth, len(counts)),
     })
 
 
@@ -400,7 +402,8 @@ class CountProtocol(Protocol):
         bars = {m: dict(zip(g["predicate"], g[primary])) for m, g in first.groupby("estimator", sort=False) if m == "lex" or m.startswith("lex[") or m == "random"}
         figures.grouped_bars(bars, self.figures / "kappa_n1.png", f"{self.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(self.counts)}")
         rows = pd.DataFrame([{"estimator": m, "budget": int(n), "value": c[primary], "kappa": c["kappa"], "kappa_reference": c["kappa_reference"], "kappa_spread": c["kappa_spread"],
-                              "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
+                              "ci_low": c["ci_low"], "ci_high": c["ci_high"], **{k: c.get(k) for k in ("auc", "auc_ci_low", "auc_ci_high")},
+                              **{f"kappa_{t}": c["by_type"][t] for t in types}} for m, cells in metrics.items() for n, c in cells.items()])
         n1 = first.pivot(index="predicate", columns="estimator", values=primary)
         found = claims.count_claims(per_predicate, self.ds.predicate_types, threshold, primary, self.seed, self.setup.sampling)
         sampling = self.setup.sampling_report()
@@ -423,6 +426,8 @@ class CountProtocol(Protocol):
         for m, cells in metrics.items():
             lines.append(f"| {m} | " + " | ".join(f"{cells[str(n)][self.primary]:.3f} [{cells[str(n)]['ci_low']:.2f}, {cells[str(n)]['ci_high']:.2f}]" for n in counts) + " |")
         lines += ["", *scoring.comparison_markdown(metrics, "estimator", [str(n) for n in counts], "")]
+        if "auc" in next(iter(next(iter(metrics.values())).values())):
+            lines += scoring.auc_markdown(metrics, "estimator", [str(n) for n in counts])
         lines += [f"Smallest N with {name} > {threshold} per predicate type:", "", "| estimator | " + " | ".join(types) + " |", "|---|" + "---|" * len(types)]
         for m, row in reach.items():
             lines.append(f"| {m} | " + " | ".join("-" if row[t] is None else str(row[t]) for t in types) + " |")
