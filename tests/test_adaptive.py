@@ -111,6 +111,9 @@ def test_adaptive_decides_as_reading_every_trained_observation(seed, n_trials):
     n = trained[:, CONTEXT_BEHAVIOR]
     means = np.where(n > 0, (predictions * (np.arange(5)[None, None, :] < n[..., None])).sum(axis=2) / np.maximum(n, 1), 0.0)
     np.testing.assert_array_equal(explored.decisions["adaptive"], decide(weights, means))
+    # Each rule's margin is the vote its decision is the sign of: Eq. 1's at the stop; pos - neg.
+    for rule in adaptive.RULES:
+        np.testing.assert_array_equal(explored.margins[rule] > 0, explored.decisions[rule] > 0)
 
 
 def two_behaviors(seconds=(2.0, 3.0)) -> BehaviorGraph:
@@ -130,6 +133,8 @@ def test_adaptive_stops_early_once_the_vote_is_settled():
     assert explored.seconds["adaptive_authors"][0] == pytest.approx(6.0)
     assert explored.decisions["adaptive_authors"][0] == 1
     assert [graph.behaviors[b] for b in explored.history[:3, 0]] == ["a", "a", "a"]
+    # The margins at the stop: the vote 0.9 * 3/3 + 0.1 * 0 (b unread); pos - neg = 0.54 - 0.
+    assert explored.margins["adaptive"][0] == pytest.approx(0.9) and explored.margins["adaptive_authors"][0] == pytest.approx(0.54)
 
 
 def test_nothing_worth_reading_stops_at_once_and_decides_negative():
@@ -249,6 +254,9 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
     mine = per[per["policy"] == "adaptive"].groupby(["estimator", "budget"])["seconds"].mean()
     pd.testing.assert_series_equal(mine, ours.groupby(["estimator", "budget"])["seconds"].mean(), check_dtype=False, rtol=1e-6)
     assert per["kappa"].between(-1, 1).all() and (per["repetitions"] == protocol.config["repetitions"]).all()
+    # Each rule's rows carry its own margin (not the fixed policy's), and so its own AUC.
+    np.testing.assert_array_equal(rows["margin"].to_numpy() > 0, rows["decision"].to_numpy() > 0)
+    assert per["auc"].between(0, 1).all() and not np.allclose(ours["margin"].to_numpy(), fixed["margin"].to_numpy())
     # A protocol without ablation variants has an empty variants table, scored as empty.
     assert side["variants_per_predicate"].empty == results["variants"].empty
     assert exp2.side_per_predicate(results["variants"].iloc[:0], "variant").empty

@@ -6,6 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from sklearn.metrics import roc_auc_score
+
 from guided_exploration import embeddings, scoring, similarity
 from guided_exploration.protocols import count as exp1
 from guided_exploration.protocols.base import TRIAL
@@ -38,7 +40,7 @@ def _protocol(ds, poscos, seed: int, k: int = 7):
     policies = exp1.sample_behaviors(setup, values, list(range(1, 12)))
     decided = exp1.evaluate(setup, weights, means, policies)
     per_trial = scoring.scores(decided, TRIAL)
-    return setup, weights, values, policies, scoring.per_predicate(per_trial, TRIAL[:3], "repetition")
+    return setup, weights, values, policies, scoring.per_predicate(per_trial, TRIAL[:3], "repetition"), decided, means
 
 
 @pytest.fixture(scope="module")
@@ -100,6 +102,31 @@ def test_majority_scores_no_skill(protocol):
     assert len(majority) == 11 * 10
     assert np.allclose(majority["kappa"], 0.0)
     assert (majority["kappa_reference"] > 0.5).all()  # the authors' formula still rewards "no"
+
+
+def test_margins_are_the_votes_and_the_auc_stands_beside_kappa(protocol):
+    """Each decision is the sign of its margin, the Eq. 1 vote over the chosen behaviors'
+    contexts (checked by hand for one trial); the AUC is roc_auc_score's; with every
+    behavior every method is the same classifier, so the same AUC; the majority has none."""
+    setup, weights, policies, per_predicate, decided, means = (protocol[i] for i in (0, 1, 3, 4, 5, 6))
+    ours = decided[decided["estimator"] != "majority"]
+    np.testing.assert_array_equal(ours["margin"].to_numpy() > 0, ours["decision"].to_numpy() > 0)
+    assert decided.loc[decided["estimator"] == "majority", "margin"].isna().all()
+    policy = policies[(policies["estimator"] == "lex") & (policies["budget"] == 3)].iloc[0]
+    run, q = int(policy["repetition"]), policy["predicate"]
+    w = weights[(weights["objects"] == "explored") & (weights["repetition"] == run) & (weights["predicate"] == q)].set_index("context")["weight"]
+    chosen = [c for c, b in setup.context_behavior.items() if b in policy["behaviors"].split(",")]
+    g = means[(means["repetition"] == run) & (means["predicate"] == q)].pivot(index="object", columns="context", values="mean")
+    trial = ours[(ours["estimator"] == "lex") & (ours["budget"] == 3) & (ours["repetition"] == run) & (ours["predicate"] == q)]
+    expected = sum(w[c] * g[c] for c in chosen).loc[trial["object"]]
+    assert len(trial) == 24 and len(chosen) >= 3
+    np.testing.assert_allclose(trial["margin"].to_numpy(), expected.to_numpy(), rtol=1e-6, atol=1e-7)
+    assert roc_auc_score(trial["label"] > 0, trial["margin"]) == pytest.approx(
+        scoring.scores(trial, TRIAL)["auc"].iloc[0], abs=1e-12)
+    methods = per_predicate[per_predicate["estimator"] != "majority"]
+    assert methods["auc"].between(0, 1).all() and per_predicate.loc[per_predicate["estimator"] == "majority", "auc"].isna().all()
+    at_all = methods[methods["budget"] == 11].groupby("estimator")["auc"].mean()
+    assert at_all.max() - at_all.min() < 1e-12 and at_all.min() > 0.5
 
 
 def test_stratified_draws_teach_every_held_out_word(icra2014):

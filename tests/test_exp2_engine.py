@@ -1,5 +1,5 @@
 """The Exp 2 engine on the real data (a fresh fetch, never data/processed): the fast
-evaluator decides as the per-trial reference does, the worker count and the joblib
+evaluator decides as the per-trial reference does, with the same margins (Eq. 1 votes), the worker count and the joblib
 backend (loky, Dask) do not change a score, and a budget below the cheapest behavior
 gives empty policies and negative decisions, the oracle's weights are the evaluator's
 nested ones with full exploration, and the authors' fidelity mode decides alike in both
@@ -19,7 +19,7 @@ from guided_exploration.parallel import n_jobs
 from guided_exploration.protocols import budget as exp2
 from guided_exploration.classifiers import ClassifierSpec
 from guided_exploration.datasets import UNEXPLORED
-from guided_exploration.evaluation import fold_tables, reference_decisions
+from guided_exploration.evaluation import fold_tables, reference_decisions, reference_votes
 from guided_exploration.fidelity import Fidelity
 from guided_exploration.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 
@@ -81,25 +81,27 @@ def default_scores(setup, values, config) -> pd.DataFrame:
 
 
 def reference(setup: exp2.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
-    """evaluation.reference_decisions trial by trial (every classifier from raw features)."""
+    """evaluation.reference_votes trial by trial (every classifier from raw features), and
+    the decisions they are the signs of."""
     cubes, context_behavior = setup.cubes(), dict(setup.context_behavior)
     trials = []
     for key, part in policies.groupby(TRIAL, observed=True):
         part = part.set_index("object").loc[setup.unexplored]
         trials.append((key, [tuple(p.split(",")) if p else () for p in part["policy"]]))
-    decided = Parallel(n_jobs=jobs)(
-        delayed(reference_decisions)(cubes, label_vector(setup.ds, key[2], setup.unexplored), context_behavior, chosen, spec)
+    votes = Parallel(n_jobs=jobs)(
+        delayed(reference_votes)(cubes, label_vector(setup.ds, key[2], setup.unexplored), context_behavior, chosen, spec)
         for key, chosen in trials
     )
     return pd.concat(
-        [pd.DataFrame(dict(zip(TRIAL, key)) | {"object": setup.unexplored, "decision": d}) for (key, _), d in zip(trials, decided)],
+        [pd.DataFrame(dict(zip(TRIAL, key)) | {"object": setup.unexplored, "decision": np.where(v > 0, 1, -1), "margin": v})
+         for (key, _), v in zip(trials, votes)],
         ignore_index=True,
     )
 
 
-def decisions_by_trial(decided: pd.DataFrame) -> pd.Series:
+def decisions_by_trial(decided: pd.DataFrame, column: str = "decision") -> pd.Series:
     frame = decided.astype({"estimator": str, "budget": float, "predicate": str, "repetition": int, "object": int})
-    return frame.set_index([*TRIAL, "object"])["decision"].sort_index()
+    return frame.set_index([*TRIAL, "object"])[column].sort_index()
 
 
 def test_fast_evaluator_decides_as_the_reference(ispy32, values, config):
@@ -107,10 +109,15 @@ def test_fast_evaluator_decides_as_the_reference(ispy32, values, config):
     chosen = values[(values["estimator"] == "random") & (values["predicate"] == "heavy")]
     policies = exp2.sample_policies(one, chosen, [108.0], REPETITIONS, config["n_walks"], config["seed"], jobs=2)
     assert (policies["seconds"] > 0).all()
-    fast = decisions_by_trial(exp2.evaluate(one, policies, config["spec"], jobs=1, majority=False))
-    slow = decisions_by_trial(reference(one, policies, config["spec"], jobs=2))
+    fast_rows = exp2.evaluate(one, policies, config["spec"], jobs=1, majority=False)
+    slow_rows = reference(one, policies, config["spec"], jobs=2)
+    fast, slow = decisions_by_trial(fast_rows), decisions_by_trial(slow_rows)
     assert len(fast) == REPETITIONS * len(one.unexplored)
     pd.testing.assert_series_equal(fast, slow, check_dtype=False)
+    # The margins agree too (the fast one is stored as float32), and not only in sign.
+    margins = decisions_by_trial(fast_rows, "margin"), decisions_by_trial(slow_rows, "margin")
+    np.testing.assert_allclose(margins[0].to_numpy(), margins[1].to_numpy(), rtol=1e-6, atol=1e-7)
+    assert margins[1].nunique() > 2
 
 
 def test_worker_count_does_not_change_scores(setup, values, config, default_scores, monkeypatch):
@@ -136,6 +143,8 @@ def test_budget_below_the_cheapest_behavior_gives_empty_policies(ispy32, values,
     assert positives > 0  # heavy has positive objects in O_U: those decisions are all wrong
     scores = exp2.scores(decided)
     assert (scores["tp"] == 0).all() and (scores["fp"] == 0).all() and (scores["kappa"] == 0).all()
+    # Nothing explored, every vote 0: the AUC ranks nothing (ties count half).
+    assert (decided["margin"] == 0).all() and (scores["auc"] == 0.5).all()
     empty = reference_decisions(one.cubes(), label_vector(ispy32, "heavy", one.unexplored), dict(one.context_behavior),
                                 [()] * len(one.unexplored), config["spec"])
     assert (empty == -1).all()

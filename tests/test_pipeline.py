@@ -84,6 +84,10 @@ def test_quick_profile_through_dvc_exp_run(repo):
             assert cell["n_predicates"] == 4 and cell["repetitions"] == (1 if name == "majority" else 3)
             assert -1 <= cell["ci_low"] <= cell[cell["primary"]] <= cell["ci_high"] <= 1
             assert cell["kappa_reference"] >= cell["kappa"] - 1e-9
+            # The AUC of the Eq. 1 vote beside kappa; the majority casts no vote.
+            assert (cell["auc"] is None) == (name == "majority")
+            if cell["auc"] is not None:
+                assert 0 <= cell["auc_ci_low"] <= cell["auc"] <= cell["auc_ci_high"] <= 1 and cell["auc_n_predicates"] == 4
     assert all(abs(c["kappa"]) < 1e-9 for c in metrics["majority"].values())
     exp1 = json.loads((repo / "reports" / "exp1" / "metrics.json").read_text())
     # icra2014 has no behavior annotations: every estimator but ba and ba+lex, and the majority.
@@ -96,7 +100,8 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)
     assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
     assert "| guided reaches kappa > 0.95" in (repo / "reports" / "claims.md").read_text()
-    for figure in ("exp2/figures/kappa_by_budget", "exp1/figures/kappa_by_behaviors",
+    for figure in ("exp2/figures/kappa_by_budget", "exp2/figures/kappa_by_budget_others", "exp2/figures/differences_vs_uniform",
+                   "exp1/figures/kappa_by_behaviors",
                    "exp1/figures/kappa_n1", "exp2/sensorimotor_mds", "exp1/sensorimotor_mds", "figures/exp2_classifiers"):
         assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure
     # Every file the pipeline wrote under reports/ and data/processed/ lies in a declared output.
