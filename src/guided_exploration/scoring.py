@@ -47,7 +47,8 @@ def _rank_columns(decided: pd.DataFrame, trial: list[str], positive: pd.Series) 
 def _auc(positive_ranks: np.ndarray, n_positive: np.ndarray, n_negative: np.ndarray, missing: np.ndarray) -> np.ndarray:
     """The AUC as the Mann-Whitney U of the positives over n_positive x n_negative: the
     value roc_auc_score gives (ties half), but for every trial at once from one grouped
-    rank (roc_auc_score takes ~3 ms a call: 10 minutes over Exp 2's 187,200 trials)."""
+    rank: roc_auc_score takes ~3 ms of CPU a call here, ~9 minutes for Exp 2's 172,944
+    trials, where the ranks add about 0.05 s per 10,000 trials to the scores."""
     with np.errstate(invalid="ignore", divide="ignore"):
         u = positive_ranks - n_positive * (n_positive + 1) / 2.0
         auc = u / (n_positive * n_negative)
