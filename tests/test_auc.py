@@ -144,7 +144,7 @@ def test_one_colour_per_estimator_the_same_in_every_figure():
 
 def test_budget_figures_over_a_sweep(tmp_path):
     """Eight budgets from 5 to 316 s: Figure 8, the others' figure and the differences
-    against uniform are drawn; the differences are the metrics' paired comparisons."""
+    against uniform are drawn; the differences are the summary's paired comparisons."""
     rng = np.random.default_rng(1)
     budgets = [5.0, 10.0, 20.0, 40.0, 60.0, 108.0, 212.0, 316.0]
     names = ["uniform", "lex", "ba", "ba+lex", "random", "oracle", "oracle_upper", "norms", "prior"]
@@ -152,14 +152,18 @@ def test_budget_figures_over_a_sweep(tmp_path):
              "kappa_std": 0.1, "kappa_reference": 0.5, "kappa_reference_std": 0.1, "accuracy": 0.7, "f1": 0.4,
              "auc": float(rng.uniform(0.3, 0.9)), "auc_std": 0.05, "repetitions": 2}
             for e in names for b in budgets for i in range(12)]
-    metrics = exp2.summary(pd.DataFrame(rows), seed=0)
+    per_predicate = pd.DataFrame(rows)
+    metrics = exp2.summary(per_predicate, seed=0)
     folder = tmp_path / "figures"
-    figures.budget_figures(exp2.plot_rows(metrics), metrics, folder, "sweep", "kappa", "Cohen's kappa")
+    figures.budget_figures(exp2.plot_rows(metrics), per_predicate, folder, "sweep", "kappa", "Cohen's kappa")
     for name in ("kappa_by_budget", "kappa_by_budget_others", "differences_vs_uniform"):
         assert (folder / f"{name}.png").stat().st_size > 10_000, name
-    series = figures.comparison_series(metrics, "auc_vs_uniform", ["ba"], (-1.0, 1.0))["ba"]
-    assert [p[0] for p in series] == budgets
-    assert series[0][1:] == (pytest.approx(metrics["ba"]["5"]["auc_vs_uniform"]["diff"]),
-                             pytest.approx(metrics["ba"]["5"]["auc_vs_uniform"]["ci_low"]),
-                             pytest.approx(metrics["ba"]["5"]["auc_vs_uniform"]["ci_high"]))
+    for value, key in (("kappa", "vs_uniform"), ("auc", "auc_vs_uniform")):
+        differences = scoring.paired_differences(per_predicate, ["estimator", "budget"], value, baselines=("uniform",))
+        series = figures.comparison_series(differences, ["ba", "uniform"], "uniform")
+        assert list(series) == ["ba"] and [p[0] for p in series["ba"]] == budgets
+        for budget, diff, low, high in series["ba"]:
+            cell = metrics["ba"][f"{budget:g}"][key]
+            assert (diff, low, high) == (pytest.approx(cell["diff"], abs=1e-6), pytest.approx(cell["ci_low"], abs=1e-6),
+                                         pytest.approx(cell["ci_high"], abs=1e-6))
     assert "auc_vs_uniform" not in metrics["uniform"]["5"] and metrics["uniform"]["5"]["auc_vs_random"]["n"] == 12

@@ -12,6 +12,7 @@ import numpy as np
 
 from .io import atomic_file
 from .plotting import pyplot
+from .scoring import paired_differences
 
 BANDS = {
     "ci": "bars: 95% bootstrap interval of the mean over predicates",
@@ -201,25 +202,26 @@ def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: s
     plt.close(fig)
 
 
-def comparison_series(metrics: dict, key: str, methods, limits: tuple[float, float] = (-2.0, 2.0)) -> Series:
-    """(level, difference, low, high) per method of ``methods`` from metrics.json cells'
-    paired comparison ``key`` (e.g. ``vs_uniform``: the mean over predicates of the
-    per-predicate difference and its paired bootstrap interval), kept inside ``limits``."""
-    out = {}
-    for name in methods:
-        cells = metrics.get(name, {})
-        points = [(float(level), c[key]["diff"], *band_limits(c[key]["diff"], c[key]["ci_low"], c[key]["ci_high"], limits))
-                  for level, c in cells.items() if key in c]
-        if points:
-            out[name] = points
-    return out
+def comparison_series(differences: dict, methods, baseline: str = "uniform", limits: tuple[float, float] = (-2.0, 2.0)) -> Series:
+    """(level, difference, low, high) per method of ``methods`` from
+    scoring.paired_differences (the mean over predicates of the per-predicate difference
+    from ``baseline`` and its paired bootstrap interval), kept inside ``limits``."""
+    out: Series = {}
+    for (name, level), against in differences.items():
+        if name in methods and baseline in against:
+            c = against[baseline]
+            out.setdefault(name, []).append((float(level), c["diff"], *band_limits(c["diff"], c["ci_low"], c["ci_high"], limits)))
+    return {m: sorted(out[m]) for m in methods if m in out}
 
 
-def budget_figures(rows, metrics: dict, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci") -> None:
-    """A budget protocol's figures in ``folder``, from its plot series ``rows`` and metrics:
-    ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`), ``kappa_by_budget_others.png`` (the
-    other estimators, uniform beside them), ``differences_vs_uniform.png`` (each
-    estimator - uniform per budget, the ``primary`` metric and the AUC)."""
+def budget_figures(
+    rows, per_predicate, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci", seed: int = 0,
+) -> None:
+    """A budget protocol's figures in ``folder``, from its plot series ``rows`` and its
+    per-predicate table: ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`),
+    ``kappa_by_budget_others.png`` (the other estimators, uniform beside them),
+    ``differences_vs_uniform.png`` (each estimator - uniform per budget, the ``primary``
+    metric and the AUC: scoring.paired_differences)."""
     series = band_series(rows, "estimator", "budget", primary, bands)
     xlabel = "time budget per object (s, log scale)"
     paper = {m: series[m] for m in FIGURE8 if m in series}
@@ -230,14 +232,16 @@ def budget_figures(rows, metrics: dict, folder: Path, title: str, primary: str, 
         reference = {"uniform": series["uniform"]} if "uniform" in series else {}
         lines_with_bands(reference | others, folder / "kappa_by_budget_others.png", f"{title}: the other estimators, {metric_name} by budget",
                          xlabel, metric_name, bands, log_x=True)
-    if "uniform" not in metrics:
+    if "uniform" not in series:
         return
+    keys = ["estimator", "budget"]
     groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", list(others))) if ms]
-    grid = {
-        f"{label}: {group} - uniform": comparison_series(metrics, key, methods, limits)
-        for label, key, limits in ((metric_name, "vs_uniform", (-2.0, 2.0)), ("AUC", "auc_vs_uniform", (-1.0, 1.0)))
-        for group, methods in groups
-    }
+    metrics = [(metric_name, primary, (-2.0, 2.0)), *([("AUC", "auc", (-1.0, 1.0))] if "auc" in per_predicate else [])]
+    grid = {}
+    for label, value, limits in metrics:
+        differences = paired_differences(per_predicate, keys, value, seed, baselines=("uniform",))
+        for group, methods in groups:
+            grid[f"{label}: {group} - uniform"] = comparison_series(differences, methods, "uniform", limits)
     panels(grid, folder / "differences_vs_uniform.png", f"{title}: paired differences against uniform", xlabel,
-           [f"{metric_name} difference", "AUC difference"], rows=2, log_x=True, zero=True,
+           [f"{label} difference" for label, _, _ in metrics], rows=len(metrics), log_x=True, zero=True,
            caption="bars: paired 95% bootstrap interval of the mean per-predicate difference (same predicates, same budget)")

@@ -107,25 +107,26 @@ def auc_cell(per_predicate_auc: pd.Series, seed: int = 0, key: tuple = ()) -> di
     return {"auc": mean, "auc_ci_low": low, "auc_ci_high": high, "auc_n_predicates": int(len(values))}
 
 
-def auc_comparisons(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0) -> dict:
-    """{(method, level): {"auc_vs_<baseline>": {diff, ci_low, ci_high, n}}}: the mean over
-    the predicates both have an AUC for of method - baseline (uniform, random) at the same
-    level, with its paired bootstrap interval (stats.mean_interval on the differences).
-    Descriptions beside kappa's tests: no p here."""
+def paired_differences(per_predicate: pd.DataFrame, keys: list[str], value: str, seed: int = 0, baselines=None) -> dict:
+    """{(method, level): {baseline: {diff, ci_low, ci_high, n}}}: the mean over the
+    predicates both have a ``value`` for of method - baseline at the same level (keys:
+    method, level), with its paired bootstrap interval (stats.mean_interval on the
+    per-predicate differences); ``baselines`` default stats.BASELINES. Descriptions: no p."""
     from . import stats
 
-    wide = per_predicate.pivot_table(index="predicate", columns=keys, values="auc", aggfunc="mean", observed=True)
+    wide = per_predicate.pivot_table(index="predicate", columns=keys, values=value, aggfunc="mean", observed=True)
     out: dict = {}
     for (name, lvl), column in wide.items():
         label = stats.level(lvl)
-        for base in stats.BASELINES:
+        for base in stats.BASELINES if baselines is None else baselines:
             if base == name or (base, lvl) not in wide:
                 continue
             d = (column - wide[(base, lvl)]).dropna().to_numpy(float)
             if not len(d):
                 continue
-            diff, low, high = stats.mean_interval(d, seed, ("auc-paired", name, label, base))
-            out.setdefault((str(name), label), {})[f"auc_vs_{base}"] = {"diff": diff, "ci_low": low, "ci_high": high, "n": int(len(d))}
+            # stats.paired's key: on the primary metric these are the cells' own intervals.
+            diff, low, high = stats.mean_interval(d, seed, ("paired", value, name, label, base))
+            out.setdefault((str(name), label), {})[base] = {"diff": diff, "ci_low": low, "ci_high": high, "n": int(len(d))}
     return out
 
 
@@ -141,7 +142,7 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
         raise ValueError(f"primary metric must be one of {sorted(METRIC_NAMES)}, got {primary!r}")
     method, level = keys
     statistics = stats.table(per_predicate, method, level, primary, seed)
-    aucs = auc_comparisons(per_predicate, keys, seed) if "auc" in per_predicate else {}
+    aucs = paired_differences(per_predicate, keys, "auc", seed) if "auc" in per_predicate else {}
     metrics: dict = {}
     for (name, lvl), group in per_predicate.groupby(keys, observed=True, sort=False):
         label = stats.level(lvl)
@@ -149,7 +150,8 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
         st = statistics[str(name)][label]
         entry.update(primary=primary, ci_low=st["ci_low"], ci_high=st["ci_high"])
         if "auc" in group:
-            entry.update(auc_cell(group["auc"], seed, (name, label)), **aucs.get((str(name), label), {}))
+            entry.update(auc_cell(group["auc"], seed, (name, label)))
+            entry.update({f"auc_vs_{base}": c for base, c in aucs.get((str(name), label), {}).items()})
         entry.update({k: v for k, v in st.items() if k.startswith("vs_")})
         metrics.setdefault(str(name), {})[label] = stats.rounded(entry)
     return metrics

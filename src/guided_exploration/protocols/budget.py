@@ -486,7 +486,7 @@ def summary(predicates: pd.DataFrame, seed: int = 0, primary: str = "kappa") -> 
     ci_low, ci_high, vs_uniform, vs_random, auc, auc_ci_low, auc_ci_high,
     auc_n_predicates, auc_vs_uniform, auc_vs_random}}}: the interval is of the mean of the
     ``primary`` metric over predicates, the comparisons pair the same predicates
-    (:func:`stats.table`); the AUC's (scoring.auc_cell, scoring.auc_comparisons) are
+    (:func:`stats.table`); the AUC's (scoring.auc_cell, scoring.paired_differences) are
     descriptions, None for the majority (it casts no vote)."""
     return scoring.summary(predicates, ["estimator", "budget"], seed, primary)
 
@@ -634,8 +634,8 @@ class BudgetProtocol(Protocol):
         rows = plot_rows(metrics)
         value = self.fidelity.value(self.estimator["value"])
         figures.budget_figures(
-            rows, metrics, self.figures, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}, values '{value}')",
-            self.primary, scoring.METRIC_NAMES[self.primary], self.bands,
+            rows, per_predicate, self.figures, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}, values '{value}')",
+            self.primary, scoring.METRIC_NAMES[self.primary], self.bands, self.seed,
         )
         found = claims.budget_claims(per_predicate, self.primary, self.seed)
         text = summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})") + self.skipped_markdown()
