@@ -158,6 +158,11 @@ def test_budget_figures_over_a_sweep(tmp_path):
     figures.budget_figures(exp2.plot_rows(metrics), per_predicate, folder, "sweep", "kappa", "Cohen's kappa")
     for name in ("kappa_by_budget", "kappa_by_budget_others", "differences_vs_uniform"):
         assert (folder / f"{name}.png").stat().st_size > 10_000, name
+    # Figure 8 at the paper's three budgets only: a different picture, the others unchanged.
+    paper = tmp_path / "paper"
+    figures.budget_figures(exp2.plot_rows(metrics), per_predicate, paper, "sweep", "kappa", "Cohen's kappa", figure8_budgets=[108, 212, 316])
+    assert (paper / "kappa_by_budget.png").read_bytes() != (folder / "kappa_by_budget.png").read_bytes()
+    assert (paper / "differences_vs_uniform.png").read_bytes() == (folder / "differences_vs_uniform.png").read_bytes()
     for value, key in (("kappa", "vs_uniform"), ("auc", "auc_vs_uniform")):
         differences = scoring.paired_differences(per_predicate, ["estimator", "budget"], value, baselines=("uniform",))
         series = figures.comparison_series(differences, ["ba", "uniform"], "uniform")

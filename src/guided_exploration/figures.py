@@ -216,18 +216,22 @@ def comparison_series(differences: dict, methods, baseline: str = "uniform", lim
 
 def budget_figures(
     rows, per_predicate, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci", seed: int = 0,
+    figure8_budgets=None,
 ) -> None:
     """A budget protocol's figures in ``folder``, from its plot series ``rows`` and its
-    per-predicate table: ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`),
+    per-predicate table: ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`, at
+    ``figure8_budgets`` when given, as the paper drew it at its three),
     ``kappa_by_budget_others.png`` (the other estimators, uniform beside them),
     ``differences_vs_uniform.png`` (each estimator - uniform per budget, the ``primary``
-    metric and the AUC: scoring.paired_differences)."""
+    metric and the AUC: scoring.paired_differences); these two at every budget."""
     series = band_series(rows, "estimator", "budget", primary, bands)
     xlabel = "time budget per object (s, log scale)"
     paper = {m: series[m] for m in FIGURE8 if m in series}
     others = {m: s for m, s in series.items() if m not in FIGURE8}
-    lines_with_bands(paper, folder / "kappa_by_budget.png", f"{title}: Figure 8, {metric_name} by budget", xlabel,
-                     metric_name, bands, log_x=True)
+    shown = rows if figure8_budgets is None else rows[rows["budget"].isin([float(b) for b in figure8_budgets])]
+    figure8 = band_series(shown, "estimator", "budget", primary, bands)
+    lines_with_bands({m: figure8[m] for m in paper if m in figure8}, folder / "kappa_by_budget.png",
+                     f"{title}: Figure 8, {metric_name} by budget", xlabel, metric_name, bands, log_x=True)
     if others:
         reference = {"uniform": series["uniform"]} if "uniform" in series else {}
         lines_with_bands(reference | others, folder / "kappa_by_budget_others.png", f"{title}: the other estimators, {metric_name} by budget",
