@@ -222,8 +222,8 @@ def budget_figures(
     per-predicate table: ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`, at
     ``figure8_budgets`` when given, as the paper drew it at its three),
     ``kappa_by_budget_others.png`` (the other estimators, uniform beside them),
-    ``differences_vs_uniform.png`` (each estimator - uniform per budget, the ``primary``
-    metric and the AUC: scoring.paired_differences); these two at every budget."""
+    ``differences_vs_uniform.png`` (each estimator but the majority - uniform per budget,
+    the ``primary`` metric and the AUC: scoring.paired_differences); these two at every budget."""
     series = band_series(rows, "estimator", "budget", primary, bands)
     xlabel = "time budget per object (s, log scale)"
     paper = {m: series[m] for m in FIGURE8 if m in series}
@@ -239,7 +239,10 @@ def budget_figures(
     if "uniform" not in series:
         return
     keys = ["estimator", "budget"]
-    groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", list(others))) if ms]
+    # The majority is no estimator: its difference (the leave-one-out artefact, below 0) is
+    # in the others' figure and would only stretch these axes; it has no AUC.
+    estimators = [m for m in others if m != "majority"]
+    groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", estimators)) if ms]
     metrics = [(metric_name, primary, (-2.0, 2.0)), *([("AUC", "auc", (-1.0, 1.0))] if "auc" in per_predicate else [])]
     grid = {}
     for label, value, limits in metrics:

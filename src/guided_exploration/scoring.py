@@ -188,14 +188,14 @@ def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str
     return lines
 
 
-def auc_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") -> list[str]:
+def auc_markdown(metrics: dict, method: str, levels: list[str], unit: str = "", baseline: str = "uniform") -> list[str]:
     """Markdown lines: the AUC per method and level [its 95% interval over predicates] and,
-    where there is one, its paired difference from uniform [95% interval]."""
+    where there is one, its paired difference from ``baseline`` [95% interval]."""
     lines = [
         "AUC of the Eq. 1 vote (the margin whose sign is the decision) over each trial's held-out objects",
         "(sklearn's roc_auc_score: ties count half, so an all-equal vote such as an empty policy's scores 0.5),",
         "averaged per predicate, then over predicates [95% bootstrap interval]; then the paired difference",
-        "from `uniform` [95% interval], a description beside kappa's tests. `majority` casts no vote (-).",
+        f"from `{baseline}` [95% interval], a description beside kappa's tests. `majority` casts no vote (-).",
         "",
         f"| {method} | " + " | ".join(f"{lvl}{unit}" for lvl in levels) + " |",
         "|---|" + "---|" * len(levels),
@@ -208,8 +208,8 @@ def auc_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") 
                 row.append("-")
                 continue
             text = f"{c['auc']:.3f} [{c['auc_ci_low']:.3f}, {c['auc_ci_high']:.3f}]"
-            if "auc_vs_uniform" in c:
-                d = c["auc_vs_uniform"]
+            if f"auc_vs_{baseline}" in c:
+                d = c[f"auc_vs_{baseline}"]
                 text += f"; {d['diff']:+.3f} [{d['ci_low']:+.3f}, {d['ci_high']:+.3f}]"
             row.append(text)
         lines.append(f"| {name} | " + " | ".join(row) + " |")

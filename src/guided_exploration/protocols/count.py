@@ -425,7 +425,7 @@ class CountProtocol(Protocol):
             lines.append(f"| {m} | " + " | ".join(f"{cells[str(n)][self.primary]:.3f} [{cells[str(n)]['ci_low']:.2f}, {cells[str(n)]['ci_high']:.2f}]" for n in counts) + " |")
         lines += ["", *scoring.comparison_markdown(metrics, "estimator", [str(n) for n in counts], "")]
         if "auc" in next(iter(next(iter(metrics.values())).values())):
-            lines += scoring.auc_markdown(metrics, "estimator", [str(n) for n in counts])
+            lines += scoring.auc_markdown(metrics, "estimator", [str(n) for n in counts], baseline="random")
         lines += [f"Smallest N with {name} > {threshold} per predicate type:", "", "| estimator | " + " | ".join(types) + " |", "|---|" + "---|" * len(types)]
         for m, row in reach.items():
             lines.append(f"| {m} | " + " | ".join("-" if row[t] is None else str(row[t]) for t in types) + " |")
