@@ -37,7 +37,7 @@ predictions and nested weights), all trials of a predicate in lockstep as numpy 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -89,14 +89,13 @@ def paths(graph: BehaviorGraph, length: int | None = None) -> Paths:
 @dataclass(frozen=True)
 class Explored:
     """Per rule: the decision (+1/-1), its margin (``adaptive``: the Eq. 1 vote at the
-    stop; ``adaptive_authors``: pos - neg; a rule without one scores no AUC) and the
-    seconds spent on each trial; ``history`` [step, trial] the behavior taken at each
-    step (len(behaviors) once stopped)."""
+    stop; ``adaptive_authors``: pos - neg) and the seconds spent on each trial;
+    ``history`` [step, trial] the behavior taken at each step (len(behaviors) once stopped)."""
 
     decisions: dict[str, np.ndarray]
     seconds: dict[str, np.ndarray]
     history: np.ndarray
-    margins: dict[str, np.ndarray] = field(default_factory=dict)
+    margins: dict[str, np.ndarray]
 
 
 def _best_moves(graph: BehaviorGraph, look: Paths, state, uses, remaining, worth, left) -> np.ndarray:

@@ -414,7 +414,7 @@ def evaluate_all(
         if explored is not None:
             for rule in rules:
                 adaptive_frames.append(rows[base].drop(columns="variant").assign(
-                    policy=rule, decision=explored.decisions[rule], margin=np.float32(explored.margins.get(rule, np.nan)),
+                    policy=rule, decision=explored.decisions[rule], margin=explored.margins[rule].astype(np.float32),
                     seconds=explored.seconds[rule].astype(np.float32),
                 ))
     if majority:
