@@ -129,7 +129,7 @@ def _legend(fig, axes) -> None:
     for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, handle)
-    fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.93), fontsize=8, frameon=False)
+    fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.88), fontsize=8, frameon=False)
 
 
 def _save(fig, path: str | Path) -> None:
@@ -160,7 +160,7 @@ def panels(
     plt = pyplot()
     cols = -(-len(panels) // rows)
     ylabels = [ylabel] * rows if isinstance(ylabel, str) else list(ylabel)
-    fig, axes = plt.subplots(rows, cols, figsize=size or (4.2 * cols, 3.8 * rows), sharey="row", squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=size or (max(4.2 * cols, 6.0), 3.8 * rows), sharey="row", squeeze=False)
     xs = _x_values(list(panels.values()))
     for ax, (name, series) in zip(axes.flat, panels.items()):
         _draw(ax, series, log_x, xs)
