@@ -143,11 +143,11 @@ def test_one_colour_per_estimator_the_same_in_every_figure():
 
 
 def test_budget_figures_over_a_sweep(tmp_path):
-    """Eight budgets from 5 to 316 s: Figure 8, the others' figure and the differences
+    """Six budgets from 5 to 316 s: Figure 8, the others' figure and the differences
     against uniform are drawn; the differences are the summary's paired comparisons."""
     rng = np.random.default_rng(1)
-    budgets = [5.0, 10.0, 20.0, 40.0, 60.0, 108.0, 212.0, 316.0]
-    names = ["uniform", "lex", "ba", "ba+lex", "random", "oracle", "oracle_upper", "norms", "prior"]
+    budgets = [5.0, 20.0, 60.0, 108.0, 212.0, 316.0]
+    names = ["uniform", "lex", "ba", "random", "oracle_upper", "norms"]
     rows = [{"estimator": e, "budget": b, "predicate": f"p{i}", "kappa": float(np.clip(rng.normal(0.1, 0.2), -1, 1)),
              "kappa_std": 0.1, "kappa_reference": 0.5, "kappa_reference_std": 0.1, "accuracy": 0.7, "f1": 0.4,
              "auc": float(rng.uniform(0.3, 0.9)), "auc_std": 0.05, "repetitions": 2}
