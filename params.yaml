@@ -41,6 +41,7 @@ protocol:
     adaptive:
     - adaptive
     - adaptive_authors
+    - best_one
     ablations:
       reference: lex
       estimators:
@@ -260,7 +261,18 @@ classifier_study:
         combine_param: 3
     known: null
 beyond:
-  exp2: {}
+  exp2:
+    tests:
+      margin: 0.05
+      budgets:
+      - 108
+      - 212
+      - 316
+      estimators:
+      - uniform
+      - lex
+      - ba
+      - ba+lex
 synthesize: {}
 seed: 0
 profile: paper

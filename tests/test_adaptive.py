@@ -65,10 +65,12 @@ def test_adaptive_never_breaks_the_graph_the_cap_or_the_budget(seed, n_trials, b
     for t in range(n_trials):
         taken, spent = replay(GRAPH, explored.history, t)
         assert spent <= budgets[t] + TOLERANCE
-        for rule in adaptive.RULES:
+        for rule in adaptive.STEPWISE:
             assert explored.seconds[rule][t] <= spent + 1e-9
+        for rule in adaptive.RULES:
             assert explored.decisions[rule][t] in (-1, 1)
-        assert explored.seconds["adaptive"][t] <= budgets[t] + TOLERANCE
+            assert (explored.margins[rule][t] > 0) == (explored.decisions[rule][t] == 1)
+            assert explored.seconds[rule][t] <= budgets[t] + TOLERANCE
 
 
 @settings(max_examples=40, deadline=None)
@@ -88,6 +90,8 @@ def test_each_trial_explores_as_it_would_alone(seed, n_trials, zero_share):
         for rule in adaptive.RULES:
             assert together.decisions[rule][t] == alone.decisions[rule][0]
             assert together.seconds[rule][t].tobytes() == alone.seconds[rule][0].tobytes()
+            assert together.margins[rule][t].tobytes() == alone.margins[rule][0].tobytes()
+        assert together.unweighted[t] == alone.unweighted[0]
         steps = len(alone.history)
         np.testing.assert_array_equal(together.history[:steps, t], alone.history[:, 0])
         assert (together.history[steps:, t] == len(BEHAVIORS)).all()
@@ -151,6 +155,61 @@ def test_look_ahead_takes_an_enabling_behavior():
     explored = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.array([200.0]))
     taken = [BEHAVIORS[b] for b in explored.history[:, 0] if b < len(BEHAVIORS)]
     assert taken[:2] == ["grasp", "lift"] and "look" not in taken
+
+
+def test_reach_seconds_count_the_precondition_moves():
+    """From the table: lift needs a grasp first, hold and lower a grasp and a lift."""
+    expected = {"look": 0.8, "press": 22, "push": 22, "grasp": 22, "drop": 22 + 9.8, "lift": 22 + 11.1,
+                "hold": 22 + 11.1 + 5.7, "lower": 22 + 11.1 + 10.6}
+    np.testing.assert_allclose(adaptive.reach_seconds(GRAPH), [expected[b] for b in BEHAVIORS])
+    free = ablations.variant_graph(GRAPH, preconditions=False)
+    np.testing.assert_allclose(adaptive.reach_seconds(free), GRAPH.seconds)
+
+
+def hand_case():
+    """Four trials over look (two contexts, 0.015 each) and hold (two contexts): the
+    robot starts on the table, so hold costs 38.8 s (grasp, lift, hold), look 0.8 s.
+    0: hold's contexts 0.5 each: 1.0 / 38.8 = 0.026 per s < look's 0.03 / 0.8 = 0.0375
+       (by hold's own 5.7 s it would win): look.
+    1: hold's contexts 1.0 each: 2.0 / 38.8 = 0.052 per s: hold.
+    2: as 1, but hold's classifiers were trained on no observation: look.
+    3: every weight 0."""
+    n_c = len(CONTEXT_BEHAVIOR)
+    look, hold = (CONTEXT_BEHAVIOR == BEHAVIORS.index(b) for b in ("look", "hold"))
+    weights = np.zeros((4, n_c))
+    weights[:3, look] = 0.015
+    weights[0, hold], weights[1:3, hold] = 0.5, 1.0
+    weights[3] = 0.0
+    trained = np.full((4, len(BEHAVIORS)), 5)
+    trained[2, BEHAVIORS.index("hold")] = 0
+    # The first observation says yes, the four others no (the rule must read one only).
+    predictions = np.full((4, n_c, 5), -1, dtype=np.int8)
+    predictions[:, :, 0] = 1
+    return weights, predictions, trained
+
+
+def test_best_one_reads_one_observation_of_the_behavior_worth_most_per_second():
+    weights, predictions, trained = hand_case()
+    decisions, seconds, margins, behavior = adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 108.0))
+    assert [BEHAVIORS[b] if b >= 0 else None for b in behavior] == ["look", "hold", "look", None]
+    np.testing.assert_allclose(seconds, [0.8, 22 + 11.1 + 5.7, 0.8, 0.0])
+    # One observation read: the vote is the weights of the behavior's contexts times +1.
+    np.testing.assert_allclose(margins, [0.03, 2.0, 0.03, 0.0])
+    np.testing.assert_array_equal(decisions, [1, 1, 1, -1])
+    # Had it read the second observation (-1) the decisions would be "no".
+    flipped = predictions.copy()
+    flipped[:, :, 0] = -1
+    assert (adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, flipped, trained, np.full(4, 108.0))[0] == -1).all()
+    # A budget below hold's 38.8 s with its moves: the next best behavior that fits.
+    _, tight, _, chosen = adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 38.0))
+    assert BEHAVIORS[chosen[1]] == "look" and tight[1] == pytest.approx(0.8)
+    # The same through explore, with the all-zero trial counted as unweighted.
+    explored = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 108.0))
+    np.testing.assert_array_equal(explored.decisions["best_one"], decisions)
+    np.testing.assert_array_equal(explored.seconds["best_one"], seconds)
+    np.testing.assert_array_equal(explored.unweighted, [False, False, False, True])
+    for rule in adaptive.RULES:
+        assert explored.seconds[rule][3] == 0 and explored.decisions[rule][3] == -1 and explored.margins[rule][3] == 0
 
 
 def test_ablation_graphs():

@@ -103,8 +103,9 @@ protocol:
     # annotators (norms, text, text+lex) and the authors' unpublished estimator ablations
     # (prior, lex_all), README "Beyond the paper".
     estimators: [uniform, lex, ba, ba+lex, norms, text, text+lex, prior, lex_all, oracle, oracle_upper, random]
-    # Test-time policies beside the fixed one (src/guided_exploration/adaptive.py).
-    adaptive: [adaptive, adaptive_authors]
+    # Test-time policies beside the fixed one (src/guided_exploration/adaptive.py); best_one
+    # (one observation of the behavior worth most per second) is the baseline of the others.
+    adaptive: [adaptive, adaptive_authors, best_one]
     # The authors' unpublished ablations (src/guided_exploration/ablations.py): each variant
     # re-samples the policies of `estimators` with every behavior 1 s (budgets rescaled) or
     # without the state graph; `estimator_rows` are compared with `reference` in the table.
@@ -159,7 +160,17 @@ protocol:
 # Beyond the paper on exp2 (stage `beyond`): adaptive vs fixed test-time policies, the
 # priors' agreement with the annotations, the ablation table.
 beyond:
-  exp2: {}
+  exp2:
+    # The test-time rules' tests (src/guided_exploration/beyond.py), declared before any
+    # result was read: per rule and estimator, the per-predicate kappa difference averaged
+    # over `budgets`; Holm within each family (rule vs fixed: equivalence within +-margin;
+    # adaptive rules vs best_one: greater). The margin, 0.05 kappa: under half of the 0.12
+    # between never exploring (kappa 0) and exploring everything on these classifiers, and
+    # above the 0.005-0.013 Monte-Carlo error of 100 repetitions.
+    tests:
+      margin: 0.05
+      budgets: [108, 212, 316]
+      estimators: [uniform, lex, ba, ba+lex]
 
 # The Exp 2 classifier study (stage `classifiers`, src/guided_exploration/classifier_study.py):
 # each candidate classifier (keys as conf/classifier/*.yaml) with each combination of

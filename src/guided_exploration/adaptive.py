@@ -32,6 +32,19 @@ Two stopping rules follow one such trajectory:
   behavior (theirs after each context of it) and a ``pos <= neg`` vote is negative
   (theirs then answers the training majority label).
 
+A third rule is the baseline the two are measured against:
+
+- ``best_one``: read ONE observation (the first) of the single behavior worth most per
+  second, its worth as above and its seconds those of the cheapest walk from the initial
+  state that ends with it (lift: grasp, then lift), walks over the budget excluded; decide
+  by the Eq. 1 vote over its contexts. The precondition moves are spent, not read. When
+  nothing is worth anything (every training-fold weight 0) it spends 0 s and says "no".
+
+Each rule also gives the vote its decision is the sign of (``margins``: sum_c w_c m_c for
+``adaptive`` and ``best_one``, ``pos - neg`` for ``adaptive_authors``), and each trial says
+whether every weight of its trained contexts is 0 (``unweighted``: no rule can then read
+anything worth reading, and each decides "no" at 0 s).
+
 Everything runs on the memoized evaluator's tables (evaluation.FoldTables: per-observation
 predictions and nested weights), all trials of a predicate in lockstep as numpy arrays."""
 
@@ -41,10 +54,13 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from scipy.sparse.csgraph import shortest_path
 
 from .policies import TOLERANCE, BehaviorGraph, _multiset_codes
 
-RULES = ("adaptive", "adaptive_authors")
+# The rules that explore step by step (``history``), and the one-observation baseline.
+STEPWISE = ("adaptive", "adaptive_authors")
+RULES = (*STEPWISE, "best_one")
 THRESHOLD = 0.5  # the authors' stopping vote
 
 
@@ -88,12 +104,50 @@ def paths(graph: BehaviorGraph, length: int | None = None) -> Paths:
 
 @dataclass(frozen=True)
 class Explored:
-    """Per rule: the decision (+1/-1) and the seconds spent on each trial; ``history``
-    [step, trial] the behavior taken at each step (len(behaviors) once stopped)."""
+    """Per rule: the decision (+1/-1), the seconds spent and the vote (``margins``) of
+    each trial; ``history`` [step, trial] the behavior the stepwise rules took at each
+    step (len(behaviors) once stopped); ``unweighted`` [trial] every weight of a trained
+    context 0."""
 
     decisions: dict[str, np.ndarray]
     seconds: dict[str, np.ndarray]
+    margins: dict[str, np.ndarray]
     history: np.ndarray
+    unweighted: np.ndarray
+
+
+def reach_seconds(graph: BehaviorGraph) -> np.ndarray:
+    """[behavior] the seconds of the cheapest walk from the initial state that ends with
+    b: t(b) plus the precondition moves it needs (inf if no walk reaches it)."""
+    n_s = len(graph.states)
+    step = np.full((n_s, n_s), np.inf)
+    for s, b in zip(*np.nonzero(graph._available)):
+        t = graph._next[s, b]
+        step[s, t] = min(step[s, t], graph._seconds[b])
+    np.fill_diagonal(step, 0.0)
+    to_state = shortest_path(np.where(np.isfinite(step), step, 0.0), directed=True)[graph.states.index(graph.initial_state)]
+    ready = np.where(graph._available, to_state[:, None], np.inf).min(axis=0)
+    return ready + graph._seconds
+
+
+def best_one(graph: BehaviorGraph, context_behavior: np.ndarray, weights: np.ndarray, predictions: np.ndarray,
+             trained: np.ndarray, budgets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The ``best_one`` rule on :func:`explore`'s arguments: (decisions, seconds, margins,
+    behavior [trial], -1 where nothing is worth reading). Ties: the first behavior."""
+    n_t, n_c = weights.shape
+    onehot = np.zeros((n_c, len(graph.behaviors)))
+    onehot[np.arange(n_c), context_behavior] = 1.0
+    worth = (weights @ onehot) * (np.asarray(trained) > 0)
+    cost = reach_seconds(graph)
+    fits = cost[None, :] <= np.asarray(budgets, dtype=float)[:, None] + TOLERANCE
+    rate = np.where(fits & (worth > 0), worth / cost[None, :], -np.inf)
+    behavior = rate.argmax(axis=1)
+    found = np.isfinite(rate[np.arange(n_t), behavior])
+    behavior = np.where(found, behavior, -1)
+    mine = context_behavior[None, :] == behavior[:, None]
+    margins = (weights * predictions[:, :, 0] * mine).sum(axis=1)
+    seconds = np.where(found, cost[np.maximum(behavior, 0)], 0.0)
+    return np.where(margins > 0, 1, -1).astype(np.int8), seconds, margins, behavior
 
 
 def _best_moves(graph: BehaviorGraph, look: Paths, state, uses, remaining, worth, left) -> np.ndarray:
@@ -142,6 +196,8 @@ def explore(
     onehot = np.zeros((n_c, n_b))
     onehot[np.arange(n_c), context_behavior] = 1.0
     trained = np.asarray(trained, dtype=np.int64)
+    # The loop below compacts its arrays to the trials still exploring; best_one reads all.
+    weights_all, predictions_all, trained_all = weights, predictions, trained
     look = paths(graph)
     t_b = graph._seconds
     state = np.full(n_t, graph.states.index(graph.initial_state))
@@ -157,9 +213,11 @@ def explore(
     normalised = np.where(total > 0, weights / np.where(total > 0, total, 1), in_policy / n_in)
     per_read = normalised / np.maximum(trained[:, context_behavior], 1)
     pos, neg = np.zeros(n_t), np.zeros(n_t)
-    decisions = {r: np.full(n_t, -1, dtype=np.int8) for r in RULES}
-    seconds = {r: np.zeros(n_t) for r in RULES}
-    stopped = {r: np.zeros(n_t, dtype=bool) for r in RULES}
+    unweighted = ~(worth_all * (trained > 0) > 0).any(axis=1)
+    decisions = {r: np.full(n_t, -1, dtype=np.int8) for r in STEPWISE}
+    seconds = {r: np.zeros(n_t) for r in STEPWISE}
+    margins = {r: np.zeros(n_t) for r in STEPWISE}
+    stopped = {r: np.zeros(n_t, dtype=bool) for r in STEPWISE}
     max_steps = graph.max_uses * n_b
     history = np.full((max_steps, n_t), n_b, dtype=np.int16)
     # ids: the trials still exploring (index into n_t). A trial that stops moving is
@@ -184,8 +242,9 @@ def explore(
             ("adaptive_authors", (pos > THRESHOLD) | (neg > THRESHOLD) | (move < 0)),
         ):
             new = now & ~stopped[rule]
-            decided = vote > 0 if rule == "adaptive" else pos > neg
-            decisions[rule][ids[new]] = np.where(decided[new], 1, -1)
+            margin = vote if rule == "adaptive" else pos - neg
+            decisions[rule][ids[new]] = np.where(margin[new] > 0, 1, -1)
+            margins[rule][ids[new]] = margin[new]
             seconds[rule][ids[new]] = spent[new]
             stopped[rule] |= new
         going = ~(stopped["adaptive"] & stopped["adaptive_authors"]) & (move >= 0)
@@ -212,4 +271,6 @@ def explore(
         remaining[rows] -= t_b[b]
         spent[rows] += t_b[b]
         state[rows] = graph._next[state[rows], b]
-    return Explored(decisions, seconds, history[: step])
+    one = best_one(graph, context_behavior, weights_all, predictions_all, trained_all, budgets)
+    decisions["best_one"], seconds["best_one"], margins["best_one"], _ = one
+    return Explored(decisions, seconds, margins, history[: step], unweighted)

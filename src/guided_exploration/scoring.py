@@ -123,3 +123,19 @@ def majority_decisions(labels: np.ndarray, folds: np.ndarray) -> np.ndarray:
     n_positive = folds @ positive
     n_negative = folds.sum(axis=1) - n_positive
     return np.where(n_positive > n_negative, 1, -1).astype(np.int8)
+
+
+def margin_auc(decided: pd.DataFrame, trial: list[str]) -> pd.DataFrame:
+    """Per trial: the AUC of the vote ``margin`` against the ``label`` over the held-out
+    objects, as sklearn.metrics.roc_auc_score gives it (ties count half; an all-equal
+    margin gives 0.5), computed for every trial at once as the Mann-Whitney statistic
+    (average ranks of the margins within the trial): a call per trial would cost minutes
+    on a protocol's half a million trials. A trial with one label only has no AUC (NaN)."""
+    positive = decided["label"].to_numpy() > 0
+    ranks = decided.groupby(trial, observed=True, sort=False)["margin"].rank(method="average").to_numpy()
+    frame = decided[trial].assign(rank=np.where(positive, ranks, 0.0), positives=positive, negatives=~positive)
+    table = frame.groupby(trial, observed=True, sort=False).sum().reset_index()
+    p, n = table.pop("positives").to_numpy(float), table.pop("negatives").to_numpy(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        table["auc"] = np.where(p * n > 0, (table.pop("rank").to_numpy() - p * (p + 1) / 2) / (p * n), np.nan)
+    return table

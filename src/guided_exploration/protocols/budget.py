@@ -370,7 +370,8 @@ def evaluate_all(
     rows (``variant`` base) and, with ``majority``, the no-skill baseline's rows
     (:func:`majority_rows`); ``variants``: the ablation variants' rows; ``adaptive``: for
     each of ``rules`` (adaptive.RULES), the base rows' training policies explored
-    adaptively at test time, with the ``seconds`` spent per object. One evaluator table
+    adaptively at test time, with the ``seconds`` spent per object, the vote (``margin``)
+    and whether every training-fold weight was 0 (``unweighted``). One evaluator table
     per predicate serves them all."""
     cubes = setup.cubes()
     behaviors = setup.behaviors
@@ -412,6 +413,7 @@ def evaluate_all(
             for rule in rules:
                 adaptive_frames.append(rows[base].drop(columns="variant").assign(
                     policy=rule, decision=explored.decisions[rule], seconds=explored.seconds[rule].astype(np.float32),
+                    margin=explored.margins[rule].astype(np.float32), unweighted=explored.unweighted,
                 ))
     if majority:
         frames.append(majority_rows(setup, sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())))
@@ -435,12 +437,25 @@ SIDE_KEYS = {"variants": "variant", "adaptive": "policy"}
 
 def side_per_predicate(decided: pd.DataFrame, key: str) -> pd.DataFrame:
     """A side table's :func:`per_predicate` rows per ``key`` (variant, policy) and, where
-    the rows carry ``seconds`` (adaptive), the mean seconds spent per object."""
+    the rows carry them (adaptive): the mean seconds spent per object, the share of
+    trials that spend 0 s (``idle``), that have every training-fold weight 0
+    (``unweighted``) and both (``idle_unweighted``); and the AUC of the vote ``margin``
+    (scoring.margin_auc per trial, averaged per predicate like kappa)."""
     group = [key, *TRIAL[:3]]
     table = scoring.per_predicate(scoring.scores(decided, [key, *TRIAL]), group, "repetition")
+    shares = {}
     if "seconds" in decided:
-        seconds = decided.groupby(group, observed=True, sort=False)["seconds"].mean().rename("seconds")
-        table = table.merge(seconds.reset_index(), on=group, how="left", validate="one_to_one")
+        shares["seconds"] = decided["seconds"]
+        shares["idle"] = decided["seconds"] == 0
+    if "unweighted" in decided:
+        shares["unweighted"] = decided["unweighted"]
+        shares["idle_unweighted"] = decided["unweighted"] & (decided["seconds"] == 0)
+    if shares:
+        means = decided[group].assign(**shares).groupby(group, observed=True, sort=False).mean()
+        table = table.merge(means.reset_index(), on=group, how="left", validate="one_to_one")
+    if "margin" in decided:
+        auc = scoring.margin_auc(decided, [key, *TRIAL]).groupby(group, observed=True, sort=False)["auc"].mean()
+        table = table.merge(auc.reset_index(), on=group, how="left", validate="one_to_one")
     return table
 
 
@@ -550,7 +565,7 @@ class BudgetProtocol(Protocol):
             self.variants[variant] = (setup, ablations.rescaled(self.budgets, self.setup.graph, setup.graph))
         self.ablation_estimators = [e for e in config.get("estimators") or [] if e in self.estimators]
         self.reference = config.get("reference", "lex")
-        # Test-time policies beside the fixed one (adaptive.py): adaptive, adaptive_authors.
+        # Test-time policies beside the fixed one (adaptive.RULES): adaptive, adaptive_authors, best_one.
         self.rules = tuple(c.get("adaptive") or ())
 
     def check(self, config: dict) -> None:
