@@ -239,6 +239,8 @@ stages:
       metrics:
         - reports/${key}/adaptive.json:
             cache: false
+        - reports/${key}/adaptive_tests.json:
+            cache: false
         - reports/${key}/priors.json:
             cache: false
         - reports/${key}/ablations.json:

@@ -1,8 +1,10 @@
 """Stage beyond: past the paper, on a budget protocol's results (``beyond.<protocol>``,
 conf/dataset/ispy32.yaml configures exp2's). Writes reports/<protocol>/adaptive.json
-(fixed vs adaptive test-time policies: kappa and seconds per object), priors.json (the
-annotation-free estimators' agreement with the behavior annotations), ablations.json, a
-markdown summary beyond.md, and reports/figures/<protocol>_kappa_vs_seconds.png."""
+(fixed vs the test-time rules: kappa, AUC, seconds per object on the test and the training
+objects, the 0-second trials), adaptive_tests.json (the declared tests of the rules: against
+fixed, against best_one), priors.json (the annotation-free estimators' agreement with the
+behavior annotations), ablations.json, a markdown summary beyond.md, and
+reports/figures/<protocol>_kappa_vs_seconds.png."""
 
 import argparse
 from pathlib import Path
@@ -36,12 +38,16 @@ def main() -> Tracked:
     metrics = {}
 
     if not protocol.rules:
-        raise DataError("params.yaml", f"beyond.{name} needs test-time policies: protocol.{name}.adaptive: [adaptive, adaptive_authors]")
-    summary = beyond.adaptive_summary(fixed, policies, pd.read_parquet(results / "adaptive_per_predicate.parquet"), protocol.seed)
+        raise DataError("params.yaml", f"beyond.{name} needs test-time policies: protocol.{name}.adaptive: [adaptive, adaptive_authors, best_one]")
+    tests = beyond.check_tests(config["beyond"][name].get("tests"), f"beyond.{name}")
+    rules = pd.read_parquet(results / "adaptive_per_predicate.parquet")
+    summary = beyond.adaptive_summary(fixed, policies, rules, protocol.seed, tests["margin"], len(protocol.setup.unexplored) - 1)
+    tested = beyond.rule_tests(fixed, rules, tests)
     write_json(summary, reports / "adaptive.json")
+    write_json(tested, reports / "adaptive_tests.json")
     beyond.kappa_vs_seconds(summary, Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
                             f"{name}: Cohen's kappa against the seconds spent per test object")
-    text += ["### Adaptive exploration at test time\n", beyond.adaptive_markdown(summary)]
+    text += ["### Adaptive exploration at test time\n", beyond.adaptive_markdown(summary, tested)]
     metrics["adaptive_policies"] = len(summary) - 1
 
     annotations = protocol.ds.behavior_annotations

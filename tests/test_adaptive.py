@@ -16,6 +16,8 @@ from hypothesis import strategies as st
 
 from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity
 from guided_exploration.decision import decide
+from guided_exploration.evaluation import fold_tables
+from guided_exploration.reliability import label_vector
 from guided_exploration.policies import TOLERANCE, BehaviorGraph
 from guided_exploration.protocols import budget as exp2
 from tests.test_policies import AUTHORS_SECONDS
@@ -249,6 +251,14 @@ def exp2_quick(tmp_path_factory, params, ispy32):
         os.chdir(here)
 
 
+@pytest.fixture(scope="module")
+def exp2_evaluated(exp2_quick):
+    """The quick protocol's policies and evaluate_tables results, computed once."""
+    _, protocol, tables, surrogate = exp2_quick
+    policies = protocol.policies(surrogate, 2)
+    return policies, protocol.evaluate_tables(tables, policies, 2)
+
+
 def without(config: dict, **changes) -> dict:
     """``config`` with ``changes`` to exp2's quick profile."""
     exp2_ = config["protocol"]["exp2"]
@@ -256,9 +266,9 @@ def without(config: dict, **changes) -> dict:
     return {**config, "protocol": {**config["protocol"], "exp2": {**exp2_, "profiles": {"quick": quick}}}}
 
 
-def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick):
+def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick, exp2_evaluated):
     config, protocol, tables, surrogate = exp2_quick
-    policies = protocol.policies(surrogate, 2)
+    policies, results = exp2_evaluated
     alone = protocols.load("exp2", without(config, ablations=None)).policies(surrogate, 2)
     base = policies[policies["variant"] == exp2.BASE]
     # The protocol's own policies do not depend on the variants beside them.
@@ -280,17 +290,15 @@ def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick):
     assert first.isin(["lift", "hold", "lower", "drop"]).any()
     assert not base["policy"].astype(str).str.split(",").str[0].isin(["lift", "hold", "lower", "drop"]).any()
     # The evaluator's decisions of the protocol's own rows do not change either.
-    results = protocol.evaluate_tables(tables, policies, 2)
     plain = exp2.evaluate(protocol.setup, alone, protocol.spec, 2)
     cols = ["estimator", "budget", "predicate", "repetition", "object", "decision", "label"]
     pd.testing.assert_frame_equal(results["decisions"][cols].reset_index(drop=True), plain[cols].reset_index(drop=True))
     assert set(results["variants"]["variant"]) == {"uniform_costs", "no_preconditions"}
 
 
-def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
+def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick, exp2_evaluated):
     config, protocol, tables, surrogate = exp2_quick
-    policies = protocol.policies(surrogate, 2)
-    results = protocol.evaluate_tables(tables, policies, 2)
+    policies, results = exp2_evaluated
     fixed = results["decisions"][results["decisions"]["estimator"] != "majority"]
     rows = results["adaptive"]
     assert set(rows["policy"]) == set(adaptive.RULES)
@@ -311,3 +319,50 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
     # A protocol without ablation variants has an empty variants table, scored as empty.
     assert side["variants_per_predicate"].empty == results["variants"].empty
     assert exp2.side_per_predicate(results["variants"].iloc[:0], "variant").empty
+
+
+def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick, exp2_evaluated):
+    """On heavy and red: each best_one row spends the seconds of the behavior a plain
+    per-trial loop over the fold tables picks, with its precondition moves (0 s and "no"
+    exactly when every training-fold weight is 0, as every behavior fits 108 s); its vote
+    margin gives its decision; the rows do not depend on the order of the trials."""
+    _, protocol, _, _ = exp2_quick
+    policies, results = exp2_evaluated
+    setup = protocol.setup
+    rows = results["adaptive"]
+    mine = rows[rows["policy"] == "best_one"]
+    assert len(mine) == len(results["decisions"][results["decisions"]["estimator"] != "majority"])
+    assert ((mine["margin"] > 0) == (mine["decision"] == 1)).all()
+    assert ((mine["seconds"] == 0) == mine["unweighted"]).all() and (mine.loc[mine["unweighted"], "decision"] == -1).all()
+    cost = adaptive.reach_seconds(setup.graph)
+    behaviors = setup.behaviors
+    context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
+    q = "heavy"
+    tables = fold_tables(setup.cubes(), label_vector(setup.ds, q, setup.unexplored), protocol.spec, setup.fidelity.weight_metric)
+    part = policies[(policies["predicate"] == q) & (policies["variant"] == exp2.BASE)]
+    part = part.sort_values(["estimator", "budget", "repetition"], kind="stable")
+    counts = part[[f"n_{b}" for b in behaviors]].to_numpy().reshape(-1, len(setup.unexplored), len(behaviors))
+    budgets = part["budget"].to_numpy()[:: len(setup.unexplored)]
+    expected = []
+    for trial in counts:
+        for o, n_b in enumerate(trial):
+            n = np.minimum(n_b[context_behavior], tables.n_trials)
+            w = np.array([tables.nested_kappa[c, n[c], o] for c in range(len(context_behavior))])
+            worth = [w[context_behavior == b].sum() if n_b[b] > 0 else 0.0 for b in range(len(behaviors))]
+            rate = [worth[b] / cost[b] for b in range(len(behaviors))]
+            expected.append(cost[int(np.argmax(rate))] if max(worth) > 0 else 0.0)
+    got = mine[mine["predicate"] == q].sort_values(["estimator", "budget", "repetition"], kind="stable")
+    np.testing.assert_allclose(got["seconds"].to_numpy(), expected, rtol=1e-6)
+    spent = got["seconds"].to_numpy(float)
+    assert (spent > 0).any() and (np.abs(spent[:, None] - np.r_[0.0, cost][None, :]).min(axis=1) < 1e-5).all()
+    explored = exp2._explore_task(tables, setup.graph, protocol.spec, counts, budgets, context_behavior)
+    backwards = exp2._explore_task(tables, setup.graph, protocol.spec, counts[::-1], budgets[::-1], context_behavior)
+    n_o = len(setup.unexplored)
+    for rule in adaptive.RULES:
+        again = explored.seconds[rule].reshape(-1, n_o)[::-1].ravel()
+        assert backwards.seconds[rule].tobytes() == again.tobytes()
+        assert backwards.decisions[rule].tobytes() == explored.decisions[rule].reshape(-1, n_o)[::-1].ravel().tobytes()
+    # The side table: AUC of the margins and the 0-second shares per predicate.
+    side = protocol.side_tables(results)["adaptive_per_predicate"]
+    assert side["auc"].between(0, 1).all() and side["idle"].between(0, 1).all()
+    assert (side["idle_unweighted"] <= side["idle"] + 1e-12).all()
