@@ -14,8 +14,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity
+from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity, stats
 from guided_exploration.decision import decide
+from guided_exploration.errors import DataError
 from guided_exploration.evaluation import fold_tables
 from guided_exploration.reliability import label_vector
 from guided_exploration.policies import TOLERANCE, BehaviorGraph
@@ -366,3 +367,47 @@ def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick,
     side = protocol.side_tables(results)["adaptive_per_predicate"]
     assert side["auc"].between(0, 1).all() and side["idle"].between(0, 1).all()
     assert (side["idle_unweighted"] <= side["idle"] + 1e-12).all()
+
+
+def test_adaptive_report_on_a_hand_made_table():
+    """Stage beyond's numbers on per-predicate tables made by hand: 24 predicates, the
+    adaptive rule deciding as fixed does (equivalent), best_one 0.2 kappa worse (the
+    adaptive rule beats it); seconds on the training objects are the policy's times 15;
+    the 0-second shares carried through."""
+    from guided_exploration import beyond
+
+    rng = np.random.default_rng(0)
+    predicates = [f"p{i}" for i in range(24)]
+    budgets = [108.0, 212.0, 316.0]
+    base = pd.DataFrame([(e, b, p) for e in ("uniform", "ba") for b in budgets for p in predicates], columns=["estimator", "budget", "predicate"])
+    base["kappa"] = rng.uniform(0.0, 0.4, len(base))
+    fixed = base.copy()
+    spread = rng.normal(0, 0.02, len(base))
+    rules = pd.concat([
+        base.assign(policy="adaptive", seconds=20.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
+        base.assign(policy="best_one", kappa=base["kappa"] - 0.2 + spread, seconds=10.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
+    ], ignore_index=True)
+    rules["auc"] = 0.6
+    policies = pd.DataFrame({"estimator": np.repeat(["uniform", "ba"], 6), "budget": np.tile(np.repeat(budgets, 2), 2),
+                             "seconds": np.tile([100.0, 0.0], 6)})
+    summary = beyond.adaptive_summary(fixed, policies, rules, 0, 0.05, 15)
+    cell = summary["best_one"]["ba"]["212"]
+    assert cell["seconds_per_object"] == 10.0 and cell["training_seconds_per_object"] == 50.0 * 15
+    assert cell["total_seconds_per_object"] == 10.0 + 750.0 and cell["idle_share"] == 0.3 and cell["auc"] == pytest.approx(0.6)
+    assert summary["fixed"]["ba"]["212"]["idle_share"] == 0.5 and summary["fixed"]["ba"]["212"]["unweighted_share"] == 0.3
+    assert cell["vs_fixed"]["estimate"] == pytest.approx(-0.2, abs=0.02) and "verdict" not in cell["vs_fixed"]
+    assert summary["adaptive"]["ba"]["212"]["vs_best_one"]["estimate"] == pytest.approx(0.2, abs=0.02)
+    tests = beyond.check_tests({"margin": 0.05, "budgets": [108, 212, 316], "estimators": ["uniform", "ba"]}, "beyond.exp2")
+    tested = beyond.rule_tests(fixed, rules, tests)
+    assert tested["vs_fixed"]["adaptive"]["uniform"]["verdict"] == "equivalent within +-0.05"
+    assert tested["vs_fixed"]["best_one"]["ba"]["verdict"].startswith("inconclusive")
+    assert tested["vs_best_one"]["adaptive"]["ba"]["verdict"] == "supported"
+    # Holm within each family only: vs_best_one holds the adaptive rule's two tests.
+    one = list(tested["vs_best_one"]["adaptive"].values())
+    np.testing.assert_allclose([t["p_holm"] for t in one], stats.holm([t["p"] for t in one]), rtol=1e-5)
+    assert sorted(tested["vs_fixed"]) == ["adaptive", "best_one"] and list(tested["vs_best_one"]) == ["adaptive"]
+    text = beyond.adaptive_markdown(summary, tested)
+    assert "`adaptive` spends 20.0 s per test object against `best_one`'s 10.0 s (2.0 times as long)" in text
+    assert "30%-30% of the trials" in text and "| supported |" in text
+    with pytest.raises(DataError, match="tests.margin"):
+        beyond.check_tests({"margin": 0, "budgets": [108], "estimators": ["ba"]}, "beyond.exp2")

@@ -112,16 +112,21 @@ def test_quick_profile_through_dvc_exp_run(repo):
     # Beyond the paper (stage beyond@exp2): fixed and adaptive test-time policies, the priors
     # against the annotators, the ablation table and the kappa-vs-seconds figure.
     adaptive = json.loads((repo / "reports" / "exp2" / "adaptive.json").read_text())
-    assert sorted(adaptive) == ["adaptive", "adaptive_authors", "fixed"]
+    assert sorted(adaptive) == ["adaptive", "adaptive_authors", "best_one", "fixed"]
     for policy, by in adaptive.items():
         assert sorted(by) == sorted(e for e in metrics if e != "majority") and all(sorted(cells, key=float) == ["108", "212", "316"] for cells in by.values())
         for estimator, cells in by.items():
             for budget, cell in cells.items():
                 assert -1 <= cell["ci_low"] <= cell["kappa"] <= cell["ci_high"] <= 1 and cell["n_predicates"] == 4
                 assert 0 <= cell["seconds_per_object"] <= float(budget)
+                assert cell["training_seconds_per_object"] == adaptive["fixed"][estimator][budget]["training_seconds_per_object"]
+                assert 0 <= cell["idle_unweighted_share"] <= cell["idle_share"] <= 1
                 if policy != "fixed":
                     assert cell["seconds_per_object"] <= adaptive["fixed"][estimator][budget]["seconds_per_object"] + 1e-6
-                    assert {"diff", "p_holm"} <= set(cell["vs_fixed"])
+                    assert {"estimate", "ci_low", "ci_high", "p", "p_equivalence", "mde"} <= set(cell["vs_fixed"])
+    tested = json.loads((repo / "reports" / "exp2" / "adaptive_tests.json").read_text())
+    assert sorted(tested["vs_fixed"]) == ["adaptive", "adaptive_authors", "best_one"]
+    assert sorted(tested["vs_best_one"]) == ["adaptive", "adaptive_authors"]
     priors = json.loads((repo / "reports" / "exp2" / "priors.json").read_text())
     assert {"norms", "text", "lex"} <= set(priors) and priors["norms"]["n_predicates"] == 4
     ablations = json.loads((repo / "reports" / "exp2" / "ablations.json").read_text())

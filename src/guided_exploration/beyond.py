@@ -75,7 +75,7 @@ def adaptive_summary(
     facts = {FIXED: fixed_facts, **{rule: part.groupby(keys, observed=True)[["seconds", *SHARES]].mean()
                                     for rule, part in adaptive.groupby("policy", sort=False)}}
     per_predicate = pd.concat([fixed.assign(policy=FIXED), adaptive], ignore_index=True)
-    kappas = per_predicate.set_index(["policy", "estimator", "budget", "predicate"])["kappa"]
+    kappas = per_predicate.set_index(["policy", "estimator", "budget", "predicate"])["kappa"].sort_index()
     estimators = set(adaptive["estimator"])
     out: dict = {}
     for (policy, estimator, budget), part in per_predicate.groupby(["policy", *keys], sort=False):
@@ -113,12 +113,12 @@ def rule_tests(fixed: pd.DataFrame, adaptive: pd.DataFrame, tests: dict) -> dict
     """The declared tests (``tests``: :func:`check_tests`), two families, Holm within each:
     ``vs_fixed``: each rule against the fixed policy, equivalence within +-margin;
     ``vs_best_one``: each stepwise rule against best_one, greater. Per (rule, estimator):
-    the per-predicate kappa difference averaged over ``tests.budgets`` (plan.assess's
-    keys, ``p_holm``, ``budgets``, ``seconds`` of both sides per test object)."""
+    the per-predicate kappa difference averaged over ``tests.budgets``; plan.assess's
+    keys, its verdict decided from ``p_holm`` and ``p_equivalence_holm`` (both p's
+    adjusted within the family), ``direction`` and ``against``."""
     budgets = [float(b) for b in tests["budgets"]]
     margin = float(tests["margin"])
     per_predicate = pd.concat([fixed.assign(policy=FIXED), adaptive], ignore_index=True)
-    seconds = adaptive[adaptive["budget"].isin(budgets)].groupby(["policy", "estimator"])["seconds"].mean()
     rules = list(pd.unique(adaptive["policy"]))
     families = {
         "vs_fixed": ("equivalent", FIXED, rules),
@@ -132,14 +132,13 @@ def rule_tests(fixed: pd.DataFrame, adaptive: pd.DataFrame, tests: dict) -> dict
                 both = pd.concat([_averaged(per_predicate, rule, estimator, budgets), _averaged(per_predicate, against, estimator, budgets)],
                                  axis=1, join="inner")
                 cases[(rule, estimator)] = both.iloc[:, 0].to_numpy() - both.iloc[:, 1].to_numpy()
-        first = {key: plan.assess(d, direction, margin) for key, d in cases.items()}
-        p = [first[key]["p_equivalence" if direction == "equivalent" else "p"] for key in cases]
+        raw = [plan.assess(d, direction, margin) for d in cases.values()]
+        holm = stats.holm([r["p"] for r in raw])
+        holm_equivalence = stats.holm([r["p_equivalence"] for r in raw])
         table: dict = {}
-        for (rule, estimator), adjusted in zip(cases, stats.holm(p)):
-            result = plan.assess(cases[(rule, estimator)], direction, margin, p_adjusted=float(adjusted))
-            result |= {"p_holm": float(adjusted), "direction": direction,
-                       "seconds": {rule: float(seconds.get((rule, estimator), np.nan)),
-                                   against: float(seconds.get((against, estimator), np.nan))} if against != FIXED else {}}
+        for (rule, estimator), d, adjusted, adjusted_eq in zip(cases, cases.values(), holm, holm_equivalence):
+            result = plan.assess(d, direction, margin, p_adjusted=float(adjusted), p_equivalence_adjusted=float(adjusted_eq))
+            result |= {"p_holm": float(adjusted), "p_equivalence_holm": float(adjusted_eq), "direction": direction, "against": against}
             table.setdefault(rule, {})[estimator] = result
         out[family] = table
     return stats.rounded(out)
@@ -211,13 +210,13 @@ def _tests_markdown(tests: dict) -> list[str]:
         lines += [f"Tests, {title} (the per-predicate kappa difference averaged over {budgets} s; "
                   "Wilcoxon signed-rank: Hodges-Lehmann estimate, its interval and p; TOST p; Holm within the family; "
                   "the smallest effect detectable with 80% power):", "",
-                  "| rule | estimator | estimate [95% interval] | wins/ties/losses | p | TOST p | Holm p | detectable | verdict |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "| rule | estimator | estimate [95% interval] | wins/ties/losses | p (Holm) | TOST p (Holm) | detectable | verdict |",
+                  "|---|---|---|---|---|---|---|---|"]
         for rule, by in tests[family].items():
             for estimator, t in by.items():
                 lines.append(f"| {rule} | {estimator} | {t['estimate']:+.3f} [{t['ci_low']:+.3f}, {t['ci_high']:+.3f}] | "
-                             f"{t['wins']}/{t['ties']}/{t['losses']} | {t['p']:.2g} | {t['p_equivalence']:.2g} | "
-                             f"{t['p_holm']:.2g} | {t['mde']:.3f} | {t['verdict']} |")
+                             f"{t['wins']}/{t['ties']}/{t['losses']} | {t['p']:.2g} ({t['p_holm']:.2g}) | "
+                             f"{t['p_equivalence']:.2g} ({t['p_equivalence_holm']:.2g}) | {t['mde']:.3f} | {t['verdict']} |")
         lines.append("")
     return lines
 
