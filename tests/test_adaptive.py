@@ -381,6 +381,7 @@ def test_adaptive_report_on_a_hand_made_table():
     budgets = [108.0, 212.0, 316.0]
     base = pd.DataFrame([(e, b, p) for e in ("uniform", "ba") for b in budgets for p in predicates], columns=["estimator", "budget", "predicate"])
     base["kappa"] = rng.uniform(0.0, 0.4, len(base))
+    base["repetitions"] = 10
     fixed = base.copy()
     spread = rng.normal(0, 0.02, len(base))
     rules = pd.concat([
@@ -394,6 +395,7 @@ def test_adaptive_report_on_a_hand_made_table():
     cell = summary["best_one"]["ba"]["212"]
     assert cell["seconds_per_object"] == 10.0 and cell["training_seconds_per_object"] == 50.0 * 15
     assert cell["total_seconds_per_object"] == 10.0 + 750.0 and cell["idle_share"] == 0.3 and cell["auc"] == pytest.approx(0.6)
+    assert cell["decisions"] == 24 * 10 * 16 and cell["idle_decisions"] == round(0.3 * 24 * 10 * 16)
     assert summary["fixed"]["ba"]["212"]["idle_share"] == 0.5 and summary["fixed"]["ba"]["212"]["unweighted_share"] == 0.3
     assert cell["vs_fixed"]["estimate"] == pytest.approx(-0.2, abs=0.02) and "verdict" not in cell["vs_fixed"]
     assert summary["adaptive"]["ba"]["212"]["vs_best_one"]["estimate"] == pytest.approx(0.2, abs=0.02)

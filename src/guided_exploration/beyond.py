@@ -54,7 +54,8 @@ def adaptive_summary(
     the training policy run on each of the fold's ``training_objects``, so each decision
     also costs that policy's seconds times ``training_objects``; ``total_seconds_per_object``
     the two; the share of trials that spend 0 s (``idle``), that have every training-fold
-    weight 0 (``unweighted``: every rule decides "no" there) and both; ``vs_fixed`` (the
+    weight 0 (``unweighted``: every rule decides "no" there) and both, and as counts of
+    the cell's ``decisions`` (``<share>_decisions``); ``vs_fixed`` (the
     rules) the per-predicate kappa difference from the fixed policy and ``vs_best_one``
     (the stepwise rules) from best_one, described by :func:`_described` with ``margin``.
     Every predicate has as many trials, so a mean of per-predicate means is the mean over
@@ -91,6 +92,9 @@ def adaptive_summary(
         cell |= {"seconds_per_object": float(f["seconds"]), "training_seconds_per_object": float(training.loc[(estimator, budget)]),
                  "total_seconds_per_object": float(f["seconds"] + training.loc[(estimator, budget)]),
                  **{f"{share}_share": float(f[share]) for share in SHARES}, "n_predicates": int(len(values))}
+        # Decisions (trials x held-out objects), and how many of them the shares are.
+        cell["decisions"] = int(part["repetitions"].sum()) * (training_objects + 1)
+        cell |= {f"{share}_decisions": int(round(cell[f"{share}_share"] * cell["decisions"])) for share in SHARES}
         for name, against in ((FIXED, policy != FIXED), (BASELINE, policy not in (FIXED, BASELINE))):
             if against and (name, estimator, budget) in kappas:
                 both = pd.concat([values, kappas.loc[(name, estimator, budget)]], axis=1, join="inner")
@@ -248,15 +252,16 @@ def _reading(summary: dict, tests: dict) -> list[str]:
                   f"object, the same for every rule), a decision costs {mean(FIXED, 'total_seconds_per_object'):.0f} s "
                   f"with `fixed` and {mean(BASELINE, 'total_seconds_per_object'):.0f} s with `best_one`: a test-time "
                   "rule saves at most the test object's share of it.", ""]
-    unweighted = [c["unweighted_share"] for p in cells for c in cells[p]]
+    unweighted = [c["unweighted_share"] for c in cells[FIXED]]
+    forced = sum(c["unweighted_decisions"] for c in cells[FIXED])
     rule = "adaptive" if "adaptive" in summary else next(p for p in summary if p != FIXED)
     idle = mean(rule, "idle_share")
     from_zero = mean(rule, "idle_unweighted_share") / idle if idle > 0 else 0.0
-    lines += [f"**When every weight is 0** ({scope}): {_pct(min(unweighted))}-{_pct(max(unweighted))} of the trials have "
-              "every training-fold weight of the training policy's contexts at 0 (no context beat chance in the nested "
-              "folds). Every rule then decides \"no\" at 0 s, whatever the object, while `fixed` spends its policy on the "
-              f"object for the same forced \"no\"; {_pct(idle)} of `{rule}`'s trials spend 0 s, {_pct(from_zero)} of them "
-              "for that reason. Such a \"no\" is Eq. 1's tie rule, not evidence. What the robot should do then "
+    lines += [f"**When every weight is 0** ({scope}): {_pct(min(unweighted))}-{_pct(max(unweighted))} of the trials per cell "
+              f"({forced} of {sum(c['decisions'] for c in cells[FIXED])} decisions) have every training-fold weight of the "
+              "training policy's contexts at 0 (no context beat chance in the nested folds). Every rule then decides "
+              "\"no\" at 0 s, whatever the object, while `fixed` spends its policy on the object for the same forced "
+              f"\"no\"; {_pct(idle)} of `{rule}`'s trials spend 0 s, {_pct(from_zero)} of them for that reason. Such a \"no\" is Eq. 1's tie rule, not evidence. What the robot should do then "
               "(described, not done: the rules above are unchanged): say that it cannot decide from what it has "
               "learned, or answer the prior (the training objects' majority label) and say so; or fall back to the "
               "surrogate weights w_{q,c} that chose the policy (lex, ba, ...) to pick the behavior and weigh the vote, "
