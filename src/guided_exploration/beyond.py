@@ -1,6 +1,7 @@
-"""Beyond the paper, on a budget protocol's results (stage ``beyond``): the adaptive
-test-time policies against the fixed one (adaptive.py), kappa against the seconds each
-actually spends per object; and the ablation table (ablations.py)."""
+"""Beyond the paper, on a budget protocol's results (stage ``beyond``): the test-time
+rules (adaptive.py) against the fixed policy and against ``best_one``, their kappa and
+AUC against the seconds each spends per object, on the test object and on the training
+objects, with the declared tests of the rules; and the ablation table (ablations.py)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import pandas as pd
 
 from . import plan, stats
 from .errors import DataError
+from .io import atomic_file
 from .plotting import pyplot
 
 FIXED = "fixed"
@@ -152,6 +154,10 @@ def _pct(x: float) -> str:
     return f"{100 * x:.0f}%"
 
 
+def _p(p: float) -> str:
+    return "<0.0001" if p < 1e-4 else f"{p:.2g}"
+
+
 def adaptive_markdown(summary: dict, tests: dict) -> str:
     """The tables of :func:`adaptive_summary` and :func:`rule_tests`, and what they say
     about best_one and about the trials whose weights are all 0."""
@@ -219,8 +225,8 @@ def _tests_markdown(tests: dict) -> list[str]:
         for rule, by in tests[family].items():
             for estimator, t in by.items():
                 lines.append(f"| {rule} | {estimator} | {t['estimate']:+.3f} [{t['ci_low']:+.3f}, {t['ci_high']:+.3f}] | "
-                             f"{t['wins']}/{t['ties']}/{t['losses']} | {t['p']:.2g} ({t['p_holm']:.2g}) | "
-                             f"{t['p_equivalence']:.2g} ({t['p_equivalence_holm']:.2g}) | {t['mde']:.3f} | {t['verdict']} |")
+                             f"{t['wins']}/{t['ties']}/{t['losses']} | {_p(t['p'])} ({_p(t['p_holm'])}) | "
+                             f"{_p(t['p_equivalence'])} ({_p(t['p_equivalence_holm'])}) | {t['mde']:.3f} | {t['verdict']} |")
         lines.append("")
     return lines
 
@@ -246,8 +252,15 @@ def _reading(summary: dict, tests: dict) -> list[str]:
             said.append(f"`{rule}` spends {spent:.1f} s per test object against `best_one`'s {one:.1f} s "
                         f"({spent / one:.1f} times as long) for a mean kappa of {mean(rule, 'kappa'):.3f} against "
                         f"{mean(BASELINE, 'kappa'):.3f}; paired over predicates, {rule} - best_one: {estimates}.")
+        auc = ""
+        if all("auc" in c for p in cells for c in cells[p]):
+            auc = ("Mean AUC of the vote: " + ", ".join(f"{p} {mean(p, 'auc'):.3f}" for p in summary)
+                   + " (a description, not tested). ")
         lines += [f"**What the adaptive rules buy over `best_one`** ({scope}): " + " ".join(said)
-                  + f" `fixed` spends {mean(FIXED, 'seconds_per_object'):.1f} s for {mean(FIXED, 'kappa'):.3f}. "
+                  + f" `fixed` spends {mean(FIXED, 'seconds_per_object'):.1f} s for {mean(FIXED, 'kappa'):.3f}. " + auc
+                  + "That `adaptive` matches `fixed` holds by construction (it stops only once the rest of the fixed "
+                  "policy's observations cannot change the vote), so its equivalence with `fixed` is no evidence for "
+                  "the rule; the comparison that can show a gain is the one with `best_one`. "
                   f"Counted with the training objects ({mean(FIXED, 'training_seconds_per_object'):.0f} s per held-out "
                   f"object, the same for every rule), a decision costs {mean(FIXED, 'total_seconds_per_object'):.0f} s "
                   f"with `fixed` and {mean(BASELINE, 'total_seconds_per_object'):.0f} s with `best_one`: a test-time "
@@ -294,14 +307,17 @@ def kappa_vs_seconds(summary: dict, path: Path, title: str) -> None:
     for ax in axes.ravel()[len(estimators):]:
         ax.axis("off")
     for ax in axes[-1]:
-        ax.set_xlabel("seconds spent per object")
+        ax.set_xlabel("seconds spent on the test object")
     for ax in axes[:, 0]:
         ax.set_ylabel("Cohen's kappa")
-    axes[0, 0].legend(fontsize=7)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    # Below the panels, outside the data (best_one's points sit at ~10 s, under any inset legend).
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06 / rows, 1, 1))
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    with atomic_file(path, "wb") as handle:
+        fig.savefig(handle, dpi=110, format="png")
     plt.close(fig)
 
 
