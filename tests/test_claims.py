@@ -86,7 +86,7 @@ def test_verdict_rules_on_a_hand_made_table(analysis):
     ba = next(r for r in found["claims"] if r["claim"] == "ba_vs_uniform")
     assert ba["estimate"] == pytest.approx(0.1, abs=0.005) and ba["ci_low"] < 0.1 < ba["ci_high"]
     assert (ba["n"], ba["wins"], ba["contrast"], ba["levels"]) == (48, 48, "ba - uniform", list(PAPER_BUDGETS))
-    assert EIGHT <= set(ba)
+    assert EIGHT <= set(ba) and ba["metric"] == "kappa"
 
 
 def test_noisy_small_samples_are_inconclusive_with_their_detectable_effect(analysis):
@@ -174,3 +174,13 @@ def test_the_committed_claims_are_the_plan_on_the_committed_tables(analysis):
         assert [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in again] == \
             [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in mine]
         assert {r["family_size"] for r in mine} == {len(mine)}
+
+
+def test_the_check_stage_refuses_a_bad_plan_before_any_data_is_read(tmp_path):
+    from guided_exploration.configuration import check
+
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    assert "exp2" in check(params, root=tmp_path)["protocols"]
+    params["analysis"]["claims"][5]["direction"] = "bigger"
+    with pytest.raises(DataError, match=r"analysis.claims\[5\] \(lex_vs_random\).direction"):
+        check(params, root=tmp_path)

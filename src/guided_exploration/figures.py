@@ -12,6 +12,7 @@ import numpy as np
 
 from .io import atomic_file
 from .plotting import pyplot
+from .scoring import paired_differences
 
 BANDS = {
     "ci": "bars: 95% bootstrap interval of the mean over predicates",
@@ -128,7 +129,7 @@ def _legend(fig, axes) -> None:
     for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, handle)
-    fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.93), fontsize=8, frameon=False)
+    fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.88), fontsize=8, frameon=False)
 
 
 def _save(fig, path: str | Path) -> None:
@@ -159,7 +160,7 @@ def panels(
     plt = pyplot()
     cols = -(-len(panels) // rows)
     ylabels = [ylabel] * rows if isinstance(ylabel, str) else list(ylabel)
-    fig, axes = plt.subplots(rows, cols, figsize=size or (4.2 * cols, 3.8 * rows), sharey="row", squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=size or (max(4.2 * cols, 6.0), 3.8 * rows), sharey="row", squeeze=False)
     xs = _x_values(list(panels.values()))
     for ax, (name, series) in zip(axes.flat, panels.items()):
         _draw(ax, series, log_x, xs)
@@ -201,43 +202,53 @@ def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: s
     plt.close(fig)
 
 
-def comparison_series(metrics: dict, key: str, methods, limits: tuple[float, float] = (-2.0, 2.0)) -> Series:
-    """(level, difference, low, high) per method of ``methods`` from metrics.json cells'
-    paired comparison ``key`` (e.g. ``vs_uniform``: the mean over predicates of the
-    per-predicate difference and its paired bootstrap interval), kept inside ``limits``."""
-    out = {}
-    for name in methods:
-        cells = metrics.get(name, {})
-        points = [(float(level), c[key]["diff"], *band_limits(c[key]["diff"], c[key]["ci_low"], c[key]["ci_high"], limits))
-                  for level, c in cells.items() if key in c]
-        if points:
-            out[name] = points
-    return out
+def comparison_series(differences: dict, methods, baseline: str = "uniform", limits: tuple[float, float] = (-2.0, 2.0)) -> Series:
+    """(level, difference, low, high) per method of ``methods`` from
+    scoring.paired_differences (the mean over predicates of the per-predicate difference
+    from ``baseline`` and its paired bootstrap interval), kept inside ``limits``."""
+    out: Series = {}
+    for (name, level), against in differences.items():
+        if name in methods and baseline in against:
+            c = against[baseline]
+            out.setdefault(name, []).append((float(level), c["diff"], *band_limits(c["diff"], c["ci_low"], c["ci_high"], limits)))
+    return {m: sorted(out[m]) for m in methods if m in out}
 
 
-def budget_figures(rows, metrics: dict, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci") -> None:
-    """A budget protocol's figures in ``folder``, from its plot series ``rows`` and metrics:
-    ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`), ``kappa_by_budget_others.png`` (the
-    other estimators, uniform beside them), ``differences_vs_uniform.png`` (each
-    estimator - uniform per budget, the ``primary`` metric and the AUC)."""
+def budget_figures(
+    rows, per_predicate, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci", seed: int = 0,
+    figure8_budgets=None,
+) -> None:
+    """A budget protocol's figures in ``folder``, from its plot series ``rows`` and its
+    per-predicate table: ``kappa_by_budget.png`` (Figure 8: :data:`FIGURE8`, at
+    ``figure8_budgets`` when given, as the paper drew it at its three),
+    ``kappa_by_budget_others.png`` (the other estimators, uniform beside them),
+    ``differences_vs_uniform.png`` (each estimator but the majority - uniform per budget,
+    the ``primary`` metric and the AUC: scoring.paired_differences); these two at every budget."""
     series = band_series(rows, "estimator", "budget", primary, bands)
     xlabel = "time budget per object (s, log scale)"
     paper = {m: series[m] for m in FIGURE8 if m in series}
     others = {m: s for m, s in series.items() if m not in FIGURE8}
-    lines_with_bands(paper, folder / "kappa_by_budget.png", f"{title}: Figure 8, {metric_name} by budget", xlabel,
-                     metric_name, bands, log_x=True)
+    shown = rows if figure8_budgets is None else rows[rows["budget"].isin([float(b) for b in figure8_budgets])]
+    figure8 = band_series(shown, "estimator", "budget", primary, bands)
+    lines_with_bands({m: figure8[m] for m in paper if m in figure8}, folder / "kappa_by_budget.png",
+                     f"{title}: Figure 8, {metric_name} by budget", xlabel, metric_name, bands, log_x=True)
     if others:
         reference = {"uniform": series["uniform"]} if "uniform" in series else {}
         lines_with_bands(reference | others, folder / "kappa_by_budget_others.png", f"{title}: the other estimators, {metric_name} by budget",
                          xlabel, metric_name, bands, log_x=True)
-    if "uniform" not in metrics:
+    if "uniform" not in series:
         return
-    groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", list(others))) if ms]
-    grid = {
-        f"{label}: {group} - uniform": comparison_series(metrics, key, methods, limits)
-        for label, key, limits in ((metric_name, "vs_uniform", (-2.0, 2.0)), ("AUC", "auc_vs_uniform", (-1.0, 1.0)))
-        for group, methods in groups
-    }
+    keys = ["estimator", "budget"]
+    # The majority is no estimator: its difference (the leave-one-out artefact, below 0) is
+    # in the others' figure and would only stretch these axes; it has no AUC.
+    estimators = [m for m in others if m != "majority"]
+    groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", estimators)) if ms]
+    metrics = [(metric_name, primary, (-2.0, 2.0)), *([("AUC", "auc", (-1.0, 1.0))] if "auc" in per_predicate else [])]
+    grid = {}
+    for label, value, limits in metrics:
+        differences = paired_differences(per_predicate, keys, value, seed, baselines=("uniform",))
+        for group, methods in groups:
+            grid[f"{label}: {group} - uniform"] = comparison_series(differences, methods, "uniform", limits)
     panels(grid, folder / "differences_vs_uniform.png", f"{title}: paired differences against uniform", xlabel,
-           [f"{metric_name} difference", "AUC difference"], rows=2, log_x=True, zero=True,
+           [f"{label} difference" for label, _, _ in metrics], rows=len(metrics), log_x=True, zero=True,
            caption="bars: paired 95% bootstrap interval of the mean per-predicate difference (same predicates, same budget)")

@@ -47,7 +47,8 @@ def _rank_columns(decided: pd.DataFrame, trial: list[str], positive: pd.Series) 
 def _auc(positive_ranks: np.ndarray, n_positive: np.ndarray, n_negative: np.ndarray, missing: np.ndarray) -> np.ndarray:
     """The AUC as the Mann-Whitney U of the positives over n_positive x n_negative: the
     value roc_auc_score gives (ties half), but for every trial at once from one grouped
-    rank (roc_auc_score takes ~3 ms a call: 10 minutes over Exp 2's 187,200 trials)."""
+    rank: roc_auc_score takes ~3 ms of CPU a call here, ~9 minutes for Exp 2's 172,944
+    trials, where the ranks add about 0.05 s per 10,000 trials to the scores."""
     with np.errstate(invalid="ignore", divide="ignore"):
         u = positive_ranks - n_positive * (n_positive + 1) / 2.0
         auc = u / (n_positive * n_negative)
@@ -106,25 +107,26 @@ def auc_cell(per_predicate_auc: pd.Series, seed: int = 0, key: tuple = ()) -> di
     return {"auc": mean, "auc_ci_low": low, "auc_ci_high": high, "auc_n_predicates": int(len(values))}
 
 
-def auc_comparisons(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0) -> dict:
-    """{(method, level): {"auc_vs_<baseline>": {diff, ci_low, ci_high, n}}}: the mean over
-    the predicates both have an AUC for of method - baseline (uniform, random) at the same
-    level, with its paired bootstrap interval (stats.mean_interval on the differences).
-    Descriptions beside kappa's tests: no p here."""
+def paired_differences(per_predicate: pd.DataFrame, keys: list[str], value: str, seed: int = 0, baselines=None) -> dict:
+    """{(method, level): {baseline: {diff, ci_low, ci_high, n}}}: the mean over the
+    predicates both have a ``value`` for of method - baseline at the same level (keys:
+    method, level), with its paired bootstrap interval (stats.mean_interval on the
+    per-predicate differences); ``baselines`` default stats.BASELINES. Descriptions: no p."""
     from . import stats
 
-    wide = per_predicate.pivot_table(index="predicate", columns=keys, values="auc", aggfunc="mean", observed=True)
+    wide = per_predicate.pivot_table(index="predicate", columns=keys, values=value, aggfunc="mean", observed=True)
     out: dict = {}
     for (name, lvl), column in wide.items():
         label = stats.level(lvl)
-        for base in stats.BASELINES:
+        for base in stats.BASELINES if baselines is None else baselines:
             if base == name or (base, lvl) not in wide:
                 continue
             d = (column - wide[(base, lvl)]).dropna().to_numpy(float)
             if not len(d):
                 continue
-            diff, low, high = stats.mean_interval(d, seed, ("auc-paired", name, label, base))
-            out.setdefault((str(name), label), {})[f"auc_vs_{base}"] = {"diff": diff, "ci_low": low, "ci_high": high, "n": int(len(d))}
+            # stats.paired's key: on the primary metric these are the cells' own intervals.
+            diff, low, high = stats.mean_interval(d, seed, ("paired", value, name, label, base))
+            out.setdefault((str(name), label), {})[base] = {"diff": diff, "ci_low": low, "ci_high": high, "n": int(len(d))}
     return out
 
 
@@ -140,7 +142,7 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
         raise ValueError(f"primary metric must be one of {sorted(METRIC_NAMES)}, got {primary!r}")
     method, level = keys
     statistics = stats.table(per_predicate, method, level, primary, seed)
-    aucs = auc_comparisons(per_predicate, keys, seed) if "auc" in per_predicate else {}
+    aucs = paired_differences(per_predicate, keys, "auc", seed) if "auc" in per_predicate else {}
     metrics: dict = {}
     for (name, lvl), group in per_predicate.groupby(keys, observed=True, sort=False):
         label = stats.level(lvl)
@@ -148,7 +150,8 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
         st = statistics[str(name)][label]
         entry.update(primary=primary, ci_low=st["ci_low"], ci_high=st["ci_high"])
         if "auc" in group:
-            entry.update(auc_cell(group["auc"], seed, (name, label)), **aucs.get((str(name), label), {}))
+            entry.update(auc_cell(group["auc"], seed, (name, label)))
+            entry.update({f"auc_vs_{base}": c for base, c in aucs.get((str(name), label), {}).items()})
         entry.update({k: v for k, v in st.items() if k.startswith("vs_")})
         metrics.setdefault(str(name), {})[label] = stats.rounded(entry)
     return metrics
@@ -156,16 +159,16 @@ def summary(per_predicate: pd.DataFrame, keys: list[str], seed: int = 0, primary
 
 def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") -> list[str]:
     """Markdown lines: each method against each baseline per level: the mean difference
-    [its 95% interval], the Holm-adjusted Wilcoxon p and wins/ties/losses; "n.s." marks
-    a Holm p above 0.05."""
+    [its 95% interval], the raw Wilcoxon p and wins/ties/losses, as descriptions (the
+    paper's claims are tested in reports/claims.md)."""
     from . import stats
 
     baselines = [b for b in stats.BASELINES if any(f"vs_{b}" in c for cells in metrics.values() for c in cells.values())]
     lines = []
     for base in baselines:
         lines += [
-            f"Paired against `{base}` over the same predicates: difference [95% interval], Holm p, wins/ties/losses"
-            " (n.s.: Holm p > 0.05, Wilcoxon signed-rank):",
+            f"Paired against `{base}` over the same predicates, described: mean difference [95% bootstrap interval],"
+            " raw Wilcoxon signed-rank p, wins/ties/losses (no test of a claim: those are in reports/claims.md):",
             "",
             f"| {method} | " + " | ".join(f"{lvl}{unit}" for lvl in levels) + " |",
             "|---|" + "---|" * len(levels),
@@ -179,21 +182,20 @@ def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str
                 if c is None:
                     row.append("-")
                     continue
-                mark = " n.s." if c["p_holm"] > stats.ALPHA else ""
-                row.append(f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p_holm']:.3g}{mark} {c['wins']}/{c['ties']}/{c['losses']}")
+                row.append(f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p']:.3g} {c['wins']}/{c['ties']}/{c['losses']}")
             lines.append(f"| {name} | " + " | ".join(row) + " |")
         lines.append("")
     return lines
 
 
-def auc_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") -> list[str]:
+def auc_markdown(metrics: dict, method: str, levels: list[str], unit: str = "", baseline: str = "uniform") -> list[str]:
     """Markdown lines: the AUC per method and level [its 95% interval over predicates] and,
-    where there is one, its paired difference from uniform [95% interval]."""
+    where there is one, its paired difference from ``baseline`` [95% interval]."""
     lines = [
         "AUC of the Eq. 1 vote (the margin whose sign is the decision) over each trial's held-out objects",
         "(sklearn's roc_auc_score: ties count half, so an all-equal vote such as an empty policy's scores 0.5),",
         "averaged per predicate, then over predicates [95% bootstrap interval]; then the paired difference",
-        "from `uniform` [95% interval], a description beside kappa's tests. `majority` casts no vote (-).",
+        f"from `{baseline}` [95% interval], a description beside kappa's tests. `majority` casts no vote (-).",
         "",
         f"| {method} | " + " | ".join(f"{lvl}{unit}" for lvl in levels) + " |",
         "|---|" + "---|" * len(levels),
@@ -206,8 +208,8 @@ def auc_markdown(metrics: dict, method: str, levels: list[str], unit: str = "") 
                 row.append("-")
                 continue
             text = f"{c['auc']:.3f} [{c['auc_ci_low']:.3f}, {c['auc_ci_high']:.3f}]"
-            if "auc_vs_uniform" in c:
-                d = c["auc_vs_uniform"]
+            if f"auc_vs_{baseline}" in c:
+                d = c[f"auc_vs_{baseline}"]
                 text += f"; {d['diff']:+.3f} [{d['ci_low']:+.3f}, {d['ci_high']:+.3f}]"
             row.append(text)
         lines.append(f"| {name} | " + " | ".join(row) + " |")
