@@ -14,8 +14,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity
+from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity, stats
 from guided_exploration.decision import decide
+from guided_exploration.errors import DataError
+from guided_exploration.evaluation import fold_tables
+from guided_exploration.reliability import label_vector
 from guided_exploration.policies import TOLERANCE, BehaviorGraph
 from guided_exploration.protocols import budget as exp2
 from tests.test_policies import AUTHORS_SECONDS
@@ -65,10 +68,12 @@ def test_adaptive_never_breaks_the_graph_the_cap_or_the_budget(seed, n_trials, b
     for t in range(n_trials):
         taken, spent = replay(GRAPH, explored.history, t)
         assert spent <= budgets[t] + TOLERANCE
-        for rule in adaptive.RULES:
+        for rule in adaptive.STEPWISE:
             assert explored.seconds[rule][t] <= spent + 1e-9
+        for rule in adaptive.RULES:
             assert explored.decisions[rule][t] in (-1, 1)
-        assert explored.seconds["adaptive"][t] <= budgets[t] + TOLERANCE
+            assert (explored.margins[rule][t] > 0) == (explored.decisions[rule][t] == 1)
+            assert explored.seconds[rule][t] <= budgets[t] + TOLERANCE
 
 
 @settings(max_examples=40, deadline=None)
@@ -88,6 +93,8 @@ def test_each_trial_explores_as_it_would_alone(seed, n_trials, zero_share):
         for rule in adaptive.RULES:
             assert together.decisions[rule][t] == alone.decisions[rule][0]
             assert together.seconds[rule][t].tobytes() == alone.seconds[rule][0].tobytes()
+            assert together.margins[rule][t].tobytes() == alone.margins[rule][0].tobytes()
+        assert together.unweighted[t] == alone.unweighted[0]
         steps = len(alone.history)
         np.testing.assert_array_equal(together.history[:steps, t], alone.history[:, 0])
         assert (together.history[steps:, t] == len(BEHAVIORS)).all()
@@ -158,6 +165,61 @@ def test_look_ahead_takes_an_enabling_behavior():
     assert taken[:2] == ["grasp", "lift"] and "look" not in taken
 
 
+def test_reach_seconds_count_the_precondition_moves():
+    """From the table: lift needs a grasp first, hold and lower a grasp and a lift."""
+    expected = {"look": 0.8, "press": 22, "push": 22, "grasp": 22, "drop": 22 + 9.8, "lift": 22 + 11.1,
+                "hold": 22 + 11.1 + 5.7, "lower": 22 + 11.1 + 10.6}
+    np.testing.assert_allclose(adaptive.reach_seconds(GRAPH), [expected[b] for b in BEHAVIORS])
+    free = ablations.variant_graph(GRAPH, preconditions=False)
+    np.testing.assert_allclose(adaptive.reach_seconds(free), GRAPH.seconds)
+
+
+def hand_case():
+    """Four trials over look (two contexts, 0.015 each) and hold (two contexts): the
+    robot starts on the table, so hold costs 38.8 s (grasp, lift, hold), look 0.8 s.
+    0: hold's contexts 0.5 each: 1.0 / 38.8 = 0.026 per s < look's 0.03 / 0.8 = 0.0375
+       (by hold's own 5.7 s it would win): look.
+    1: hold's contexts 1.0 each: 2.0 / 38.8 = 0.052 per s: hold.
+    2: as 1, but hold's classifiers were trained on no observation: look.
+    3: every weight 0."""
+    n_c = len(CONTEXT_BEHAVIOR)
+    look, hold = (CONTEXT_BEHAVIOR == BEHAVIORS.index(b) for b in ("look", "hold"))
+    weights = np.zeros((4, n_c))
+    weights[:3, look] = 0.015
+    weights[0, hold], weights[1:3, hold] = 0.5, 1.0
+    weights[3] = 0.0
+    trained = np.full((4, len(BEHAVIORS)), 5)
+    trained[2, BEHAVIORS.index("hold")] = 0
+    # The first observation says yes, the four others no (the rule must read one only).
+    predictions = np.full((4, n_c, 5), -1, dtype=np.int8)
+    predictions[:, :, 0] = 1
+    return weights, predictions, trained
+
+
+def test_best_one_reads_one_observation_of_the_behavior_worth_most_per_second():
+    weights, predictions, trained = hand_case()
+    decisions, seconds, margins, behavior = adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 108.0))
+    assert [BEHAVIORS[b] if b >= 0 else None for b in behavior] == ["look", "hold", "look", None]
+    np.testing.assert_allclose(seconds, [0.8, 22 + 11.1 + 5.7, 0.8, 0.0])
+    # One observation read: the vote is the weights of the behavior's contexts times +1.
+    np.testing.assert_allclose(margins, [0.03, 2.0, 0.03, 0.0])
+    np.testing.assert_array_equal(decisions, [1, 1, 1, -1])
+    # Had it read the second observation (-1) the decisions would be "no".
+    flipped = predictions.copy()
+    flipped[:, :, 0] = -1
+    assert (adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, flipped, trained, np.full(4, 108.0))[0] == -1).all()
+    # A budget below hold's 38.8 s with its moves: the next best behavior that fits.
+    _, tight, _, chosen = adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 38.0))
+    assert BEHAVIORS[chosen[1]] == "look" and tight[1] == pytest.approx(0.8)
+    # The same through explore, with the all-zero trial counted as unweighted.
+    explored = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 108.0))
+    np.testing.assert_array_equal(explored.decisions["best_one"], decisions)
+    np.testing.assert_array_equal(explored.seconds["best_one"], seconds)
+    np.testing.assert_array_equal(explored.unweighted, [False, False, False, True])
+    for rule in adaptive.RULES:
+        assert explored.seconds[rule][3] == 0 and explored.decisions[rule][3] == -1 and explored.margins[rule][3] == 0
+
+
 def test_ablation_graphs():
     uniform = ablations.variant_graph(GRAPH, uniform_costs=True)
     assert uniform.seconds == (1.0,) * 8 and uniform.edges == GRAPH.edges and uniform.max_uses == GRAPH.max_uses
@@ -195,6 +257,14 @@ def exp2_quick(tmp_path_factory, params, ispy32):
         os.chdir(here)
 
 
+@pytest.fixture(scope="module")
+def exp2_evaluated(exp2_quick):
+    """The quick protocol's policies and evaluate_tables results, computed once."""
+    _, protocol, tables, surrogate = exp2_quick
+    policies = protocol.policies(surrogate, 2)
+    return policies, protocol.evaluate_tables(tables, policies, 2)
+
+
 def without(config: dict, **changes) -> dict:
     """``config`` with ``changes`` to exp2's quick profile."""
     exp2_ = config["protocol"]["exp2"]
@@ -202,9 +272,9 @@ def without(config: dict, **changes) -> dict:
     return {**config, "protocol": {**config["protocol"], "exp2": {**exp2_, "profiles": {"quick": quick}}}}
 
 
-def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick):
+def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick, exp2_evaluated):
     config, protocol, tables, surrogate = exp2_quick
-    policies = protocol.policies(surrogate, 2)
+    policies, results = exp2_evaluated
     alone = protocols.load("exp2", without(config, ablations=None)).policies(surrogate, 2)
     base = policies[policies["variant"] == exp2.BASE]
     # The protocol's own policies do not depend on the variants beside them.
@@ -226,17 +296,15 @@ def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick):
     assert first.isin(["lift", "hold", "lower", "drop"]).any()
     assert not base["policy"].astype(str).str.split(",").str[0].isin(["lift", "hold", "lower", "drop"]).any()
     # The evaluator's decisions of the protocol's own rows do not change either.
-    results = protocol.evaluate_tables(tables, policies, 2)
     plain = exp2.evaluate(protocol.setup, alone, protocol.spec, 2)
     cols = ["estimator", "budget", "predicate", "repetition", "object", "decision", "label"]
     pd.testing.assert_frame_equal(results["decisions"][cols].reset_index(drop=True), plain[cols].reset_index(drop=True))
     assert set(results["variants"]["variant"]) == {"uniform_costs", "no_preconditions"}
 
 
-def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
+def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick, exp2_evaluated):
     config, protocol, tables, surrogate = exp2_quick
-    policies = protocol.policies(surrogate, 2)
-    results = protocol.evaluate_tables(tables, policies, 2)
+    policies, results = exp2_evaluated
     fixed = results["decisions"][results["decisions"]["estimator"] != "majority"]
     rows = results["adaptive"]
     assert set(rows["policy"]) == set(adaptive.RULES)
@@ -260,3 +328,96 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick):
     # A protocol without ablation variants has an empty variants table, scored as empty.
     assert side["variants_per_predicate"].empty == results["variants"].empty
     assert exp2.side_per_predicate(results["variants"].iloc[:0], "variant").empty
+
+
+def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick, exp2_evaluated):
+    """On heavy and red: each best_one row spends the seconds of the behavior a plain
+    per-trial loop over the fold tables picks, with its precondition moves (0 s and "no"
+    exactly when every training-fold weight is 0, as every behavior fits 108 s); its vote
+    margin gives its decision; the rows do not depend on the order of the trials."""
+    _, protocol, _, _ = exp2_quick
+    policies, results = exp2_evaluated
+    setup = protocol.setup
+    rows = results["adaptive"]
+    mine = rows[rows["policy"] == "best_one"]
+    assert len(mine) == len(results["decisions"][results["decisions"]["estimator"] != "majority"])
+    assert ((mine["margin"] > 0) == (mine["decision"] == 1)).all()
+    assert ((mine["seconds"] == 0) == mine["unweighted"]).all() and (mine.loc[mine["unweighted"], "decision"] == -1).all()
+    cost = adaptive.reach_seconds(setup.graph)
+    behaviors = setup.behaviors
+    context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
+    q = "heavy"
+    tables = fold_tables(setup.cubes(), label_vector(setup.ds, q, setup.unexplored), protocol.spec, setup.fidelity.weight_metric)
+    part = policies[(policies["predicate"] == q) & (policies["variant"] == exp2.BASE)]
+    part = part.sort_values(["estimator", "budget", "repetition"], kind="stable")
+    counts = part[[f"n_{b}" for b in behaviors]].to_numpy().reshape(-1, len(setup.unexplored), len(behaviors))
+    budgets = part["budget"].to_numpy()[:: len(setup.unexplored)]
+    expected = []
+    for trial in counts:
+        for o, n_b in enumerate(trial):
+            n = np.minimum(n_b[context_behavior], tables.n_trials)
+            w = np.array([tables.nested_kappa[c, n[c], o] for c in range(len(context_behavior))])
+            worth = [w[context_behavior == b].sum() if n_b[b] > 0 else 0.0 for b in range(len(behaviors))]
+            rate = [worth[b] / cost[b] for b in range(len(behaviors))]
+            expected.append(cost[int(np.argmax(rate))] if max(worth) > 0 else 0.0)
+    got = mine[mine["predicate"] == q].sort_values(["estimator", "budget", "repetition"], kind="stable")
+    np.testing.assert_allclose(got["seconds"].to_numpy(), expected, rtol=1e-6)
+    spent = got["seconds"].to_numpy(float)
+    assert (spent > 0).any() and (np.abs(spent[:, None] - np.r_[0.0, cost][None, :]).min(axis=1) < 1e-5).all()
+    explored = exp2._explore_task(tables, setup.graph, protocol.spec, counts, budgets, context_behavior)
+    backwards = exp2._explore_task(tables, setup.graph, protocol.spec, counts[::-1], budgets[::-1], context_behavior)
+    n_o = len(setup.unexplored)
+    for rule in adaptive.RULES:
+        again = explored.seconds[rule].reshape(-1, n_o)[::-1].ravel()
+        assert backwards.seconds[rule].tobytes() == again.tobytes()
+        assert backwards.decisions[rule].tobytes() == explored.decisions[rule].reshape(-1, n_o)[::-1].ravel().tobytes()
+    # The side table: AUC of the margins and the 0-second shares per predicate.
+    side = protocol.side_tables(results)["adaptive_per_predicate"]
+    assert side["auc"].between(0, 1).all() and side["idle"].between(0, 1).all()
+    assert (side["idle_unweighted"] <= side["idle"] + 1e-12).all()
+
+
+def test_adaptive_report_on_a_hand_made_table():
+    """Stage beyond's numbers on per-predicate tables made by hand: 24 predicates, the
+    adaptive rule deciding as fixed does (equivalent), best_one 0.2 kappa worse (the
+    adaptive rule beats it); seconds on the training objects are the policy's times 15;
+    the 0-second shares carried through."""
+    from guided_exploration import beyond
+
+    rng = np.random.default_rng(0)
+    predicates = [f"p{i}" for i in range(24)]
+    budgets = [108.0, 212.0, 316.0]
+    base = pd.DataFrame([(e, b, p) for e in ("uniform", "ba") for b in budgets for p in predicates], columns=["estimator", "budget", "predicate"])
+    base["kappa"] = rng.uniform(0.0, 0.4, len(base))
+    base["repetitions"] = 10
+    fixed = base.copy()
+    spread = rng.normal(0, 0.02, len(base))
+    rules = pd.concat([
+        base.assign(policy="adaptive", seconds=20.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
+        base.assign(policy="best_one", kappa=base["kappa"] - 0.2 + spread, seconds=10.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
+    ], ignore_index=True)
+    rules["auc"] = 0.6
+    policies = pd.DataFrame({"estimator": np.repeat(["uniform", "ba"], 6), "budget": np.tile(np.repeat(budgets, 2), 2),
+                             "seconds": np.tile([100.0, 0.0], 6)})
+    summary = beyond.adaptive_summary(fixed, policies, rules, 0, 0.05, 15)
+    cell = summary["best_one"]["ba"]["212"]
+    assert cell["seconds_per_object"] == 10.0 and cell["training_seconds_per_object"] == 50.0 * 15
+    assert cell["total_seconds_per_object"] == 10.0 + 750.0 and cell["idle_share"] == 0.3 and cell["auc"] == pytest.approx(0.6)
+    assert cell["decisions"] == 24 * 10 * 16 and cell["idle_decisions"] == round(0.3 * 24 * 10 * 16)
+    assert summary["fixed"]["ba"]["212"]["idle_share"] == 0.5 and summary["fixed"]["ba"]["212"]["unweighted_share"] == 0.3
+    assert cell["vs_fixed"]["estimate"] == pytest.approx(-0.2, abs=0.02) and "verdict" not in cell["vs_fixed"]
+    assert summary["adaptive"]["ba"]["212"]["vs_best_one"]["estimate"] == pytest.approx(0.2, abs=0.02)
+    tests = beyond.check_tests({"margin": 0.05, "budgets": [108, 212, 316], "estimators": ["uniform", "ba"]}, "beyond.exp2")
+    tested = beyond.rule_tests(fixed, rules, tests)
+    assert tested["vs_fixed"]["adaptive"]["uniform"]["verdict"] == "equivalent within +-0.05"
+    assert tested["vs_fixed"]["best_one"]["ba"]["verdict"].startswith("inconclusive")
+    assert tested["vs_best_one"]["adaptive"]["ba"]["verdict"] == "supported"
+    # Holm within each family only: vs_best_one holds the adaptive rule's two tests.
+    one = list(tested["vs_best_one"]["adaptive"].values())
+    np.testing.assert_allclose([t["p_holm"] for t in one], stats.holm([t["p"] for t in one]), rtol=1e-5)
+    assert sorted(tested["vs_fixed"]) == ["adaptive", "best_one"] and list(tested["vs_best_one"]) == ["adaptive"]
+    text = beyond.adaptive_markdown(summary, tested)
+    assert "`adaptive` spends 20.0 s per test object against `best_one`'s 10.0 s (2.0 times as long)" in text
+    assert "30%-30% of the trials" in text and "| supported |" in text
+    with pytest.raises(DataError, match="tests.margin"):
+        beyond.check_tests({"margin": 0, "budgets": [108], "estimators": ["ba"]}, "beyond.exp2")
