@@ -200,6 +200,29 @@ stages:
       - reports/claims.json:
           cache: false
 
+  # Controls with a known answer (README "Controls"): synthetic datasets made in memory,
+  # a planted positive and a null through the budget protocol's functions, the plan's
+  # claims against uniform tested on them, and the power curve. Reads no data.
+  controls:
+    cmd: python stages/controls.py
+    deps:
+      - stages/controls.py
+      - stages/_common.py
+      - src/guided_exploration
+    params:
+      - controls
+      - analysis
+      - estimator
+    outs:
+      - reports/controls.md:
+          cache: false
+    metrics:
+      - reports/controls.json:
+          cache: false
+    plots:
+      - reports/figures/controls_power.png:
+          cache: false
+
   # Every protocol's results into MLflow, whether DVC ran or skipped the stages above.
   track:
     cmd: python stages/track.py

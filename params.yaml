@@ -517,3 +517,48 @@ analysis:
     - 10
     metric: primary
     margin: 0.05
+controls:
+  seed: 0
+  background:
+    n_objects: 32
+    n_predicates: 8
+    trials: 1
+    dimension: 4
+    n_factors: 8
+    noise: 1.0
+  words: 8
+  neighbours: 3
+  planted_behaviors:
+  - press
+  - push
+  planted_dimension: 1
+  marks:
+    marked: 0.95
+    other: 0.02
+    random: 0.4
+  strength: 4.0
+  replicates:
+    positive: 3
+    'null': 20
+  estimators:
+  - uniform
+  - lex
+  - ba
+  - ba+lex
+  - random
+  budgets:
+  - 22
+  - 44
+  repetitions: 2
+  n_walks: 100
+  classifier:
+    kernel: linear
+    C: 1.0
+    gamma: scale
+  curve:
+    strengths:
+    - 0.0
+    - 1.0
+    - 2.0
+    - 4.0
+    seeds: 4

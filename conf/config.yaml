@@ -6,6 +6,7 @@ defaults:
   - embedding: glove50
   - estimator: paper
   - analysis: paper
+  - controls: default
 
 # Each dataset option (conf/dataset/<name>.yaml) contributes its `dataset.<name>` entry, the
 # protocols that run on it (`protocol.<name>`), the upstream sources it is fetched from

@@ -53,6 +53,23 @@ def generate(
     """(dataset, poscos similarity of its predicates, Eq. 2). Objects alternate between
     O_E and O_U; each predicate's positive share is drawn in [0.3, 0.7]. The same
     arguments give identical tables."""
+    ds, vectors = generate_with_vectors(n_objects, n_predicates, seed, trials, dimension, n_factors, noise, n_annotators, name)
+    return ds, poscos_matrix(vectors, list(vectors.index_to_key))
+
+
+def generate_with_vectors(
+    n_objects: int,
+    n_predicates: int,
+    seed: int = 0,
+    trials: int = 5,
+    dimension: int = 8,
+    n_factors: int = 8,
+    noise: float = 1.0,
+    n_annotators: int = 6,
+    name: str = "scale",
+) -> tuple[Dataset, KeyedVectors]:
+    """:func:`generate` with the word vectors themselves, for callers that add words of
+    their own (controls.py) and compute poscos over all of them."""
     if n_objects < 8 or n_predicates < 1:
         raise ValueError(f"need n_objects >= 8 and n_predicates >= 1, got {n_objects} and {n_predicates}")
     rng = np.random.default_rng([seed, n_objects, n_predicates])
@@ -124,4 +141,4 @@ def generate(
         excluded_contexts=list(EXCLUDED),
         notes={"generator": "synthetic_features", "seed": seed, "n_factors": n_factors, "trials": trials, "dimension": dimension},
     )
-    return dataset, poscos_matrix(vectors, predicates)
+    return dataset, vectors
