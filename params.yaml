@@ -539,7 +539,7 @@ controls:
   strength: 4.0
   replicates:
     positive: 3
-    'null': 20
+    'null': 12
   estimators:
   - uniform
   - lex
@@ -560,5 +560,6 @@ controls:
     - 0.0
     - 1.0
     - 2.0
+    - 3.0
     - 4.0
-    seeds: 4
+    seeds: 5

@@ -65,10 +65,10 @@ def test_generated_controls_plant_what_they_say():
 
 @pytest.fixture(scope="module")
 def reduced():
-    """Two positive and three null datasets of 8 words each, at the configured strength."""
+    """Two positive and two null datasets of 8 words each, at the configured strength."""
     tables = {
-        kind: [controls.run(kind, SMALL.strength, seed, SMALL, ESTIMATOR) for seed in seeds]
-        for kind, seeds in (("positive", [0, 1]), ("null", [0, 1, 2]))
+        kind: [controls.run(kind, SMALL.strength, seed, SMALL, ESTIMATOR) for seed in (0, 1)]
+        for kind in controls.KINDS
     }
     return {kind: controls.assess(parts, PLAN) for kind, parts in tables.items()}
 
@@ -87,10 +87,10 @@ def test_positive_control_is_detected(reduced):
 
 def test_null_control_is_not_detected(reduced):
     null = reduced["null"]
-    assert null["n_words"] == 3 * SMALL.words
+    assert null["n_words"] == 2 * SMALL.words
     for c in null["claims"]:
-        assert c["verdict"] != plan.SUPPORTED, c
-        assert abs(c["estimate"]) < 0.05 and c["ci_low"] < 0 < c["ci_high"] or c["estimate"] == 0, c
+        assert c["verdict"] not in (plan.SUPPORTED, plan.CONTRADICTED), c
+        assert c["ci_low"] <= 0 <= c["ci_high"] and abs(c["estimate"]) < c["margin"], c
     # At this size lex reads what uniform reads on most words: shown equivalent.
     lex = next(c for c in null["claims"] if c["contrast"] == "lex - uniform")
     assert lex["verdict"] == plan.equivalent(lex["margin"])
@@ -102,13 +102,13 @@ def test_report_files(reduced, tmp_path):
         for x in (0.0, 4.0) for s in (0, 1)
     ]
     report = {
-        kind: {**reduced[kind], "strength": 4.0, "datasets": [0, 1], "expected": controls.EXPECTED[kind],
+        kind: {**reduced[kind], "strength": SMALL.strength, "datasets": [0, 1], "expected": controls.EXPECTED[kind],
                "passed": controls.passed(reduced[kind], kind)}
         for kind in controls.KINDS
     }
     report["curve"] = {"points": curve, "summary": controls.curve_summary(curve, 0.95)}
     report["settings"] = {"budgets": [22.0, 44.0], "words_per_dataset": 8, "objects": 32, "trials": 1, "repetitions": 1,
-                          "alpha": 0.05, "margins": {"ba": 0.05, "ba+lex": 0.05, "lex": 0.05}, "datasets": 5}
+                          "alpha": 0.05, "margins": {"ba": 0.05, "ba+lex": 0.05, "lex": 0.05}, "datasets": 4}
     summary = {(r["strength"], r["contrast"]): r for r in report["curve"]["summary"]}
     assert summary[(4.0, "ba - uniform")]["share_supported"] == 1.0
     assert summary[(0.0, "ba - uniform")]["share_supported"] == 0.0

@@ -23,8 +23,9 @@ planted_dimension: 1
 marks: {marked: 0.95, other: 0.02, random: 0.4}
 # The planted signal's strength (the SNR of z_w against unit noise), positive and null alike.
 strength: 4.0
-# Datasets pooled into each control (the null needs more words to show equivalence).
-replicates: {positive: 3, "null": 20}
+# Datasets pooled into each control: the null needs more words to show equivalence (its
+# paired differences have an SD near 0.15 where ba reads another behavior than uniform).
+replicates: {positive: 3, "null": 12}
 estimators: [uniform, lex, ba, ba+lex, random]
 # Tight budgets: one (22 s) or two (44 s) of the expensive behaviors fit.
 budgets: [22, 44]
@@ -32,4 +33,4 @@ repetitions: 2
 n_walks: 100
 classifier: {kernel: linear, C: 1.0, gamma: scale}
 # The power curve: planted strength from none to strong, one dataset per seed.
-curve: {strengths: [0.0, 1.0, 2.0, 4.0], seeds: 4}
+curve: {strengths: [0.0, 1.0, 2.0, 3.0, 4.0], seeds: 5}
