@@ -27,9 +27,11 @@ estimator can beat another. A control pools the words of several such datasets (
 its own seed), each word one unit of the plan's signed-rank test.
 
 Why this null and not one with w's signal in a single behavior drawn at random: there
-the policy that reads the most behaviors (uniform's, at 44 s) finds the signal more
-often than guidance pointing at random, so the estimators differ although nothing guides
-them; with the signal everywhere only the guidance is taken away."""
+each word's outcome turns on whether a policy happens to read that behavior, so the
+paired differences spread widely (SD 0.3 against 0.15 here, measured on 64 words at
+strength 4: ba - uniform +0.008 [-0.053, +0.085], inconclusive) and equivalence within
+the plan's margin would take several hundred words; with the signal everywhere only the
+guidance is taken away."""
 
 from __future__ import annotations
 
@@ -86,17 +88,18 @@ class Settings:
             fields[key] = tuple(fields[key])
         fields["budgets"] = tuple(float(b) for b in fields["budgets"])
         settings = cls(**fields)
-        unknown = set(settings.planted_behaviors) - set(synthetic_features.BEHAVIORS)
-        if unknown or BASELINE not in settings.estimators:
-            raise DataError("params.yaml", f"controls: planted_behaviors must be behaviors of {list(synthetic_features.BEHAVIORS)} "
-                            f"and estimators must include {BASELINE!r}")
+        unknown = sorted(set(settings.planted_behaviors) - set(synthetic_features.BEHAVIORS))
+        if unknown:
+            raise DataError("params.yaml", f"controls.planted_behaviors: {unknown[0]!r} is not one of {list(synthetic_features.BEHAVIORS)}")
+        if BASELINE not in settings.estimators:
+            raise DataError("params.yaml", f"controls.estimators must include {BASELINE!r}, got {list(settings.estimators)}")
         return settings
 
 
 def controls_plan(analysis: dict, settings: Settings) -> plan.Plan:
     """The plan's budget claims of an estimator against uniform, as the controls test
     them: on the controls' tight budgets, each in the direction a planted positive makes
-    true (``greater``: guidance beats uniform), with the plan's margins and levels, Holm
+    true (``greater``: guidance beats uniform), with the plan's margins and alpha, Holm
     over these claims alone (family ``controls``)."""
     declared = plan.load(analysis)
     claims = tuple(
