@@ -14,7 +14,8 @@ thresholds of the same property (their own share and sign: heavy, light, weighty
 
 - ``positive``: w's signal lives only in the contexts of one behavior
   (``planted_behaviors`` in turn; press and push: either fits 22 s alone, and neither is
-  in the policy equal values give at 22 or 44 s, five looks and then grasp, lift, hold);
+  in the policies equal values give at 22 or 44 s: five looks, at 44 s with grasp and
+  drop or grasp, lift and hold);
   its neighbours' vectors lie next to w's, so lex finds them, and they share w's
   behavior; the annotators mark that behavior.
 - ``null``: w's signal is in every behavior's contexts at the same strength, so no
