@@ -213,6 +213,7 @@ stages:
       - controls
       - analysis
       - estimator
+      - profile
     outs:
       - reports/controls.md:
           cache: false

@@ -563,3 +563,15 @@ controls:
     - 3.0
     - 4.0
     seeds: 5
+  profiles:
+    quick:
+      replicates:
+        positive: 2
+        'null': 2
+      curve:
+        strengths:
+        - 0.0
+        - 4.0
+        seeds: 1
+      repetitions: 1
+      n_walks: 40

@@ -21,7 +21,8 @@ REPORT, TEXT, FIGURE = Path("reports/controls.json"), Path("reports/controls.md"
 def main() -> Tracked:
     config = params()
     start = time.perf_counter()
-    report = controls.study(controls.Settings.of(config["controls"]), config["analysis"], config["estimator"], n_jobs())
+    settings = controls.Settings.of(config["controls"], config.get("profile"))
+    report = controls.study(settings, config["analysis"], config["estimator"], n_jobs())
     write_json(report, REPORT)
     controls_report.power_figure(report, FIGURE)
     write_text(controls_report.markdown(report), TEXT)

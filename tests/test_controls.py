@@ -16,11 +16,9 @@ from guided_exploration.errors import DataError
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = yaml.safe_load((ROOT / "params.yaml").read_text())
-# The configured controls at test size: fewer walks, one repetition, no random estimator.
-SMALL = replace(
-    controls.Settings.of(PARAMS["controls"]),
-    estimators=("uniform", "lex", "ba", "ba+lex"), repetitions=1, n_walks=40,
-)
+# The configured controls at the quick profile's size (fewer walks, one repetition), without
+# the random estimator, which no claim reads.
+SMALL = replace(controls.Settings.of(PARAMS["controls"], "quick"), estimators=("uniform", "lex", "ba", "ba+lex"))
 ESTIMATOR = PARAMS["estimator"]
 PLAN = controls.controls_plan(PARAMS["analysis"], SMALL)
 
@@ -67,7 +65,7 @@ def test_generated_controls_plant_what_they_say():
 def reduced():
     """Two positive and two null datasets of 8 words each, at the configured strength."""
     tables = {
-        kind: [controls.run(kind, SMALL.strength, seed, SMALL, ESTIMATOR) for seed in (0, 1)]
+        kind: [controls.run(kind, SMALL.strength, seed, SMALL, ESTIMATOR) for seed in controls.seeds(SMALL, kind)]
         for kind in controls.KINDS
     }
     return {kind: controls.assess(parts, PLAN) for kind, parts in tables.items()}
@@ -120,6 +118,13 @@ def test_report_files(reduced, tmp_path):
     text = controls_report.markdown(report)
     assert "## Planted positive: every claim must come out `supported` (as expected)" in text
     assert "| ba - uniform |" in text
+
+
+def test_quick_profile_reduces_the_controls():
+    paper, quick = controls.Settings.of(PARAMS["controls"]), controls.Settings.of(PARAMS["controls"], "quick")
+    assert quick.replicates == {"positive": 2, "null": 2} and quick.repetitions == 1 and quick.n_walks == 40
+    assert paper.replicates == {"positive": 3, "null": 12} and paper.strength == quick.strength == SMALL.strength
+    assert len(controls.curve_seeds(paper)) == 5 and paper.curve["strengths"] == [0.0, 1.0, 2.0, 3.0, 4.0]
 
 
 def test_bad_settings_are_named():

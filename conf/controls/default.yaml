@@ -34,3 +34,6 @@ n_walks: 100
 classifier: {kernel: linear, C: 1.0, gamma: scale}
 # The power curve: planted strength from none to strong, one dataset per seed.
 curve: {strengths: [0.0, 1.0, 2.0, 3.0, 4.0], seeds: 5}
+# `-S profile=quick` (the pipeline test): the reduced controls of tests/test_controls.py.
+profiles:
+  quick: {replicates: {positive: 2, "null": 2}, curve: {strengths: [0.0, 4.0], seeds: 1}, repetitions: 1, n_walks: 40}

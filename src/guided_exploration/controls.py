@@ -80,7 +80,11 @@ class Settings:
     seed: int = 0
 
     @classmethod
-    def of(cls, config: dict) -> Settings:
+    def of(cls, config: dict, profile: str | None = None) -> Settings:
+        """The section with the selected ``profile``'s overrides applied (``-S
+        profile=quick``: its ``profiles.quick``), as a protocol's are."""
+        config = dict(config)
+        config |= (config.pop("profiles", None) or {}).get(profile or "paper") or {}
         missing = [k for k in cls.__dataclass_fields__ if k not in config and k != "seed"]
         if missing:
             raise DataError("params.yaml", f"controls.{missing[0]} is missing")
