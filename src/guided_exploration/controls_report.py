@@ -30,7 +30,8 @@ def power_figure(report: dict, path: str | Path) -> None:
     contrasts = list(dict.fromkeys(row["contrast"] for row in curve["summary"]))
     strengths = sorted({p["strength"] for p in curve["points"]})
     step = min(np.diff(strengths)) if len(strengths) > 1 else 1.0
-    width = 0.6 * step / max(len(contrasts), 1)
+    # Contrasts side by side at each strength, never wider than 0.6 strength units in all.
+    width = min(0.6 * step, 0.6) / max(len(contrasts), 1)
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.4))
     margins = report["settings"]["margins"]
     margin = max(margins.values())
