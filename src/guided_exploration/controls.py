@@ -95,7 +95,9 @@ class Settings:
         settings = cls(**fields)
         unknown = sorted(set(settings.planted_behaviors) - set(synthetic_features.BEHAVIORS))
         if unknown:
-            raise DataError("params.yaml", f"controls.planted_behaviors: {unknown[0]!r} is not one of {list(synthetic_features.BEHAVIORS)}")
+            raise DataError(
+                "params.yaml", f"controls.planted_behaviors: {unknown[0]!r} is not one of {list(synthetic_features.BEHAVIORS)}"
+            )
         if BASELINE not in settings.estimators:
             raise DataError("params.yaml", f"controls.estimators must include {BASELINE!r}, got {list(settings.estimators)}")
         return settings
@@ -145,7 +147,8 @@ def generate(kind: str, strength: float, seed: int, settings: Settings) -> tuple
             if obs.behavior in lives[i]:
                 direction = rng.normal(size=settings.planted_dimension)
                 direction /= np.linalg.norm(direction)
-                block[:, i * settings.planted_dimension:(i + 1) * settings.planted_dimension] += strength * z[rows, i, None] * direction
+                columns = slice(i * settings.planted_dimension, (i + 1) * settings.planted_dimension)
+                block[:, columns] += strength * z[rows, i, None] * direction
         observations[context] = replace(obs, features=np.hstack([obs.features, block]))
 
     split = ds.objects.set_index("object")["split"]
@@ -166,7 +169,9 @@ def generate(kind: str, strength: float, seed: int, settings: Settings) -> tuple
             for j, annotator in enumerate(annotators):
                 # As in synthetic_features, the last annotator marks at random.
                 chance = settings.marks["random"] if j == len(annotators) - 1 else careful
-                marks.append(pd.DataFrame({"annotator": annotator, "predicate": p, "behavior": behaviors, "marked": rng.random(len(behaviors)) < chance}))
+                marks.append(pd.DataFrame({
+                    "annotator": annotator, "predicate": p, "behavior": behaviors, "marked": rng.random(len(behaviors)) < chance,
+                }))
     vectors = _with(vectors, new_vectors)
     ds = replace(
         ds,
