@@ -17,6 +17,15 @@ protocol:
     kind: budget
     dataset: ispy32
     budgets:
+    - 5
+    - 10
+    - 20
+    - 40
+    - 60
+    - 108
+    - 212
+    - 316
+    paper_budgets:
     - 108
     - 212
     - 316
@@ -99,6 +108,15 @@ protocol:
     kind: budget
     dataset: ispy32
     budgets:
+    - 5
+    - 10
+    - 20
+    - 40
+    - 60
+    - 108
+    - 212
+    - 316
+    paper_budgets:
     - 108
     - 212
     - 316
@@ -144,6 +162,49 @@ protocol:
         - red
         - empty
         - tall
+  exp2_splits:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    kind: budget
+    dataset: ispy32
+    budgets:
+    - 20
+    - 40
+    - 60
+    - 108
+    - 212
+    - 316
+    paper_budgets:
+    - 108
+    - 212
+    - 316
+    repetitions: 10
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: paper
+    estimators:
+    - uniform
+    - lex
+    - ba
+    - ba+lex
+    - oracle
+    - oracle_upper
+    - random
+    splits:
+      count: 10
+      seed: 0
+    profiles:
+      quick:
+        repetitions: 1
+        predicates:
+        - heavy
+        - red
+        splits:
+          count: 2
+          seed: 0
   exp1:
     classifier:
       kernel: rbf

@@ -27,9 +27,11 @@ def main() -> Tracked:
     if protocol.kind != "budget":
         raise DataError("params.yaml", f"beyond.{name}: protocol {name} is of kind {protocol.kind!r}, not budget")
     results = protocol.out / "results"
+    # At the paper's budgets, where the adaptive rules and the ablation variants run.
     fixed = pd.read_parquet(results / "per_predicate.parquet")
+    fixed = fixed[fixed["budget"].isin(protocol.paper_budgets)]
     policies = pd.read_parquet(protocol.out / "policies.parquet", columns=["variant", "estimator", "budget", "seconds"])
-    policies = policies[policies["variant"] == "base"]
+    policies = policies[(policies["variant"] == "base") & policies["budget"].isin(protocol.paper_budgets)]
     reports = protocol.reports
     # Section headings at level 3: the README quotes this file inside its own section.
     text = [f"**{name}: beyond the paper** (written by stage beyond@{name})\n"]

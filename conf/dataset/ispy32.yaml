@@ -6,6 +6,7 @@ defaults:
   - /classifier@protocol.exp2_authors.classifier: linear_svm
   - /classifier@protocol.exp2_balanced.classifier: linear_svm_balanced
   - /classifier@protocol.exp2_authors_balanced.classifier: linear_svm_balanced
+  - /classifier@protocol.exp2_splits.classifier: linear_svm
   - _self_
 
 dataset:
@@ -85,9 +86,15 @@ protocol:
   exp2:
     kind: budget  # Exp 2: time budgets per object, preconditions, nested re-estimation
     dataset: ispy32
-    # Time budgets per object in seconds: each behavior once, twice, three times (null:
-    # computed by that rule from the behavior times).
-    budgets: [108, 212, 316]
+    # Time budgets per object in seconds: the paper's each behavior once, twice, three times
+    # (null: computed by that rule from the behavior times), after the tight budgets where
+    # one or two behaviors fit. Every behavior but look (0.8 s) takes 9.8 s or more and
+    # needs grasp (22 s) first, but for push (20.3 s) and press (21.6 s): up to 20 s the only
+    # policy is look five times (4 s) whatever the estimator.
+    budgets: &sweep [5, 10, 20, 40, 60, 108, 212, 316]
+    # The paper's budgets: the ablation variants, the adaptive rules, Figure 8 and the
+    # claims use these; the other budgets get the fixed policies only.
+    paper_budgets: &paper_budgets [108, 212, 316]
     repetitions: 100
     # Monte-Carlo walks sampled per policy choice.
     n_walks: 100
@@ -136,13 +143,36 @@ protocol:
   exp2_balanced:
     kind: budget
     dataset: ispy32
-    budgets: [108, 212, 316]
+    budgets: *sweep
+    paper_budgets: *paper_budgets
     repetitions: 100
     n_walks: 100
     predicates: null
     bands: ci
     fidelity: paper
     profiles: {quick: *quick}
+
+  # Exp 2 on repeated seeded O_E / O_U splits of the 32 objects (src/guided_exploration/splits.py):
+  # every stage runs per split; each predicate is scored on every split where it is a test
+  # predicate (>= 2 positive and >= 2 negative on that split's O_U) and averaged over them.
+  # The paper's estimators with random and the oracles, at the paper's and the tight budgets.
+  # Fewer repetitions than exp2: the Monte-Carlo error of a per-predicate mean is the std
+  # over repetitions (0.05-0.06 kappa, exp2) / sqrt(repetitions), small beside the spread
+  # over predicates (README "Repeated splits").
+  exp2_splits:
+    kind: budget
+    dataset: ispy32
+    budgets: [20, 40, 60, 108, 212, 316]
+    paper_budgets: *paper_budgets
+    repetitions: 10
+    n_walks: 100
+    predicates: null
+    bands: ci
+    fidelity: paper
+    estimators: [uniform, lex, ba, ba+lex, oracle, oracle_upper, random]
+    splits: {count: 10, seed: 0}
+    profiles:
+      quick: {repetitions: 1, predicates: [heavy, red], splits: {count: 2, seed: 0}}
 
   # The authors' code path under the chosen classifier.
   exp2_authors_balanced:

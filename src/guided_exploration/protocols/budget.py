@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .. import ablations, adaptive, claims, datasets, figures, scoring
+from .. import ablations, adaptive, claims, datasets, figures, scoring, splits, stats
 from ..combine import transform_weights
 from ..classifiers import ClassifierSpec
 from ..datasets import EXPLORED, UNEXPLORED, Dataset
@@ -42,12 +42,18 @@ class Setup:
     @classmethod
     def of(
         cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None, where: str = "protocol.exp2",
+        split: splits.Split | None = None,
     ) -> Setup:
+        """The fixed split's setup, or with ``split`` that split's: its known and test
+        predicates by the >= min_examples rule on its O_E and O_U; a listed predicate that
+        is not a test predicate of that split is left out of it (it is one on others)."""
+        if split is not None:
+            ds = splits.apply(ds, split)
         objects = ds.objects
         table = ds.predicates
         test = list(table.loc[table["test"], "predicate"])
         if predicates:
-            unknown = sorted(set(predicates) - set(test))
+            unknown = sorted(set(predicates) - set(test if split is None else table["predicate"]))
             if unknown:
                 raise DataError("params.yaml", f"{where}.predicates: {unknown[0]!r} is not a test predicate of {ds.name}")
             test = [p for p in test if p in set(predicates)]
@@ -363,15 +369,16 @@ KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
 
 
 def evaluate_all(
-    setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True, rules: tuple[str, ...] = ()
+    setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True, rules: tuple[str, ...] = (),
+    rule_budgets: list[float] | None = None,
 ) -> dict[str, pd.DataFrame]:
     """Decisions for every policy row (one per held-out object), with the truth; the
     nested weights with the setup's fidelity metric. ``decisions``: the protocol's own
     rows (``variant`` base) and, with ``majority``, the no-skill baseline's rows
     (:func:`majority_rows`); ``variants``: the ablation variants' rows; ``adaptive``: for
     each of ``rules`` (adaptive.RULES), the base rows' training policies explored
-    adaptively at test time, with the ``seconds`` spent per object. One evaluator table
-    per predicate serves them all."""
+    adaptively at test time, with the ``seconds`` spent per object (at ``rule_budgets``
+    only, when given). One evaluator table per predicate serves them all."""
     cubes = setup.cubes()
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
@@ -386,6 +393,8 @@ def evaluate_all(
         if not rules:
             return None
         rows = (part["variant"].to_numpy() == BASE)[::n_objects]
+        if rule_budgets is not None:
+            rows &= part["budget"].isin(rule_budgets).to_numpy()[::n_objects]
         return setup.graph, rows, part["budget"].to_numpy()[::n_objects][rows]
 
     jobs_iter = (
@@ -409,8 +418,9 @@ def evaluate_all(
         frames.append(rows[base].drop(columns="variant"))
         variant_frames.append(rows[~base])
         if explored is not None:
+            explored_rows = rows[base] if rule_budgets is None else rows[base & rows["budget"].isin(rule_budgets).to_numpy()]
             for rule in rules:
-                adaptive_frames.append(rows[base].drop(columns="variant").assign(
+                adaptive_frames.append(explored_rows.drop(columns="variant").assign(
                     policy=rule, decision=explored.decisions[rule], seconds=explored.seconds[rule].astype(np.float32),
                 ))
     if majority:
@@ -535,27 +545,58 @@ class BudgetProtocol(Protocol):
         super().__init__(name, params)
         self.estimator = params["estimator"]
         c = self.config
-        flags = {flag: c.get(flag, default) for flag, default in ablations.FLAGS.items()}
+        self.flags = {flag: c.get(flag, default) for flag, default in ablations.FLAGS.items()}
         unablated = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}")
-        self.setup = unablated.variant(**flags)
+        self.setup = unablated.variant(**self.flags)
         # null: the paper's rule, each behavior once, twice and three times.
         self.budgets = c.get("budgets") or paper_budgets(self.setup.seconds)
-        if flags["uniform_costs"] and c.get("budgets"):
+        if self.flags["uniform_costs"] and c.get("budgets"):
             self.budgets = ablations.rescaled(self.budgets, unablated.graph, self.setup.graph)
-        # The ablation variants (ablations.py): {name: (setup, budgets)}, on their estimators.
+        # The budgets the ablation variants, the adaptive rules, Figure 8 and the claims
+        # use (null: every budget); a sweep's other budgets get the fixed policies only.
+        self.paper_budgets = [float(b) for b in c.get("paper_budgets") or self.budgets]
+        self.variants = self._variants(unablated)
         config = c.get("ablations") or {}
-        self.variants = {}
-        for variant, overrides in (config.get("variants") or {}).items():
-            setup = unablated.variant(**(flags | overrides))
-            self.variants[variant] = (setup, ablations.rescaled(self.budgets, self.setup.graph, setup.graph))
         self.ablation_estimators = [e for e in config.get("estimators") or [] if e in self.estimators]
+        # Repeated seeded splits (splits.py): [(split, its setup, its variants)]; [] is the
+        # dataset's fixed split (self.setup).
+        self.splits = []
+        if c.get("splits"):
+            for split in splits.of_dataset(self.ds, c["splits"]):
+                mine = Setup.of(self.ds, c.get("predicates"), self.fidelity, f"protocol.{name}", split)
+                if mine.test:
+                    self.splits.append((split, mine.variant(**self.flags), self._variants(mine)))
         self.reference = config.get("reference", "lex")
         # Test-time policies beside the fixed one (adaptive.py): adaptive, adaptive_authors.
         self.rules = tuple(c.get("adaptive") or ())
 
+    def _variants(self, unablated: Setup) -> dict[str, tuple[Setup, list[float]]]:
+        """The ablation variants (ablations.py) of a setup: {name: (setup, budgets)}, at the paper's budgets."""
+        graph = unablated.variant(**self.flags).graph
+        out = {}
+        for variant, overrides in ((self.config.get("ablations") or {}).get("variants") or {}).items():
+            setup = unablated.variant(**(self.flags | overrides))
+            out[variant] = (setup, ablations.rescaled(self.paper_budgets, graph, setup.graph))
+        return out
+
+    def _each_split(self, step, *tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+        """``step(setup, variants, seed, *tables)`` on the fixed split or, with ``splits``,
+        on each split's setup, variants, seed and rows of ``tables``, its tables tagged
+        with the ``split`` column and concatenated."""
+        if not self.splits:
+            return step(self.setup, self.variants, self.seed, *tables)
+        return splits.concat([
+            splits.tagged(step(setup, variants, split.seed, *(splits.part(t, split.index) for t in tables)), split.index)
+            for split, setup, variants in progress(self.splits, desc="splits")
+        ])
+
     def check(self, config: dict) -> None:
         where = f"protocol.{self.name}"
         check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), where)
+        paper = config.get("paper_budgets")
+        if paper is not None and (not isinstance(paper, list) or set(paper) - set(config.get("budgets") or [])):
+            raise DataError("params.yaml", f"{where}.paper_budgets must be a list of budgets of {where}.budgets, got {paper!r}")
+        splits.check(config.get("splits"), where)
         ablations.check_flags(config, where)
         ablations.check_ablations(config.get("ablations"), config.get("estimators") or self.params["estimator"]["names"], where)
         rules = config.get("adaptive") or []
@@ -563,30 +604,43 @@ class BudgetProtocol(Protocol):
             raise DataError("params.yaml", f"{where}.adaptive must be a list of {', '.join(adaptive.RULES)}, got {rules!r}")
 
     def contexts(self, jobs: int) -> dict[str, pd.DataFrame]:
-        return {
-            "reliability": context_weights(self.setup, self.spec, jobs),
-            "heldout": heldout_weights(self.setup, self.spec, jobs),
-        }
+        def step(setup, variants, seed):
+            return {"reliability": context_weights(setup, self.spec, jobs), "heldout": heldout_weights(setup, self.spec, jobs)}
+
+        return self._each_split(step)
 
     def known_weights(self, tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
-        return wide(tables["reliability"], datasets.EXPLORED)
+        """Figure 1b's weights: O_E's; with splits, each known predicate's mean over the splits it is known on."""
+        part = tables["reliability"]
+        part = part[part["objects"] == datasets.EXPLORED]
+        return part.pivot_table(index="predicate", columns="context", values="weight", aggfunc="mean")
 
     def surrogate(self, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
         e = self.estimator
-        context_weights, values = surrogate_values(
-            self.setup, tables["reliability"], self.similarity(), self.estimators, e["k"], e["epsilon"], e["value"],
-            self.config["repetitions"], self.seed, tables.get("heldout"), self.behavior_similarity(),
-        )
-        return {"context_weights": context_weights, "behavior_values": values}
+        similarity, behavior_similarity = self.similarity(), self.behavior_similarity()
+
+        def step(setup, variants, seed, tables):
+            context_weights, values = surrogate_values(
+                setup, tables["reliability"], similarity, self.estimators, e["k"], e["epsilon"], e["value"],
+                self.config["repetitions"], seed, tables.get("heldout"), behavior_similarity,
+            )
+            return {"context_weights": context_weights, "behavior_values": values}
+
+        return self._each_split(step, tables)
 
     def policies(self, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
         c = self.config
-        values = surrogate["behavior_values"]
-        tables = [sample_policies(self.setup, values, self.budgets, c["repetitions"], c["n_walks"], self.seed, jobs)]
-        for variant, (setup, budgets) in self.variants.items():
-            mine = values[values["estimator"].isin(self.ablation_estimators)]
-            tables.append(sample_policies(setup, mine, budgets, c["repetitions"], c["n_walks"], self.seed, jobs, variant))
-        return tables[0] if len(tables) == 1 else categorical(pd.concat(tables, ignore_index=True))
+
+        def step(setup, variants, seed, surrogate):
+            values = surrogate["behavior_values"]
+            tables = [sample_policies(setup, values, self.budgets, c["repetitions"], c["n_walks"], seed, jobs)]
+            for variant, (variant_setup, budgets) in variants.items():
+                mine = values[values["estimator"].isin(self.ablation_estimators)]
+                tables.append(sample_policies(variant_setup, mine, budgets, c["repetitions"], c["n_walks"], seed, jobs, variant))
+            return {"policies": tables[0] if len(tables) == 1 else categorical(pd.concat(tables, ignore_index=True))}
+
+        policies = self._each_split(step, surrogate)["policies"]
+        return categorical(policies) if self.splits else policies
 
     def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
         policies = policies[policies["variant"] == BASE] if "variant" in policies else policies
@@ -600,33 +654,58 @@ class BudgetProtocol(Protocol):
         return evaluate(self.setup, policies, self.spec, jobs)
 
     def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
-        return evaluate_all(self.setup, policies, self.spec, jobs, rules=self.rules)
+        def step(setup, variants, seed, policies):
+            return evaluate_all(setup, policies["policies"], self.spec, jobs, rules=self.rules, rule_budgets=self.paper_budgets)
+
+        return self._each_split(step, {"policies": policies})
 
     def side_tables(self, results: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
-        return {f"{name}_per_predicate": side_per_predicate(results[name], key) for name, key in SIDE_KEYS.items() if name in results}
+        def step(setup, variants, seed, results):
+            return {f"{name}_per_predicate": side_per_predicate(results[name], key) for name, key in SIDE_KEYS.items() if name in results}
+
+        return self._each_split(step, results)
 
     def scores(self, decided: pd.DataFrame) -> pd.DataFrame:
-        return scores(decided)
+        return scoring.scores(decided, [splits.SPLIT, *TRIAL]) if self.splits else scores(decided)
 
     def per_predicate(self, scores: pd.DataFrame) -> pd.DataFrame:
-        return per_predicate(scores)
+        """Per (estimator, budget, predicate); with splits, the per-split means averaged over
+        the splits where the predicate is a test predicate (``splits``: how many)."""
+        if not self.splits:
+            return per_predicate(scores)
+        return splits.averaged(scoring.per_predicate(scores, [splits.SPLIT, *TRIAL[:3]], "repetition"), TRIAL[:3])
 
     REFERENCE_CLASSIFIER = {"kernel": "linear", "C": 1.0, "gamma": "scale"}
 
     def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
         """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
         metrics = summary(per_predicate, self.seed, self.primary)
+        if self.splits:
+            self.count_splits(metrics, per_predicate)
         rows = plot_rows(metrics)
         value = self.fidelity.value(self.estimator["value"])
+        paper = per_predicate["budget"].isin(self.paper_budgets)
         figures.lines_with_bands(
-            figures.band_series(rows, "estimator", "budget", self.primary, self.bands),
+            figures.band_series(rows[rows["budget"].isin(self.paper_budgets)], "estimator", "budget", self.primary, self.bands),
             self.figures / "kappa_by_budget.png",
             f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
             "time budget per object (s)",
             ylabel=scoring.METRIC_NAMES[self.primary],
         )
-        found = claims.budget_claims(per_predicate, self.primary, self.seed)
+        found = claims.budget_claims(per_predicate[paper], self.primary, self.seed)
         text = summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})") + self.skipped_markdown()
         text += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
-        extra = {"series": rows, "claims": found, "setting": self.setting(), "budgets": self.budgets, "skipped": self.skipped}
+        extra = {"series": rows, "claims": found, "setting": self.setting(), "budgets": self.budgets,
+                 "paper_budgets": self.paper_budgets, "skipped": self.skipped}
+        if self.splits:
+            extra["splits"] = {"count": len(self.splits), **self.config["splits"],
+                               "test_predicates": {s.index: len(setup.test) for s, setup, _ in self.splits}}
+            text += (f"\n{len(self.splits)} seeded O_E / O_U splits (seed {self.config['splits'].get('seed', 0)}); each predicate "
+                     f"averaged over the splits where it is a test predicate: {int(per_predicate['splits'].min())} to "
+                     f"{int(per_predicate['splits'].max())} splits per predicate.\n")
         return metrics, extra, text
+
+    def count_splits(self, metrics: dict, per_predicate: pd.DataFrame) -> None:
+        """Each metrics cell with the number of splits and of (predicate, split) pairs scored."""
+        for (name, budget), part in per_predicate.groupby(["estimator", "budget"], observed=True, sort=False):
+            metrics[str(name)][stats.level(budget)].update(splits=len(self.splits), predicate_splits=int(part["splits"].sum()))
