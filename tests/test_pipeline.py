@@ -45,11 +45,11 @@ def test_repro_twice_reruns_nothing(repo):
 
 
 # The quick profile on one protocol of each kind, exp2 and exp1 (the others are the same
-# code on other settings: the authors' fidelity mode, the balanced classifier, random
-# explored objects; the fidelity modes are held to each other in test_fidelity.py and
+# code on other settings: the authors' fidelity mode, the balanced classifier, repeated
+# splits (test_splits.py), random explored objects; the fidelity modes are held to each other in test_fidelity.py and
 # test_exp2_engine.py), with the classifier study on a few known predicates and two of its
 # candidates.
-DROPPED = ["exp2_authors", "exp2_balanced", "exp2_authors_balanced", "exp1_random"]
+DROPPED = ["exp2_authors", "exp2_balanced", "exp2_authors_balanced", "exp2_splits", "exp1_random"]
 CANDIDATES = ["linear_std", "linear_std_balanced", "linear_std_balanced_C0p1", "rbf_std_balanced", "rbf_std_balanced_C10",
               "logreg_std_balanced"]
 QUICK = [

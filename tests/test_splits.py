@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from guided_exploration import datasets, embeddings, protocols, similarity, splits
+from guided_exploration import claims, datasets, embeddings, protocols, similarity, splits
 from guided_exploration.datasets import EXPLORED
 from guided_exploration.errors import DataError
 from guided_exploration.io import write_parquet
@@ -169,3 +169,13 @@ def test_the_sweep_reaches_metrics_below_108_seconds(workspace, params):
         assert metrics[name]["5"]["kappa"] == metrics["uniform"]["5"]["kappa"] == metrics[name]["10"]["kappa"]
     assert {c["level"] for c in extra["claims"]} == {"108 s", "212 s"}
     assert extra["paper_budgets"] == [108.0, 212.0]
+
+
+def test_a_split_protocol_has_its_own_column_in_the_claims_table():
+    """exp2 and exp2_splits share (fidelity, classifier): the design keeps them apart."""
+    row = {"claim": "ba beats uniform", "level": "108 s", "verdict": claims.NOT_RUN}
+    table = claims.markdown({
+        "exp2": {"fidelity": "paper", "classifier": "reference", "claims": [row]},
+        "exp2_splits": {"fidelity": "paper", "classifier": "reference", "design": "10 splits", "claims": [row]},
+    })
+    assert table.splitlines()[0] == "| claim | level | paper, reference classifier | paper, reference classifier, 10 splits |"

@@ -159,10 +159,13 @@ def setting(config: dict, reference: dict) -> tuple[str, str]:
 
 
 def markdown(results: dict[str, dict]) -> str:
-    """``results``: protocol -> {"fidelity", "classifier", "claims": [rows]}. One row per
-    (claim, level), one column per (fidelity, classifier) setting."""
-    settings = sorted({(r["fidelity"], r["classifier"]) for r in results.values()},
-                      key=lambda s: (s[0] != "paper", s[1] != "reference", s))
+    """``results``: protocol -> {"fidelity", "classifier", "claims": [rows]} and, for a
+    protocol on repeated splits, its ``design`` ("10 splits"). One row per (claim, level),
+    one column per (fidelity, classifier, design) setting."""
+    def column(r: dict) -> tuple[str, str, str]:
+        return r["fidelity"], r["classifier"], r.get("design", "")
+
+    settings = sorted({column(r) for r in results.values()}, key=lambda s: (s[0] != "paper", s[1] != "reference", s))
     cells: dict[tuple, dict] = {}
     order: list[tuple] = []
     for r in results.values():
@@ -170,8 +173,8 @@ def markdown(results: dict[str, dict]) -> str:
             key = (row["claim"], row["level"])
             if key not in order:
                 order.append(key)
-            cells.setdefault(key, {})[(r["fidelity"], r["classifier"])] = row
-    head = "| claim | level | " + " | ".join(f"{f}, {c} classifier" for f, c in settings) + " |"
+            cells.setdefault(key, {})[column(r)] = row
+    head = "| claim | level | " + " | ".join(f"{f}, {c} classifier" + (f", {d}" if d else "") for f, c, d in settings) + " |"
     lines = [head, "|---|---|" + "---|" * len(settings)]
     for key in order:
         row = [cell_text(cells[key][s]) if s in cells[key] else NOT_RUN for s in settings]

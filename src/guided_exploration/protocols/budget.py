@@ -677,6 +677,11 @@ class BudgetProtocol(Protocol):
 
     REFERENCE_CLASSIFIER = {"kernel": "linear", "C": 1.0, "gamma": "scale"}
 
+    def setting(self) -> dict:
+        """(fidelity, classifier) and, on repeated splits, the design: its own column in the claims table."""
+        design = {"design": f"{len(self.splits)} splits"} if self.splits else {}
+        return super().setting() | design
+
     def report(self, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
         """(metrics, extra metrics, markdown summary); writes Figure 8 and the plot series."""
         metrics = summary(per_predicate, self.seed, self.primary)
