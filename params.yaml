@@ -180,7 +180,7 @@ protocol:
     - 108
     - 212
     - 316
-    repetitions: 10
+    repetitions: 5
     n_walks: 100
     predicates: null
     bands: ci
@@ -194,7 +194,7 @@ protocol:
     - oracle_upper
     - random
     splits:
-      count: 10
+      count: 4
       seed: 0
     profiles:
       quick:

@@ -155,22 +155,26 @@ protocol:
   # Exp 2 on repeated seeded O_E / O_U splits of the 32 objects (src/guided_exploration/splits.py):
   # every stage runs per split; each predicate is scored on every split where it is a test
   # predicate (>= 2 positive and >= 2 negative on that split's O_U) and averaged over them.
-  # The paper's estimators with random and the oracles, at the paper's and the tight budgets.
-  # Fewer repetitions than exp2: the Monte-Carlo error of a per-predicate mean is the std
-  # over repetitions (0.05-0.06 kappa, exp2) / sqrt(repetitions), small beside the spread
-  # over predicates (README "Repeated splits").
+  # The paper's estimators with random and the oracles, at the paper's budgets and the tight
+  # ones (5 and 10 s give the policies of 20 s: look five times). Sized for about 8 minutes on
+  # 2 cores: one split costs about 205 CPU s (contexts 65-78, of which the oracle's held-out
+  # weights 46; surrogate 8; policies 20; evaluate 105). 5 repetitions: the Monte-Carlo error
+  # of a per-predicate mean is its std over repetitions (exp2: 0.023-0.061 kappa for the
+  # paper's four) / sqrt(5) = 0.010-0.027, averaged again over the splits; beside the
+  # 0.087-0.157 spread of the paired differences over predicates it widens the detectable
+  # effect by under 3% (README "Power: tight budgets and repeated splits").
   exp2_splits:
     kind: budget
     dataset: ispy32
     budgets: [20, 40, 60, 108, 212, 316]
     paper_budgets: *paper_budgets
-    repetitions: 10
+    repetitions: 5
     n_walks: 100
     predicates: null
     bands: ci
     fidelity: paper
     estimators: [uniform, lex, ba, ba+lex, oracle, oracle_upper, random]
-    splits: {count: 10, seed: 0}
+    splits: {count: 4, seed: 0}
     profiles:
       quick: {repetitions: 1, predicates: [heavy, red], splits: {count: 2, seed: 0}}
 
