@@ -162,7 +162,8 @@ protocol:
   # of a per-predicate mean is its std over repetitions (exp2: 0.023-0.061 kappa for the
   # paper's four) / sqrt(5) = 0.010-0.027, averaged again over the splits; beside the
   # 0.087-0.157 spread of the paired differences over predicates it widens the detectable
-  # effect by under 3% (README "Power: tight budgets and repeated splits").
+  # effect by at most 8% on one split, about 2.5% at the 3.3 splits a predicate averages
+  # (README "Power: tight budgets and repeated splits").
   exp2_splits:
     kind: budget
     dataset: ispy32
