@@ -128,7 +128,7 @@ def test_repeated_splits_run_every_stage_per_split(workspace, params):
     pairs = sum(expected.values())
     assert metrics["uniform"]["108"]["splits"] == 2 and metrics["uniform"]["108"]["predicate_splits"] == pairs
     assert metrics["uniform"]["20"]["predicate_splits"] == pairs  # tight budgets too
-    assert tables["extra"]["splits"]["count"] == 2
+    assert tables["extra"]["splits"] == {"drawn": 2, "seed": 0, "count": 2, "test_predicates": {str(i): len(t) for i, t in tests.items()}}
     # Up to 20 s, only look fits: one policy for every estimator.
     tight = tables["policies"][tables["policies"]["budget"] == 20.0]
     assert set(tight["policy"].astype(str)) == {"look,look,look,look,look"}
@@ -169,6 +169,7 @@ def test_the_sweep_reaches_metrics_below_108_seconds(workspace, params):
         assert metrics[name]["5"]["kappa"] == metrics["uniform"]["5"]["kappa"] == metrics[name]["10"]["kappa"]
     assert {c["level"] for c in extra["claims"]} == {"108 s", "212 s"}
     assert extra["paper_budgets"] == [108.0, 212.0]
+    assert sorted(p.name for p in protocol.figures.glob("*.png")) == ["kappa_by_budget.png", "kappa_by_budget_sweep.png"]
 
 
 def test_a_split_protocol_has_its_own_column_in_the_claims_table():

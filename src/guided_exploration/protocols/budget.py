@@ -550,11 +550,12 @@ class BudgetProtocol(Protocol):
         self.setup = unablated.variant(**self.flags)
         # null: the paper's rule, each behavior once, twice and three times.
         self.budgets = c.get("budgets") or paper_budgets(self.setup.seconds)
-        if self.flags["uniform_costs"] and c.get("budgets"):
-            self.budgets = ablations.rescaled(self.budgets, unablated.graph, self.setup.graph)
         # The budgets the ablation variants, the adaptive rules, Figure 8 and the claims
         # use (null: every budget); a sweep's other budgets get the fixed policies only.
         self.paper_budgets = [float(b) for b in c.get("paper_budgets") or self.budgets]
+        if self.flags["uniform_costs"] and c.get("budgets"):
+            self.budgets = ablations.rescaled(self.budgets, unablated.graph, self.setup.graph)
+            self.paper_budgets = ablations.rescaled(self.paper_budgets, unablated.graph, self.setup.graph)
         self.variants = self._variants(unablated)
         config = c.get("ablations") or {}
         self.ablation_estimators = [e for e in config.get("estimators") or [] if e in self.estimators]
@@ -690,21 +691,26 @@ class BudgetProtocol(Protocol):
         rows = plot_rows(metrics)
         value = self.fidelity.value(self.estimator["value"])
         paper = per_predicate["budget"].isin(self.paper_budgets)
-        figures.lines_with_bands(
-            figures.band_series(rows[rows["budget"].isin(self.paper_budgets)], "estimator", "budget", self.primary, self.bands),
-            self.figures / "kappa_by_budget.png",
-            f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget, values '{value}'",
-            "time budget per object (s)",
-            ylabel=scoring.METRIC_NAMES[self.primary],
-        )
+        # Figure 8 at the paper's budgets; a sweep's budgets in a figure of their own.
+        title = f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode}): {scoring.METRIC_NAMES[self.primary]} by budget"
+        drawn = {"kappa_by_budget.png": (rows[rows["budget"].isin(self.paper_budgets)], f"{title}, values '{value}'")}
+        if set(self.budgets) != set(self.paper_budgets):
+            drawn["kappa_by_budget_sweep.png"] = (rows, f"{title} (sweep), values '{value}'")
+        for file, (part, text) in drawn.items():
+            figures.lines_with_bands(
+                figures.band_series(part, "estimator", "budget", self.primary, self.bands), self.figures / file, text,
+                "time budget per object (s)", ylabel=scoring.METRIC_NAMES[self.primary],
+            )
         found = claims.budget_claims(per_predicate[paper], self.primary, self.seed)
         text = summary_markdown(metrics, value, f"{self.name} ({self.dataset_name}, fidelity {self.fidelity.mode})") + self.skipped_markdown()
         text += "\n## The paper's claims\n\n" + claims.markdown({self.name: {**self.setting(), "claims": found}})
         extra = {"series": rows, "claims": found, "setting": self.setting(), "budgets": self.budgets,
                  "paper_budgets": self.paper_budgets, "skipped": self.skipped}
         if self.splits:
-            extra["splits"] = {"count": len(self.splits), **self.config["splits"],
-                               "test_predicates": {s.index: len(setup.test) for s, setup, _ in self.splits}}
+            # A split without a test predicate (a short predicates list) is not run.
+            extra["splits"] = {"drawn": self.config["splits"]["count"], "seed": self.config["splits"].get("seed", 0),
+                               "count": len(self.splits),
+                               "test_predicates": {str(s.index): len(setup.test) for s, setup, _ in self.splits}}
             text += (f"\n{len(self.splits)} seeded O_E / O_U splits (seed {self.config['splits'].get('seed', 0)}); each predicate "
                      f"averaged over the splits where it is a test predicate: {int(per_predicate['splits'].min())} to "
                      f"{int(per_predicate['splits'].max())} splits per predicate.\n")
