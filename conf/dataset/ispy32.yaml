@@ -156,9 +156,9 @@ protocol:
   # every stage runs per split; each predicate is scored on every split where it is a test
   # predicate (>= 2 positive and >= 2 negative on that split's O_U) and averaged over them.
   # The paper's estimators with random and the oracles, at the paper's budgets and the tight
-  # ones (5 and 10 s give the policies of 20 s: look five times). Sized for about 8 minutes on
-  # 2 cores: one split costs about 205 CPU s (contexts 65-78, of which the oracle's held-out
-  # weights 46; surrogate 8; policies 20; evaluate 105). 5 repetitions: the Monte-Carlo error
+  # ones (5 and 10 s give the policies of 20 s: look five times). Sized for about 7 minutes on
+  # 2 cores: its five stages took 768 CPU s for 4 splits, about 190 a split (contexts 43,
+  # surrogate 12, policies 35, evaluate 100). 5 repetitions: the Monte-Carlo error
   # of a per-predicate mean is its std over repetitions (exp2: 0.023-0.061 kappa for the
   # paper's four) / sqrt(5) = 0.010-0.027, averaged again over the splits; beside the
   # 0.087-0.157 spread of the paired differences over predicates it widens the detectable
