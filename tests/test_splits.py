@@ -180,3 +180,12 @@ def test_a_split_protocol_has_its_own_column_in_the_claims_table():
         "exp2_splits": {"fidelity": "paper", "classifier": "reference", "design": "10 splits", "claims": [row]},
     })
     assert table.splitlines()[0] == "| claim | level | paper, reference classifier | paper, reference classifier, 10 splits |"
+
+
+def test_paper_budgets_must_be_among_the_budgets(params):
+    exp2 = {**params["protocol"]["exp2"], "paper_budgets": [108, 999]}
+    with pytest.raises(DataError, match=r"protocol\.exp2\.paper_budgets must be a list of budgets of protocol\.exp2\.budgets"):
+        protocols.load("exp2", {**params, "protocol": {"exp2": exp2}})
+    splits_ = {**params["protocol"]["exp2_splits"], "splits": {"count": 0}}
+    with pytest.raises(DataError, match=r"protocol\.exp2_splits\.splits\.count must be an integer >= 1"):
+        protocols.load("exp2_splits", {**params, "protocol": {"exp2_splits": splits_}})

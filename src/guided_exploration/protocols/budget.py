@@ -552,7 +552,7 @@ class BudgetProtocol(Protocol):
         self.budgets = c.get("budgets") or paper_budgets(self.setup.seconds)
         # The budgets the ablation variants, the adaptive rules, Figure 8 and the claims
         # use (null: every budget); a sweep's other budgets get the fixed policies only.
-        self.paper_budgets = [float(b) for b in c.get("paper_budgets") or self.budgets]
+        self.paper_budgets = [float(b) for b in (c.get("budgets") and c.get("paper_budgets")) or self.budgets]
         if self.flags["uniform_costs"] and c.get("budgets"):
             self.budgets = ablations.rescaled(self.budgets, unablated.graph, self.setup.graph)
             self.paper_budgets = ablations.rescaled(self.paper_budgets, unablated.graph, self.setup.graph)
@@ -595,7 +595,8 @@ class BudgetProtocol(Protocol):
         where = f"protocol.{self.name}"
         check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), where)
         paper = config.get("paper_budgets")
-        if paper is not None and (not isinstance(paper, list) or set(paper) - set(config.get("budgets") or [])):
+        # budgets null: the paper's rule gives the budgets and so the paper's budgets too.
+        if paper is not None and config.get("budgets") and (not isinstance(paper, list) or set(paper) - set(config["budgets"])):
             raise DataError("params.yaml", f"{where}.paper_budgets must be a list of budgets of {where}.budgets, got {paper!r}")
         splits.check(config.get("splits"), where)
         ablations.check_flags(config, where)
