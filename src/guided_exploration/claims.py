@@ -57,7 +57,7 @@ def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
     from its :func:`units` record (with its ``kind``, ``fidelity``, ``classifier``)."""
     table = wide(record)
     setting = {"protocol": name, "fidelity": record["fidelity"], "classifier": record["classifier"],
-               "kind": record["kind"], "metric": record["metric"]}
+               "kind": record["kind"], "metric": record["metric"], **({"design": record["design"]} if "design" in record else {})}
     # A claim on another metric than the table's is not tested on it (the table holds the primary one).
     usable = replace(analysis, claims=tuple(c for c in analysis.claims if c.metric in (plan.PRIMARY, record["metric"])))
     found = [{**setting, **row, "metric": record["metric"]} for row in plan.family(usable, record["kind"], table)]
@@ -104,7 +104,8 @@ def _why_not(claim: plan.Claim, table: pd.DataFrame, metric: str) -> str:
 
 
 def _setting(row: dict) -> str:
-    return f"{row['fidelity']}, {row['classifier']}"
+    """(fidelity, classifier) and, on repeated splits, the design (exp2 and exp2_splits share the first two)."""
+    return f"{row['fidelity']}, {row['classifier']}" + (f", {row['design']}" if row.get("design") else "")
 
 
 def _interval(row: dict) -> str:
