@@ -194,9 +194,9 @@ def run_plan(args: argparse.Namespace) -> dict:
     experiment, protocol = experiment_of(args.dataset, config)
     settings = config["estimator"]
     ds = protocols.base.ingested(protocol["dataset"], config)
-    # Without --budget: the protocol's first budget in seconds, or (none configured, or a
+    # Without --budget: the protocol's first paper budget (else its first budget) in seconds, or (none configured, or a
     # count protocol) the paper's rule's first: each behavior once.
-    default = (protocol.get("budgets") or [None])[0] if protocol.get("kind") == "budget" else None
+    default = (protocol.get("paper_budgets") or protocol.get("budgets") or [None])[0] if protocol.get("kind") == "budget" else None
     budget = float(args.budget if args.budget is not None else default if default is not None else protocols.budget.paper_budgets(ds.behaviors["seconds"])[0])
     if not (math.isfinite(budget) and budget >= 0):
         raise UsageError(f"--budget must be a number of seconds >= 0, got {args.budget}")
