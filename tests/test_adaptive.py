@@ -246,7 +246,8 @@ def exp2_quick(tmp_path_factory, params, ispy32):
     try:
         config = {**params, "profile": "quick"}
         config["protocol"] = {**params["protocol"], "exp2": {**params["protocol"]["exp2"], "profiles": {"quick": {
-            "repetitions": 2, "predicates": ["heavy", "red"], "n_walks": 30,
+            # The paper's budgets only: the adaptive rules and ablations run there (paper_budgets).
+            "repetitions": 2, "predicates": ["heavy", "red"], "n_walks": 30, "budgets": [108, 212, 316],
             "estimators": ["uniform", "ba", "random"],
             "ablations": {**params["protocol"]["exp2"]["ablations"], "reference": "uniform", "estimators": ["uniform", "ba"], "estimator_rows": []}}}}}
         protocol = protocols.load("exp2", config)
