@@ -89,6 +89,21 @@ def test_detectable_effect_is_statsmodels_ttest_power(sd, n, alpha, sides):
     assert stats.detectable(sd, n, alpha, 0.8, sides) == pytest.approx(effect * sd, rel=1e-4)
 
 
+@pytest.mark.parametrize(("n", "alpha"), [(4, 0.05 / 5), (3, 0.05 / 6), (2, 0.05)])
+def test_detectable_effect_with_few_units(n, alpha):
+    """A quick profile's 4 predicates at a 5-claim family's alpha: the search passes shifts
+    where scipy's noncentral t cdf is NaN in the far lower tail (statsmodels' solver stops
+    short there: 0.359 at n = 4, whose power is 0.77); the shift found has power 0.8 by
+    the upper tail alone, the lower one below 1e-6."""
+    from scipy import stats as scipy_stats
+
+    shift = stats.detectable(1.0, n, alpha)
+    crit, nc = scipy_stats.t.ppf(1 - alpha / 2, n - 1), shift * np.sqrt(n)
+    lower = scipy_stats.nct.cdf(-crit, n - 1, nc)
+    assert np.isnan(lower) or lower < 1e-6
+    assert scipy_stats.nct.sf(crit, n - 1, nc) == pytest.approx(0.8, abs=1e-6)
+
+
 def test_detectable_effect_by_hand():
     # Large n: the normal approximation (z_0.975 + z_0.8) * sd / sqrt(n) = 2.8016 * 1 / 100.
     assert stats.detectable(1.0, 10_000) == pytest.approx(0.028016, abs=2e-5)

@@ -191,10 +191,16 @@ def detectable(sd: float, n: int, alpha: float = ALPHA, power: float = 0.8, side
     df = n - 1
     crit = stats.t.ppf(1 - alpha / sides, df)
 
+    def cdf(nc: float, x: float) -> float:
+        # special.nctdtr, the noncentral t cdf (stats.nct's sf turns NaN far in the tail);
+        # with few units and a large shift it too gives NaN at the lower critical value,
+        # where the cdf has underflowed (x < 0 < nc): 0 there.
+        value = special.nctdtr(df, nc, x)
+        return 0.0 if np.isnan(value) and x < 0 < nc else float(value)
+
     def shortfall(effect: float) -> float:
-        # special.nctdtr, the noncentral t cdf (stats.nct's sf turns NaN far in the tail).
         nc = effect * np.sqrt(n)
-        reached = 1.0 - special.nctdtr(df, nc, crit) + (special.nctdtr(df, nc, -crit) if sides == 2 else 0.0)
+        reached = 1.0 - cdf(nc, crit) + (cdf(nc, -crit) if sides == 2 else 0.0)
         return reached - power
 
     # The normal approximation's standardised effect, doubled until it is enough.
