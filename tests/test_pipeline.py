@@ -76,7 +76,8 @@ def test_quick_profile_through_dvc_exp_run(repo):
     # exp2 names its own estimators: the paper's, the annotation-free priors, the authors' ablations.
     assert sorted(metrics) == sorted([*paper, "norms", "text", "text+lex", "prior", "lex_all", "majority"])
     for name, cells in metrics.items():
-        assert sorted(cells) == ["108", "212", "316"]
+        # The sweep's tight budgets beside the paper's (paper_budgets: 108, 212, 316).
+        assert sorted(cells, key=float) == ["5", "10", "20", "40", "60", "108", "212", "316"]
         for cell in cells.values():
             assert {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions",
                     "ci_low", "ci_high"} <= set(cell)
