@@ -71,3 +71,54 @@ def test_the_detectable_effects_and_shifts_are_the_claims(power):
     shifts = [rows[("exp2_splits", c)] for c in contrasts]
     assert (f"ba {shifts[0]['estimate']:+.3f} (Wilcoxon p {shifts[0]['p']:.2g}), ba+lex {shifts[1]['estimate']:+.3f} "
             f"(p {shifts[1]['p']:.2g}), lex {shifts[2]['estimate']:+.3f} (p {shifts[2]['p']:.2g})") in power
+
+
+def _cell(cell: dict) -> str:
+    other = "kappa_reference" if cell["primary"] == "kappa" else "kappa"
+    return f"{cell[cell['primary']]:.3f} [{cell['ci_low']:.3f}, {cell['ci_high']:.3f}] / {cell[other]:.3f}"
+
+
+def test_the_exp2_tables_are_the_metrics():
+    """Every row of the README's four Exp 2 tables (exp2, exp2_authors, exp2_balanced,
+    exp2_authors_balanced, in that order) is its metrics.json at the paper's budgets."""
+    lines = (ROOT / "README.md").read_text().splitlines()
+    heads = [i for i, line in enumerate(lines) if "vs uniform (diff, raw Wilcoxon p: a description)" in line]
+    assert len(heads) == 4
+    for head, protocol in zip(heads, ("exp2", "exp2_authors", "exp2_balanced", "exp2_authors_balanced")):
+        m = _metrics(protocol)
+        rows = []
+        for line in lines[head + 2:]:
+            if not line.startswith("| "):
+                break
+            rows.append(line)
+        assert sorted(r.split(" | ")[0][2:] for r in rows) == sorted(m), protocol
+        for row in rows:
+            name, *cells = row[2:-2].split(" | ")
+            assert cells[:3] == [_cell(m[name][b]) for b in ("108", "212", "316")], (protocol, name)
+            if name != "uniform":
+                assert cells[3] == " / ".join(
+                    f"{m[name][b]['vs_uniform']['diff']:+.3f} (p={m[name][b]['vs_uniform']['p']:.2g})" for b in ("108", "212", "316"))
+
+
+def test_the_exp2_prose_is_the_metrics():
+    text = _section("### Experiment 2: 32 objects")
+    m = _metrics("exp2")
+    ba = [m["ba"][b]["vs_uniform"] for b in ("108", "316")]
+    assert (f"ba's gains ({ba[0]['diff']:+.3f} at 108 s, {ba[1]['diff']:+.3f} at 316 s; wins/ties/losses "
+            f"{ba[0]['wins']}/{ba[0]['ties']}/{ba[0]['losses']} and {ba[1]['wins']}/{ba[1]['ties']}/{ba[1]['losses']}) "
+            f"have raw Wilcoxon p of {ba[0]['p']:.2g} and {ba[1]['p']:.2g}") in text
+    prior = [m["prior"][b]["vs_uniform"] for b in ("108", "212", "316")]
+    diffs, ps = ", ".join(f"{c['diff']:+.3f}" for c in prior), ", ".join(f"{c['p']:.2g}" for c in prior)
+    assert f"({diffs}; raw p {ps})" in text
+    upper = m["oracle_upper"]["108"]["vs_uniform"]
+    assert f"leads by {upper['diff']:+.3f} at 108 s (raw p {upper['p']:.2g};" in text
+    assert f"test object ({', '.join(_d(m, 'oracle', b) for b in ('108', '212', '316'))}) is not" in text
+    assert f"`majority` scores {m['majority']['108']['kappa']:.3f}" in text
+    assert f"yet {m['majority']['108']['kappa_reference']:.3f} under the authors'" in text
+    balanced = _metrics("exp2_balanced")
+    budgets = ("108", "212", "316")
+    uniform = ", ".join(f"{balanced['uniform'][b]['kappa']:.3f}" for b in budgets)
+    assert f"(uniform {uniform})" in text
+    assert (f"ba leads uniform by {', '.join(_d(balanced, 'ba', b) for b in budgets)} and ba+lex by "
+            f"{', '.join(_d(balanced, 'ba+lex', b) for b in budgets)}") in text
+    assert f"`oracle_upper` leads at 108 s by {_d(balanced, 'oracle_upper', '108')}." in text
