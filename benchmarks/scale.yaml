@@ -12,10 +12,11 @@ axes:
 evaluate_every: 40
 # The generator: observations per object and context (ispy32 has 5), feature dimension.
 generator: {trials: 1, dimension: 8, n_factors: 8}
-# Over params.yaml's protocol.exp2 (its classifier, budgets, n_walks, fidelity) and
+# Over params.yaml's protocol.exp2 (its classifier, n_walks, fidelity) and
 # estimator section: the paper's estimators (estimators null: estimator.names), no
 # adaptive test-time policies, no ablation variants.
-protocol: {repetitions: 2, estimators: null, adaptive: [], ablations: null}
+# The paper's budgets (exp2 also sweeps 5-60 s: the cost curve stays comparable across releases).
+protocol: {repetitions: 2, budgets: [108, 212, 316], paper_budgets: null, estimators: null, adaptive: [], ablations: null}
 # The largest point again on a dask.distributed LocalCluster (joblib's dask backend).
 dask: {workers: 2, threads_per_worker: 1}
 # A point whose sampled peak memory (MiB, RSS of its process tree) exceeds this fails the run.

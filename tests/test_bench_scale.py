@@ -29,7 +29,8 @@ TINY = {
     },
     "evaluate_every": 2,
     "generator": {"trials": 1, "dimension": 4, "n_factors": 4},
-    "protocol": {"repetitions": 1, "n_walks": 10, "budgets": [12, 40], "estimators": None, "adaptive": [], "ablations": None},
+    "protocol": {"repetitions": 1, "n_walks": 10, "budgets": [12, 40], "paper_budgets": None, "estimators": None, "adaptive": [],
+                 "ablations": None},
     "dask": {"workers": 2, "threads_per_worker": 1},
     # Below any process's footprint: every point exceeds it and the run must fail saying so.
     "memory_ceiling_mib": 1,
