@@ -46,7 +46,7 @@ bench-scale: $(EXTRAS_STAMP)  ## the cost curve on synthetic data: 32-256 object
 	$(BIN)/python benchmarks/scale.py
 
 params: $(STAMP)  ## recompose params.yaml from conf/ after editing conf/ by hand
-	$(BIN)/python -m guided_exploration.params
+	$(BIN)/python -m guided_exploration.config.params
 
 dag: $(STAMP)  ## print the stage graph
 	$(BIN)/dvc dag

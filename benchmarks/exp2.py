@@ -38,15 +38,15 @@ from joblib import Parallel, delayed
 from measure import Phases, TreeMemory, machine, warm_up
 
 from guided_exploration import datasets, protocols
-from guided_exploration.parallel import n_jobs
+from guided_exploration.common.parallel import n_jobs
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.classifiers import ClassifierSpec
-from guided_exploration.evaluation import reference_decisions
-from guided_exploration.fidelity import MODES, Fidelity
-from guided_exploration.io import write_json
-from guided_exploration.progress import progress
-from guided_exploration.reliability import label_vector
-from guided_exploration.similarity import read_similarity
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.evaluation import reference_decisions
+from guided_exploration.protocols.fidelity import MODES, Fidelity
+from guided_exploration.common.io import write_json
+from guided_exploration.common.progress import progress
+from guided_exploration.method.reliability import label_vector
+from guided_exploration.embedding.similarity import read_similarity
 
 ROOT = Path(__file__).resolve().parents[1]
 # Issue 13: the full protocol within 60 s on 2 cores (an earlier issue asked for 600 s).

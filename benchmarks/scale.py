@@ -1,5 +1,5 @@
 """make bench-scale: the cost curve of the Exp 2 protocol past the paper's 32 objects and
-81 predicates, on feature-level synthetic datasets (guided_exploration.synthetic_features).
+81 predicates, on feature-level synthetic datasets (guided_exploration.datasets.synthetic_features).
 
 Each distinct point of the config's axes (benchmarks/scale.yaml: objects at 80
 predicates, predicates at 32 objects) runs in a fresh subprocess, so its peak is its
@@ -37,10 +37,11 @@ from measure import Phases, TreeMemory, machine, warm_up
 from scipy.stats import linregress
 from tqdm.auto import tqdm
 
-from guided_exploration import datasets, protocols, synthetic_features
-from guided_exploration.io import write_json, write_parquet
-from guided_exploration.parallel import n_jobs
-from guided_exploration.similarity import similarity_table
+from guided_exploration import datasets, protocols
+from guided_exploration.datasets import synthetic_features
+from guided_exploration.common.io import write_json, write_parquet
+from guided_exploration.common.parallel import n_jobs
+from guided_exploration.embedding.similarity import similarity_table
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME = "scale"

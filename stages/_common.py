@@ -25,7 +25,7 @@ if not Path(guided_exploration.__file__).resolve().is_relative_to(SRC):
     raise ImportError(f"guided_exploration imported from {guided_exploration.__file__}, not from {SRC}")
 
 from guided_exploration import tracking  # noqa: E402
-from guided_exploration.errors import DataError  # noqa: E402
+from guided_exploration.common.errors import DataError  # noqa: E402
 
 PARAMS = Path("params.yaml")
 

@@ -12,9 +12,12 @@ from pathlib import Path
 import pandas as pd
 from _common import params, run
 
-from guided_exploration import ablations, beyond, priors, protocols
-from guided_exploration.errors import DataError
-from guided_exploration.io import write_json, write_text
+from guided_exploration import protocols
+from guided_exploration.beyond import ablations
+from guided_exploration.beyond import report as beyond
+from guided_exploration.beyond import priors
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.io import write_json, write_text
 from guided_exploration.tracking import Tracked
 
 

@@ -1,5 +1,5 @@
 """Stage check: the selected configuration before any data is read
-(guided_exploration.configuration): a protocol on a dataset that is not selected, a
+(guided_exploration.config.check): a protocol on a dataset that is not selected, a
 dataset folder that does not exist, a bad estimator setting stop here with a message
 naming the key and the command that mends it. Writes data/processed/checked.json, the
 same for every valid configuration, so passing it reruns nothing downstream."""
@@ -8,8 +8,8 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration.configuration import check
-from guided_exploration.io import write_json
+from guided_exploration.config.check import check
+from guided_exploration.common.io import write_json
 
 
 def main() -> None:

@@ -7,9 +7,11 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import claims, plan, stats
-from guided_exploration.errors import DataError
-from guided_exploration.io import write_json, write_text
+from guided_exploration.results import claims
+from guided_exploration.results import plan
+from guided_exploration.results import stats
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.io import write_json, write_text
 from guided_exploration.tracking import Tracked
 
 

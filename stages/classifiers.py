@@ -11,10 +11,11 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import classifier_study, protocols
-from guided_exploration.errors import DataError
-from guided_exploration.io import write_json, write_text
-from guided_exploration.parallel import n_jobs
+from guided_exploration import protocols
+from guided_exploration.protocols import classifier_study
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.io import write_json, write_text
+from guided_exploration.common.parallel import n_jobs
 from guided_exploration.protocols.budget import Setup
 from guided_exploration.tracking import Tracked
 

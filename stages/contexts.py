@@ -9,7 +9,7 @@ import argparse
 from _common import params, run
 
 from guided_exploration import protocols
-from guided_exploration.io import atomic_dir, write_json, write_parquet
+from guided_exploration.common.io import atomic_dir, write_json, write_parquet
 from guided_exploration.tracking import Tracked
 
 

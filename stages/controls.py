@@ -10,9 +10,10 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import controls, controls_report
-from guided_exploration.io import write_json, write_text
-from guided_exploration.parallel import n_jobs
+from guided_exploration.protocols import controls
+from guided_exploration.protocols import controls_report
+from guided_exploration.common.io import write_json, write_text
+from guided_exploration.common.parallel import n_jobs
 from guided_exploration.tracking import Tracked
 
 REPORT, TEXT, FIGURE = Path("reports/controls.json"), Path("reports/controls.md"), Path("reports/figures/controls_power.png")

@@ -10,8 +10,11 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import datasets, embeddings, projection, similarity
-from guided_exploration.io import atomic_dir, write_json, write_parquet
+from guided_exploration import datasets
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.embedding import projection
+from guided_exploration.embedding import similarity
+from guided_exploration.common.io import atomic_dir, write_json, write_parquet
 from guided_exploration.tracking import Tracked
 
 

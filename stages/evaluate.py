@@ -6,7 +6,7 @@ import argparse
 from _common import params, run
 
 from guided_exploration import protocols
-from guided_exploration.io import atomic_dir, write_parquet
+from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.tracking import Tracked
 
 

@@ -7,8 +7,8 @@ from pathlib import Path
 from _common import params, run
 
 from guided_exploration import datasets
-from guided_exploration.io import write_json, write_text
-from guided_exploration.report import data_report, markdown
+from guided_exploration.common.io import write_json, write_text
+from guided_exploration.datasets.report import data_report, markdown
 from guided_exploration.tracking import Tracked
 
 

@@ -7,8 +7,9 @@ from pathlib import Path
 import pandas as pd
 from _common import params, run
 
-from guided_exploration import claims, protocols
-from guided_exploration.io import atomic_file, write_json, write_text
+from guided_exploration import protocols
+from guided_exploration.results import claims
+from guided_exploration.common.io import atomic_file, write_json, write_text
 from guided_exploration.tracking import Tracked
 
 

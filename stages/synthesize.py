@@ -1,4 +1,4 @@
-"""Stage synthesize@<dataset>: the synthetic raw recordings (guided_exploration.synthetic)
+"""Stage synthesize@<dataset>: the synthetic raw recordings (guided_exploration.datasets.synthetic)
 under ``synthesize.<dataset>.path``, from ``dataset.<dataset>.generator``; read by
 ingest@<dataset>. Runs only when that dataset is selected (`-S dataset=synthetic`)."""
 
@@ -7,8 +7,8 @@ from pathlib import Path
 
 from _common import params, run
 
-from guided_exploration import synthetic
-from guided_exploration.errors import DataError
+from guided_exploration.datasets import synthetic
+from guided_exploration.common.errors import DataError
 from guided_exploration.tracking import Tracked
 
 

@@ -14,12 +14,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from guided_exploration import ablations, adaptive, datasets, embeddings, protocols, similarity, stats
-from guided_exploration.decision import decide
-from guided_exploration.errors import DataError
-from guided_exploration.evaluation import fold_tables
-from guided_exploration.reliability import label_vector
-from guided_exploration.policies import TOLERANCE, BehaviorGraph
+from guided_exploration import datasets, protocols
+from guided_exploration.beyond import ablations
+from guided_exploration.beyond import adaptive
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.embedding import similarity
+from guided_exploration.results import stats
+from guided_exploration.method.decision import decide
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.evaluation import fold_tables
+from guided_exploration.method.reliability import label_vector
+from guided_exploration.method.policies import TOLERANCE, BehaviorGraph
 from guided_exploration.protocols import budget as exp2
 from tests.test_policies import AUTHORS_SECONDS
 
@@ -383,7 +388,7 @@ def test_adaptive_report_on_a_hand_made_table():
     adaptive rule deciding as fixed does (equivalent), best_one 0.2 kappa worse (the
     adaptive rule beats it); seconds on the training objects are the policy's times 15;
     the 0-second shares carried through."""
-    from guided_exploration import beyond
+    from guided_exploration.beyond import report as beyond
 
     rng = np.random.default_rng(0)
     predicates = [f"p{i}" for i in range(24)]

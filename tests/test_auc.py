@@ -10,11 +10,13 @@ import pandas as pd
 import pytest
 from sklearn.metrics import roc_auc_score
 
-from guided_exploration import figures, scoring, surrogate
-from guided_exploration.classifiers import ClassifierSpec
-from guided_exploration.evaluation import decisions, fold_tables, votes
+from guided_exploration.results import figures
+from guided_exploration.results import scoring
+from guided_exploration.method import surrogate
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.evaluation import decisions, fold_tables, votes
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.reliability import label_vector
+from guided_exploration.method.reliability import label_vector
 
 PREDICATES = ["heavy", "red"]
 REPETITIONS = 3

@@ -13,8 +13,8 @@ import yaml
 
 from guided_exploration import datasets
 from guided_exploration.datasets import icra2014, ispy32
-from guided_exploration.errors import DataError
-from guided_exploration.sources import Source, fetch
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.sources import Source, fetch
 
 ROOT = Path(__file__).resolve().parents[1]
 OBJECTS = ["mug", "can", "box", "ball"]
@@ -241,8 +241,8 @@ def test_state_graph_naming_an_unknown_behavior(tmp_path):
 def test_configuration_names_what_is_missing_and_the_command(tmp_path):
     """A protocol on a dataset that is not selected, or a dataset folder that does not
     exist, stops at the check stage with the key and the command, not a missing path."""
-    from guided_exploration.configuration import check
-    from guided_exploration.params import compose
+    from guided_exploration.config.check import check
+    from guided_exploration.config.params import compose
 
     custom = yaml.safe_load(compose(ROOT, ["dataset=custom", f"dataset.custom.path={tmp_path / 'nowhere'}"], output=tmp_path / "p.yaml").read_text())
     with pytest.raises(DataError, match=r"dataset\.custom\.path: .*nowhere does not exist.*-S dataset\.custom\.path=<folder>"):

@@ -1,5 +1,5 @@
 """make bench-scale's code path at toy size (benchmarks/scale.py) and its generator
-(guided_exploration.synthetic_features)."""
+(guided_exploration.datasets.synthetic_features)."""
 
 from __future__ import annotations
 
@@ -15,10 +15,10 @@ import pytest
 import yaml
 from scipy.stats import linregress
 
-from guided_exploration import synthetic_features
-from guided_exploration.classifiers import ClassifierSpec, KernelCache
+from guided_exploration.datasets import synthetic_features
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.datasets import EXPLORED
-from guided_exploration.reliability import label_vector, loo_kappa
+from guided_exploration.method.reliability import label_vector, loo_kappa
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {

@@ -12,8 +12,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from guided_exploration import claims, plan, stats
-from guided_exploration.errors import DataError
+from guided_exploration.results import claims
+from guided_exploration.results import plan
+from guided_exploration.results import stats
+from guided_exploration.common.errors import DataError
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_BUDGETS = (108.0, 212.0, 316.0)
@@ -177,7 +179,7 @@ def test_the_committed_claims_are_the_plan_on_the_committed_tables(analysis):
 
 
 def test_the_check_stage_refuses_a_bad_plan_before_any_data_is_read(tmp_path):
-    from guided_exploration.configuration import check
+    from guided_exploration.config.check import check
 
     params = yaml.safe_load((ROOT / "params.yaml").read_text())
     assert "exp2" in check(params, root=tmp_path)["protocols"]

@@ -15,13 +15,13 @@ import pandas as pd
 import pytest
 import yaml
 
-from guided_exploration import classifier_study
+from guided_exploration.protocols import classifier_study
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.classifiers import ClassifierSpec, KernelCache, fit_predict
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
 from guided_exploration.datasets import UNEXPLORED
-from guided_exploration.errors import DataError
-from guided_exploration.evaluation import reference_decisions
-from guided_exploration.reliability import label_vector, observation_rows
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.evaluation import reference_decisions
+from guided_exploration.method.reliability import label_vector, observation_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 REPORT = ROOT / "reports" / "exp2" / "classifiers.json"

@@ -1,4 +1,4 @@
-"""The controls with a known answer (guided_exploration.controls), reduced: a planted
+"""The controls with a known answer (guided_exploration.protocols.controls), reduced: a planted
 positive the plan must call supported, a null it must not, through the budget protocol's
 real functions (real SVMs, real walks) on small synthetic datasets."""
 
@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 import yaml
 
-from guided_exploration import controls, controls_report, plan
-from guided_exploration.errors import DataError
+from guided_exploration.protocols import controls
+from guided_exploration.protocols import controls_report
+from guided_exploration.results import plan
+from guided_exploration.common.errors import DataError
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = yaml.safe_load((ROOT / "params.yaml").read_text())

@@ -8,10 +8,12 @@ import pytest
 
 from sklearn.metrics import roc_auc_score
 
-from guided_exploration import embeddings, scoring, similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.results import scoring
+from guided_exploration.embedding import similarity
 from guided_exploration.protocols import count as exp1
 from guided_exploration.protocols.base import TRIAL
-from guided_exploration.classifiers import ClassifierSpec
+from guided_exploration.method.classifiers import ClassifierSpec
 
 # The count kind runs the estimators of estimator.names its dataset supports (icra2014
 # has no behavior annotations: no ba, no ba+lex).

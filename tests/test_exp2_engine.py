@@ -14,14 +14,15 @@ import pandas as pd
 import pytest
 from joblib import Parallel, delayed
 
-from guided_exploration import embeddings, similarity
-from guided_exploration.parallel import n_jobs
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.embedding import similarity
+from guided_exploration.common.parallel import n_jobs
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.classifiers import ClassifierSpec
+from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.datasets import UNEXPLORED
-from guided_exploration.evaluation import fold_tables, reference_decisions, reference_votes
-from guided_exploration.fidelity import Fidelity
-from guided_exploration.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
+from guided_exploration.method.evaluation import fold_tables, reference_decisions, reference_votes
+from guided_exploration.protocols.fidelity import Fidelity
+from guided_exploration.method.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 
 PREDICATES = ["heavy", "red"]
 ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from guided_exploration.params import compose
+from guided_exploration.config.params import compose
 from tests.helpers import make_robot, working_copy
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,13 +9,13 @@ import pytest
 from sklearn.metrics import confusion_matrix
 
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.classifiers import ClassifierSpec, KernelCache
-from guided_exploration.errors import DataError
-from guided_exploration.evaluation import heldout_counts
-from guided_exploration.fidelity import Fidelity
-from guided_exploration.kappa import weight_counts
-from guided_exploration.params import compose
-from guided_exploration.reliability import behavior_kappas, label_vector, loo_counts, loo_counts_many, with_weights
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.evaluation import heldout_counts
+from guided_exploration.protocols.fidelity import Fidelity
+from guided_exploration.common.kappa import weight_counts
+from guided_exploration.config.params import compose
+from guided_exploration.method.reliability import behavior_kappas, label_vector, loo_counts, loo_counts_many, with_weights
 
 from .conftest import ROOT
 

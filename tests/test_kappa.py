@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from sklearn.metrics import cohen_kappa_score
 
-from guided_exploration.kappa import (
+from guided_exploration.common.kappa import (
     cohen_kappa,
     cohen_kappa_counts,
     confusion_counts,

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from guided_exploration.params import compose
+from guided_exploration.config.params import compose
 from tests.helpers import ROOT, make_robot, run, working_copy
 
 pytestmark = pytest.mark.slow

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from guided_exploration.params import compose
+from guided_exploration.config.params import compose
 from tests.helpers import ROOT, copy_repository, run, working_copy
 
 pytestmark = pytest.mark.slow

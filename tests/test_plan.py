@@ -15,9 +15,9 @@ import pytest
 
 from guided_exploration import cli, datasets
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.classifiers import ClassifierSpec
-from guided_exploration.io import write_parquet
-from guided_exploration.reliability import reliability_weights
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.common.io import write_parquet
+from guided_exploration.method.reliability import reliability_weights
 
 ROOT = Path(__file__).resolve().parents[1]
 

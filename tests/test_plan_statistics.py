@@ -9,7 +9,8 @@ import pytest
 from scipy import stats as scipy_stats
 from statsmodels.stats.power import TTestPower
 
-from guided_exploration import plan, stats
+from guided_exploration.results import plan
+from guided_exploration.results import stats
 
 
 def test_hodges_lehmann_shift_and_interval_by_hand():

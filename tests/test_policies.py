@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from guided_exploration.datasets.dataset import behaviors_from_config
-from guided_exploration.policies import (
+from guided_exploration.method.policies import (
     TOLERANCE,
     BehaviorGraph,
     choose_policies,
@@ -170,7 +170,7 @@ def test_task_rng_is_deterministic_per_key(ispy32):
 
 
 def test_task_rng_does_not_depend_on_python_hash_seed():
-    code = "from guided_exploration.policies import task_rng; print(task_rng(1, 'ba', 212, 'red').random())"
+    code = "from guided_exploration.method.policies import task_rng; print(task_rng(1, 'ba', 212, 'red').random())"
     outputs = {
         subprocess.run(
             [sys.executable, "-c", code], env={"PYTHONHASHSEED": seed}, capture_output=True, text=True, check=True

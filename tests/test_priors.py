@@ -11,12 +11,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from guided_exploration import datasets, embeddings, priors, similarity
-from guided_exploration.classifiers import ClassifierSpec
-from guided_exploration.errors import DataError
+from guided_exploration import datasets
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.beyond import priors
+from guided_exploration.embedding import similarity
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.common.errors import DataError
 from guided_exploration.protocols import budget as exp2
-from guided_exploration.report import data_report
-from guided_exploration.surrogate import SurrogateInputs, behavior_weights, make_estimator
+from guided_exploration.datasets.report import data_report
+from guided_exploration.method.surrogate import SurrogateInputs, behavior_weights, make_estimator
 
 from .test_bad_input import make_custom, read_custom
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import pytest
 
-from guided_exploration import datasets, protocols, surrogate
-from guided_exploration.errors import DataError
+from guided_exploration import datasets, protocols
+from guided_exploration.method import surrogate
+from guided_exploration.common.errors import DataError
 from guided_exploration.protocols.base import PROTOCOLS, TRIAL
 
 

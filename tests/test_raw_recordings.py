@@ -17,10 +17,11 @@ import yaml
 from PIL import Image
 from scipy.io import wavfile
 
-from guided_exploration import datasets, synthetic
-from guided_exploration.errors import DataError
-from guided_exploration.extractors import EXTRACTORS, FILES, audio, color, deep, haptic, shape
-from guided_exploration.params import compose
+from guided_exploration import datasets
+from guided_exploration.datasets import synthetic
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.extractors import EXTRACTORS, FILES, audio, color, deep, haptic, shape
+from guided_exploration.config.params import compose
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ["audio", "haptics", "color"]

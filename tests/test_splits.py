@@ -14,10 +14,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from guided_exploration import claims, datasets, embeddings, protocols, similarity, splits
+from guided_exploration import datasets, protocols
+from guided_exploration.results import claims
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.embedding import similarity
+from guided_exploration.protocols import splits
 from guided_exploration.datasets import EXPLORED
-from guided_exploration.errors import DataError
-from guided_exploration.io import write_parquet
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.io import write_parquet
 from guided_exploration.protocols import budget
 
 

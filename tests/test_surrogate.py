@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 from sklearn.exceptions import NotFittedError
 
-from guided_exploration.similarity import top_k_neighbours
-from guided_exploration.surrogate import (
+from guided_exploration.embedding.similarity import top_k_neighbours
+from guided_exploration.method.surrogate import (
     ESTIMATORS,
     SurrogateInputs,
     behavior_values,

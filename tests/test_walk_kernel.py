@@ -7,8 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from guided_exploration import policies, walk_kernel
-from guided_exploration.policies import BehaviorGraph, _walks, _walks_reference, choose_policies
+from guided_exploration.method import policies
+from guided_exploration.method import walk_kernel
+from guided_exploration.method.policies import BehaviorGraph, _walks, _walks_reference, choose_policies
 
 
 def random_graph(rng: np.random.Generator, n_behaviors: int) -> BehaviorGraph:

@@ -30,7 +30,7 @@ dataset:
       color: {bins: 8, threshold: 30}
       fpfh: {normal_radius: 0.05, feature_radius: 0.1, max_nn: 30, feature_max_nn: 100, voxel_size: 0.0}
       cnn: {backbone: efficientnet_lite0, weights: null, image_size: 224}
-    # What the synthesize stage generates (guided_exploration.synthetic.generate).
+    # What the synthesize stage generates (guided_exploration.datasets.synthetic.generate).
     generator:
       seed: 0
       n_objects: 18

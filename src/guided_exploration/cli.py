@@ -19,10 +19,13 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from . import datasets, embeddings, example, protocols, similarity, tracking
-from .errors import DataError
-from .policies import BehaviorGraph, choose_policy, task_rng
-from .surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, needing
+from guided_exploration import datasets, protocols, tracking
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.datasets import example
+from guided_exploration.embedding import similarity
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.policies import BehaviorGraph, choose_policy, task_rng
+from guided_exploration.method.surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, needing
 
 PARAMS = Path("params.yaml")
 PROCESSED = Path("data/processed")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import DataError
-from . import custom, icra2014, ispy32, raw
-from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, context_name, load, write
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets import custom, icra2014, ispy32, raw
+from guided_exploration.datasets.dataset import EXPLORED, UNEXPLORED, Dataset, Observations, context_name, load, write
 
 READERS = {"ispy32": ispy32.read, "icra2014": icra2014.read, "custom": custom.read, "raw": raw.read}
 

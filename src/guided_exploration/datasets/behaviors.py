@@ -20,10 +20,10 @@ from pathlib import Path
 
 import yaml
 
-from ..errors import DataError
-from ..policies import BehaviorGraph
-from .dataset import behaviors_from_config
-from .features import MAX_FILE_MIB, check_file
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.policies import BehaviorGraph
+from guided_exploration.datasets.dataset import behaviors_from_config
+from guided_exploration.datasets.features import MAX_FILE_MIB, check_file
 
 KEYS = ("initial_state", "behaviors")
 BEHAVIOR_KEYS = ("seconds", "from", "to", "paper_name")

@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import DataError
-from .behaviors import read_behaviors
-from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
-from .features import MAX_FILE_MIB, MAX_TRIALS, check_trials, feature_matrix, max_file_mib, rows
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.behaviors import read_behaviors
+from guided_exploration.datasets.dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
+from guided_exploration.datasets.features import MAX_FILE_MIB, MAX_TRIALS, check_trials, feature_matrix, max_file_mib, rows
 
 
 def _table(

@@ -12,9 +12,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .. import agreement
-from ..errors import DataError
-from ..io import atomic_dir, write_json, write_parquet
+from guided_exploration.datasets import agreement
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.io import atomic_dir, write_json, write_parquet
 
 EXPLORED, UNEXPLORED = "explored", "unexplored"
 

@@ -14,7 +14,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from ..errors import DataError
+from guided_exploration.common.errors import DataError
 
 MAX_FILE_MIB = 2048  # the default of dataset.<name>.max_file_mib
 ROW_BYTES = 16 * 2**20

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import DataError
-from .dataset import Dataset, Observations, behaviors_from_config
-from .features import check_trials, feature_matrix, read_rows
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.dataset import Dataset, Observations, behaviors_from_config
+from guided_exploration.datasets.features import check_trials, feature_matrix, read_rows
 
 ROOT = "perception_pomdp/data/icra2014"
 

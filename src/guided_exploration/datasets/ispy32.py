@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import DataError
-from .dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
-from .features import check_trials, feature_matrix, read_rows
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
+from guided_exploration.datasets.features import check_trials, feature_matrix, read_rows
 
 FEATURES = "perception_classifiers/data"
 ANNOTATIONS = "object_exploration/data"

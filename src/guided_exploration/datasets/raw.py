@@ -15,13 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import extractors
-from ..errors import DataError
-from ..progress import progress
-from .behaviors import read_behaviors
-from .custom import read_behavior_marks, read_labels, read_objects
-from .features import max_file_mib
-from .dataset import Dataset, Observations, behaviors_from_config, context_name, majority_labels
+from guided_exploration.datasets import extractors
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.progress import progress
+from guided_exploration.datasets.behaviors import read_behaviors
+from guided_exploration.datasets.custom import read_behavior_marks, read_labels, read_objects
+from guided_exploration.datasets.features import max_file_mib
+from guided_exploration.datasets.dataset import Dataset, Observations, behaviors_from_config, context_name, majority_labels
 
 log = logging.getLogger(__name__)
 

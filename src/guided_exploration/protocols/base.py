@@ -16,13 +16,18 @@ import pandas as pd
 import pyarrow.parquet as pq
 from scipy.spatial.distance import pdist, squareform
 
-from .. import claims, datasets, figures, projection, similarity, surrogate
-from ..classifiers import ClassifierSpec
-from ..errors import DataError
-from ..fidelity import Fidelity
-from ..parallel import n_jobs
-from ..registry import registering
-from ..structure import mantel
+from guided_exploration import datasets
+from guided_exploration.results import claims
+from guided_exploration.results import figures
+from guided_exploration.embedding import projection
+from guided_exploration.embedding import similarity
+from guided_exploration.method import surrogate
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.common.errors import DataError
+from guided_exploration.protocols.fidelity import Fidelity
+from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.registry import registering
+from guided_exploration.embedding.structure import mantel
 
 PROCESSED = Path("data/processed")
 # Each protocol's tables (contexts, surrogate, policies, results), apart from the datasets.

@@ -12,19 +12,25 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .. import ablations, adaptive, datasets, figures, scoring, splits, stats
-from ..combine import transform_weights
-from ..classifiers import ClassifierSpec
-from ..datasets import EXPLORED, UNEXPLORED, Dataset
-from ..errors import DataError
-from ..decision import sign
-from ..evaluation import fold_tables, heldout_counts, votes
-from ..fidelity import Fidelity
-from ..policies import BehaviorGraph, choose_policies_counted, task_rng
-from ..progress import progress
-from ..reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
-from ..surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build, long_table
-from .base import CLAIMS_NOTE, Protocol, register
+from guided_exploration import datasets
+from guided_exploration.beyond import ablations
+from guided_exploration.beyond import adaptive
+from guided_exploration.results import figures
+from guided_exploration.results import scoring
+from guided_exploration.protocols import splits
+from guided_exploration.results import stats
+from guided_exploration.method.combine import transform_weights
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.decision import sign
+from guided_exploration.method.evaluation import fold_tables, heldout_counts, votes
+from guided_exploration.protocols.fidelity import Fidelity
+from guided_exploration.method.policies import BehaviorGraph, choose_policies_counted, task_rng
+from guided_exploration.common.progress import progress
+from guided_exploration.method.reliability import COUNTS, behavior_kappas, label_vector, reliability_counts, with_weights
+from guided_exploration.method.surrogate import ESTIMATORS, SurrogateInputs, check_estimators, behavior_values, behavior_weights, build, long_table
+from guided_exploration.protocols.base import CLAIMS_NOTE, Protocol, register
 
 
 @dataclass(frozen=True)

@@ -23,15 +23,20 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from .. import embeddings, figures, kappa, scoring, similarity, stats
-from ..classifiers import ClassifierSpec, KernelCache
-from ..datasets import Dataset
-from ..decision import sign, vote
-from ..errors import DataError
-from ..policies import task_rng
-from ..progress import progress
-from ..reliability import label_vector, loo_counts_many
-from ..surrogate import (
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.results import figures
+from guided_exploration.common import kappa
+from guided_exploration.results import scoring
+from guided_exploration.embedding import similarity
+from guided_exploration.results import stats
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
+from guided_exploration.datasets import Dataset
+from guided_exploration.method.decision import sign, vote
+from guided_exploration.common.errors import DataError
+from guided_exploration.method.policies import task_rng
+from guided_exploration.common.progress import progress
+from guided_exploration.method.reliability import label_vector, loo_counts_many
+from guided_exploration.method.surrogate import (
     ESTIMATORS,
     SurrogateInputs,
     behavior_values,
@@ -40,7 +45,7 @@ from ..surrogate import (
     long_table,
     make_estimator,
 )
-from .base import CLAIMS_NOTE, TRIAL, Protocol, register
+from guided_exploration.protocols.base import CLAIMS_NOTE, TRIAL, Protocol, register
 
 # The estimators of ``estimator.names`` read as in Exp 1: lex (the paper's "guided") with
 # each embedding; oracle: q's own weights on the run's explored objects (its training

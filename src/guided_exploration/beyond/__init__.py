@@ -1,0 +1,1 @@
+"""Past the paper: adaptive test-time exploration, priors without annotators, ablations."""

@@ -1,0 +1,1 @@
+"""The configuration: params.yaml composed from conf/, and its check before any data is read."""

@@ -1,0 +1,359 @@
+"""Exploration policies (Exp 2): weighted random walks over the behavior state graph
+under a time budget, and the choice of one walk among many ("Choosing an Exploration
+Policy"; METHOD.md).
+
+A walk starts in the initial state; at each step it takes an available behavior (one
+whose precondition holds in the current state, used fewer than ``max_uses`` times, whose
+time fits the remaining budget) with probability proportional to its value v(b) (Eq. 4),
+and it stops when no behavior is available. A behavior of value 0 is never taken, so a
+walk also stops when every available behavior has value 0.
+
+The walks of a call run in a compiled loop (walk_kernel.py, numba), a few nanoseconds
+per step, with the draws and the floats of the numpy lockstep reference
+(:func:`_walks_reference`: all walks step together as arrays, one column per walk).
+Drawing many policies in one call (:func:`choose_policies`) saves the per-call costs."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from guided_exploration.method import walk_kernel
+from guided_exploration.common.seeding import task_rng  # noqa: F401  (re-exported: exp1, exp2 and cli import it from here)
+
+# A behavior fits when t(b) <= remaining + TOLERANCE: the remaining time is a running
+# difference of floats, and a budget spent exactly must not be refused by rounding.
+TOLERANCE = 1e-9
+# Steps of uniforms per block of the compiled walks (_walks): at most one block is drawn
+# past the last step and then rewound.
+BLOCK = 8
+
+
+@dataclass(frozen=True)
+class BehaviorGraph:
+    """Behaviors with their times t(b), the precondition graph as edges
+    (behavior, from_state, to_state), the initial state and the per-behavior cap."""
+
+    behaviors: tuple[str, ...]
+    seconds: tuple[float, ...]
+    edges: tuple[tuple[str, str, str], ...]
+    initial_state: str
+    max_uses: int
+    states: tuple[str, ...] = field(init=False)
+    _next: np.ndarray = field(init=False, repr=False, compare=False)
+    _available: np.ndarray = field(init=False, repr=False, compare=False)
+    _seconds: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not self.behaviors or len(set(self.behaviors)) != len(self.behaviors):
+            raise ValueError(f"behaviors must be distinct and not empty, got {list(self.behaviors)}")
+        seconds = np.asarray(self.seconds, dtype=float)
+        if seconds.shape != (len(self.behaviors),) or not (np.isfinite(seconds) & (seconds > 0)).all():
+            raise ValueError(f"each behavior needs one time in seconds > 0, got {list(self.seconds)}")
+        if isinstance(self.max_uses, bool) or not isinstance(self.max_uses, (int, np.integer)) or self.max_uses < 1:
+            raise ValueError(f"max_uses must be an integer >= 1, got {self.max_uses!r}")
+        column = {b: i for i, b in enumerate(self.behaviors)}
+        for behavior, _, _ in self.edges:
+            if behavior not in column:
+                raise ValueError(f"a transition names unknown behavior '{behavior}'")
+        states = tuple(sorted({s for _, start, end in self.edges for s in (start, end)}))
+        if self.initial_state not in states:
+            raise ValueError(f"unknown initial state '{self.initial_state}'; states: {', '.join(states)}")
+        without = set(self.behaviors) - {b for b, _, _ in self.edges}
+        if without:
+            raise ValueError(f"behaviors {sorted(without)} have no transition")
+        row = {s: i for i, s in enumerate(states)}
+        next_state = np.full((len(states), len(self.behaviors)), -1, dtype=np.intp)
+        for behavior, start, end in self.edges:
+            if next_state[row[start], column[behavior]] >= 0:
+                raise ValueError(f"behavior '{behavior}' has two transitions from state '{start}'")
+            next_state[row[start], column[behavior]] = row[end]
+        object.__setattr__(self, "states", states)
+        object.__setattr__(self, "_next", next_state)
+        object.__setattr__(self, "_available", next_state >= 0)
+        object.__setattr__(self, "_seconds", seconds)
+
+    @classmethod
+    def from_tables(
+        cls, behaviors: pd.DataFrame, transitions: pd.DataFrame, initial_state: str, max_uses: int
+    ) -> BehaviorGraph:
+        """From the dataset's ``behaviors`` [behavior, seconds] and ``transitions``
+        [behavior, from_state, to_state] tables."""
+        edges = transitions[["behavior", "from_state", "to_state"]].itertuples(index=False, name=None)
+        return cls(
+            tuple(behaviors["behavior"]),
+            tuple(float(s) for s in behaviors["seconds"]),
+            tuple(edges),
+            initial_state,
+            int(max_uses),
+        )
+
+    def unreachable(self) -> list[str]:
+        """The behaviors no walk can take: available in no state reachable from the
+        initial state (budgets and the use cap aside)."""
+        reached, frontier = set(), [self.states.index(self.initial_state)]
+        while frontier:
+            state = frontier.pop()
+            if state not in reached:
+                reached.add(state)
+                frontier += [int(s) for s in self._next[state] if s >= 0]
+        available = self._available[sorted(reached)].any(axis=0)
+        return [b for b, ok in zip(self.behaviors, available) if not ok]
+
+    def value_array(self, values) -> np.ndarray:
+        """``values`` as a float array in the order of :attr:`behaviors`: a Series (or a
+        DataFrame, one row per policy) or a mapping is aligned by behavior name, an
+        array taken as is."""
+        if isinstance(values, Mapping):
+            values = pd.Series(values, dtype=float)
+        if isinstance(values, pd.Series | pd.DataFrame):
+            labels = values.index if isinstance(values, pd.Series) else values.columns
+            position = labels.get_indexer(self.behaviors)
+            if (position < 0).any():
+                raise ValueError(f"no value for behaviors {[b for b, i in zip(self.behaviors, position) if i < 0]}")
+            values = values.to_numpy()[..., position]
+        array = np.asarray(values, dtype=float)
+        if array.ndim not in (1, 2) or array.shape[-1] != len(self.behaviors):
+            raise ValueError(f"values must have one entry per behavior ({len(self.behaviors)}), got {array.shape}")
+        if not (np.isfinite(array) & (array >= 0)).all():
+            raise ValueError("behavior values must be finite and >= 0")
+        return array
+
+
+def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int, group: int = 1):
+    """``n`` walks; ``values`` is (B,), or (G, B) with each row serving ``group``
+    consecutive walks (G x group = n). Returns the behavior taken at each step [step,
+    walk] (B once the walk has stopped) and the use counts [walk, behavior]: those of
+    :func:`_walks_reference` (with ``values`` repeated), bit for bit, from the same draws.
+
+    The compiled loop (walk_kernel.advance) takes one walk at a time through a block of
+    :data:`BLOCK` steps of uniforms, drawn as the reference draws them: one per walk of
+    the call at each step until the first step where no walk can move. The last block is
+    drawn before that step is known, so the generator is then rewound to the draws used."""
+    _check_walks(budget, n)
+    shared = values.ndim == 1
+    table = np.ascontiguousarray(values[None, :] if shared else values)
+    group = n if shared else group
+    if len(table) * group != n:
+        raise ValueError(f"{len(table)} rows of values x {group} walks each is not {n} walks")
+    n_behaviors, max_steps = len(graph.behaviors), graph.max_uses * len(graph.behaviors)
+    if n_behaviors > walk_kernel.MAX_BEHAVIORS:
+        return _walks_reference(graph, values if shared else np.repeat(values, group, axis=0), budget, rng, n)
+    step = np.zeros(n, dtype=np.intp)
+    state = np.full(n, graph.states.index(graph.initial_state), dtype=np.intp)
+    remaining = np.full(n, float(budget) + TOLERANCE)
+    uses = np.zeros((n, n_behaviors), dtype=np.int8 if graph.max_uses < 127 else np.int64)
+    history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
+    pending, drawn = np.arange(n), 0
+    while len(pending):
+        rows = min(BLOCK, max_steps - drawn)
+        before = rng.bit_generator.state
+        pending = walk_kernel.advance(
+            graph._next, graph._available, graph._seconds, table, group, graph.max_uses,
+            rng.random((rows, n)), drawn, pending, step, state, remaining, uses, history,
+        )
+        drawn += rows
+    steps = int(step.max())
+    if steps < drawn:
+        rng.bit_generator.state = before
+        _skip(rng, steps - (drawn - rows), n)
+    return history[:steps], uses.astype(np.int64)
+
+
+def _skip(rng: np.random.Generator, rows: int, n: int) -> None:
+    """Advance ``rng`` as ``rng.random((rows, n))`` does: PCG64 draws one 64-bit word per
+    uniform and jumps ahead (advance) unless it holds a buffered 32-bit half-word."""
+    bit_generator = rng.bit_generator
+    if isinstance(bit_generator, np.random.PCG64 | np.random.PCG64DXSM) and not bit_generator.state["has_uint32"]:
+        bit_generator.advance(rows * n)
+    else:
+        rng.random((rows, n))
+
+
+def _check_walks(budget: float, n: int) -> None:
+    if not (np.isfinite(budget) and budget >= 0):
+        raise ValueError(f"budget must be a finite number of seconds >= 0, got {budget}")
+    if n < 1:
+        raise ValueError(f"the number of walks must be >= 1, got {n}")
+
+
+def _walks_reference(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int):
+    """The numpy reference of :func:`_walks` (the tests hold the compiled loop to it):
+    ``n`` walks in lockstep, arrays laid out [behavior, walk]; ``values`` is (B,) or
+    (n, B). Returns the behavior taken at each step [step, walk] (B once the walk has
+    stopped: a "stay" that changes nothing) and the use counts [walk, behavior].
+
+    A stopped walk (no available behavior of positive value) stays stopped, so the
+    arrays are compacted to the walks still going once a fifth of them has stopped; each
+    step still draws one uniform per walk of the call, so the draws do not depend on it."""
+    _check_walks(budget, n)
+    n_behaviors, n_states = len(graph.behaviors), len(graph.states)
+    max_steps = graph.max_uses * n_behaviors
+    # The states each behavior is available in, as masks of the walks' current state.
+    where = [np.flatnonzero(graph._available[:, b]) for b in range(n_behaviors)]
+    state_ids = np.arange(n_states)[:, None]
+    shared = values[:, None] if values.ndim == 1 else None
+    per_walk = np.ascontiguousarray(values.T) if values.ndim == 2 else None
+    seconds = graph._seconds[:, None]
+    step_seconds = np.append(graph._seconds, 0.0)
+    next_state = np.vstack([graph._next.T, np.arange(n_states)]).ravel()
+    state = np.full(n, graph.states.index(graph.initial_state))
+    uses = np.zeros((n_behaviors + 1, n), dtype=np.int8 if graph.max_uses < 127 else np.int64)
+    remaining = np.full(n, float(budget) + TOLERANCE)
+    history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
+    final_uses = np.zeros((n_behaviors, n), dtype=np.int64)
+    going = None  # the walks (indices into n) the arrays hold, once compacted
+    m = n
+    steps = 0
+    for step in range(max_steps):
+        if step == 0 or m != len(state):
+            m = len(state)
+            walk = np.arange(m)
+            cumulative = np.empty((n_behaviors, m))
+            rows = list(cumulative)
+            open_, fits, below = np.empty((3, n_behaviors, m), dtype=bool)
+        # Available (precondition, cap, time left) behaviors keep their value, others 0:
+        # value x 1 or value x 0, the same floats as value x availability x open.
+        np.less(uses[:n_behaviors], graph.max_uses, out=open_)
+        np.less_equal(seconds, remaining, out=fits)
+        open_ &= fits
+        in_state = np.equal(state, state_ids)
+        for row, states in zip(open_, where):
+            if len(states) == 1:
+                row &= in_state[states[0]]
+            elif len(states) < n_states:
+                row &= in_state[states].any(axis=0)
+        np.multiply(open_, shared if per_walk is None else per_walk, out=cumulative)
+        # Row by row: np.cumsum along the short behavior axis is many times slower.
+        for previous, row in zip(rows, rows[1:]):
+            row += previous
+        total = rows[-1]
+        if not total.any():
+            break
+        steps = step + 1
+        u = rng.random(n)
+        # The first behavior whose cumulative value exceeds u * total (u < 1): one of
+        # positive value, so available; a stopped walk (total 0) counts all B and stays.
+        threshold = (u if going is None else u[going]) * total
+        # u x total can round up to total (subnormal values): keep it below, so a walk
+        # with a behavior of positive value takes one instead of staying until its steps run out.
+        np.minimum(threshold, np.nextafter(total, 0), out=threshold)
+        choice = np.less_equal(cumulative, threshold, out=below).sum(axis=0, dtype=np.intp)
+        if going is None:
+            history[step] = choice
+        else:
+            history[step, going] = choice
+        uses.reshape(-1)[choice * m + walk] += 1
+        remaining -= step_seconds[choice]
+        state = next_state[choice * n_states + state]
+        alive = total > 0
+        if np.count_nonzero(alive) <= 0.8 * m:
+            ids = walk if going is None else going
+            stopped = ~alive
+            final_uses[:, ids[stopped]] = uses[:n_behaviors, stopped]
+            going, state, remaining = ids[alive], state[alive], remaining[alive]
+            uses = np.ascontiguousarray(uses[:, alive])  # reshape(-1) above must be a view
+            if per_walk is not None:
+                per_walk = np.ascontiguousarray(per_walk[:, alive])
+    final_uses[:, walk if going is None else going] = uses[:n_behaviors]
+    return history[:steps], final_uses.T
+
+
+def _multiset_codes(counts: np.ndarray) -> tuple[np.ndarray, int]:
+    """An integer per row of ``counts`` (>= 0), equal for equal rows and ordered as
+    np.lexsort(counts.T) orders the rows (the last column first), and a bound above
+    every code: the counts as digits of a number in base max + 1."""
+    base = int(counts.max(initial=0)) + 1
+    width = counts.shape[1]
+    if width * np.log2(base) < 62:
+        return counts @ (base ** np.arange(width, dtype=np.int64)), base**width
+    order = np.lexsort(counts.T)  # too many digits for int64: dense ranks
+    ordered = counts[order]
+    new = np.ones(len(counts), dtype=bool)
+    new[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    key = np.empty(len(counts), dtype=np.intp)
+    key[order] = np.cumsum(new) - 1
+    return key, len(counts)
+
+
+def _sequences(graph: BehaviorGraph, history: np.ndarray, walks) -> list[tuple[str, ...]]:
+    """The behaviors of each walk of ``walks`` in the order taken: its history without
+    the stays (B). A stay is almost always the end of the walk, but with subnormal
+    values u x total can round up to total: the walk stays once and goes on."""
+    names, stop = graph.behaviors, len(graph.behaviors)
+    columns = history[:, walks].T
+    taken = columns < stop
+    lengths = taken.sum(axis=1)
+    leading = np.argmin(np.column_stack([taken, np.zeros(len(taken), dtype=bool)]), axis=1)
+    out = []
+    for row, k, prefix in zip(columns.tolist(), lengths.tolist(), (lengths == leading).tolist()):
+        out.append(tuple(map(names.__getitem__, row[:k])) if prefix else tuple(names[i] for i in row if i < stop))
+    return out
+
+
+def sample_walks(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int) -> list:
+    """``n_walks`` independent walks, each a tuple of behaviors in the order taken."""
+    history, _ = _walks(graph, graph.value_array(values), budget, rng, n_walks)
+    return _sequences(graph, history, np.arange(n_walks))
+
+
+def sample_walk(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator) -> tuple[str, ...]:
+    """One walk from the initial state (see the module docstring)."""
+    return sample_walks(graph, values, budget, rng, 1)[0]
+
+
+def choose_policies(
+    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_policies: int, n_walks: int = 100
+) -> list[tuple[str, ...]]:
+    """``n_policies`` independent policies, each chosen from its own ``n_walks`` walks as
+    :func:`choose_policy` does; ``values`` is shared (one per behavior) or one row per
+    policy. Far faster per policy than calling :func:`choose_policy` in a loop."""
+    return choose_policies_counted(graph, values, budget, rng, n_policies, n_walks)[0]
+
+
+def choose_policies_counted(
+    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_policies: int, n_walks: int = 100
+) -> tuple[list[tuple[str, ...]], np.ndarray]:
+    """:func:`choose_policies` and the policies' use counts [policy, behavior] (int8)."""
+    if n_policies < 1 or n_walks < 1:
+        raise ValueError("n_policies and n_walks must be >= 1")
+    values = graph.value_array(values)
+    if values.ndim == 2 and len(values) != n_policies:
+        raise ValueError(f"values have {len(values)} rows for {n_policies} policies")
+    history, uses = _walks(graph, values, budget, rng, n_policies * n_walks, n_walks)
+    counts = uses.reshape(n_policies, n_walks, -1)
+    if values.ndim == 2:
+        total_value = np.einsum("gwb,gb->gw", counts, values)
+    else:
+        total_value = counts @ values
+    total_time = counts @ graph._seconds
+    best = np.isclose(total_value, total_value.max(axis=1, keepdims=True))
+    fastest = np.where(best, total_time, np.inf).min(axis=1, keepdims=True)
+    candidate = best & np.isclose(total_time, fastest)
+    # One representative (the first walk) per distinct multiset, then one multiset at random.
+    codes, none = _multiset_codes(uses)
+    key = np.where(candidate, codes.reshape(n_policies, n_walks), none)
+    order = np.argsort(key, axis=1, kind="stable")
+    ordered = np.take_along_axis(key, order, axis=1)
+    first = np.ones_like(ordered, dtype=bool)
+    first[:, 1:] = ordered[:, 1:] != ordered[:, :-1]
+    first &= ordered < none
+    pick = rng.integers(first.sum(axis=1))
+    position = np.argmax(first & (np.cumsum(first, axis=1) - 1 == pick[:, None]), axis=1)
+    walks = order[np.arange(n_policies), position] + np.arange(n_policies) * n_walks
+    return _sequences(graph, history, walks), uses[walks].astype(np.int8)
+
+
+def choose_policy(
+    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int = 100
+) -> tuple[str, ...]:
+    """s*: sample ``n_walks`` walks, keep those of highest total value (np.isclose), of
+    those the ones of lowest total time, drop duplicate multisets and pick one at random.
+
+    The order of the returned sequence is the order taken: the k-th use of b reads
+    observation k of b. A budget below the cheapest behavior gives the empty policy ()."""
+    return choose_policies(graph, values, budget, rng, 1, n_walks)[0]
+

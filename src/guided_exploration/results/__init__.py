@@ -1,0 +1,1 @@
+"""Scoring, statistics, the declared analysis plan, the claims and the figures."""
