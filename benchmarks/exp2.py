@@ -9,7 +9,7 @@ then scores and summary) with n_jobs() workers.
 
 Subset: the reference evaluator (evaluation.reference_decisions, one trial at a time,
 every classifier fitted from raw features, the mode's weight metric) against the fast
-one (exp2.evaluate: fold_tables + decisions, its fits included) on the same policies;
+one (exp2_evaluate.evaluate: fold_tables + decisions, its fits included) on the same policies;
 both on the same workers. Exits 1 when a decision differs in either mode.
 
 Peak memory: a thread samples the resident set (RSS) of this process and all its
@@ -39,7 +39,12 @@ from measure import Phases, TreeMemory, machine, warm_up
 
 from guided_exploration import datasets, protocols
 from guided_exploration.common.parallel import n_jobs
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.method.surrogate import values as exp2_values
+from guided_exploration.protocols.budget import contexts as exp2_contexts
+from guided_exploration.protocols.budget import evaluate as exp2_evaluate
+from guided_exploration.protocols.budget import policies as exp2_policies
+from guided_exploration.protocols.budget import setup as exp2_setup
+from guided_exploration.results import budget_summary as exp2_summary
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import reference_decisions
 from guided_exploration.protocols.fidelity import MODES, Fidelity
@@ -57,7 +62,7 @@ def as_policy(text: str) -> tuple[str, ...]:
     return tuple(text.split(",")) if text else ()
 
 
-def reference_subset(setup: exp2.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
+def reference_subset(setup: exp2_setup.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
     """reference_decisions for every (estimator, budget, predicate, repetition) trial of
     ``policies``, one task per trial; rows in the order of ``policies``."""
     cubes = setup.cubes()
@@ -93,7 +98,7 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory, fidelity) ->
     policies = phases.run("sample_policies", engine.policies, surrogate, jobs)
     results = phases.run("evaluate (fixed, variants, adaptive)", engine.evaluate_tables, tables, policies, jobs)
     decided = results["decisions"]
-    metrics = phases.run("scores_summary", lambda d: exp2.summary(exp2.per_predicate(exp2.scores(d))), decided)
+    metrics = phases.run("scores_summary", lambda d: exp2_summary.summary(exp2_evaluate.per_predicate(exp2_evaluate.scores(d))), decided)
     seconds = round(time.perf_counter() - start, 3)
     estimator = {"names": engine.estimators}
     report = {
@@ -125,10 +130,10 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
     predicates = args.subset_predicates
     names = args.subset_estimators
     budget = float(args.subset_budget)
-    setup = exp2.Setup.of(ds, predicates, fidelity)
+    setup = exp2_setup.Setup.of(ds, predicates, fidelity)
     if full_policies is not None:
         chosen = full_policies[
-            (full_policies["variant"] == exp2.BASE)
+            (full_policies["variant"] == exp2_setup.BASE)
             & full_policies["estimator"].isin(names)
             & (full_policies["budget"] == budget)
             & full_policies["predicate"].isin(predicates)
@@ -136,12 +141,12 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
         ].copy()
         source = "the full protocol's policies"
     else:
-        weights = exp2.context_weights(setup, spec, jobs)
-        _, values = exp2.surrogate_values(
+        weights = exp2_contexts.context_weights(setup, spec, jobs)
+        _, values = exp2_values.surrogate_values(
             setup, weights, similarity, names, estimator["k"], estimator["epsilon"], estimator["value"],
-            args.subset_repetitions, config["seed"], exp2.heldout_weights(setup, spec, jobs),
+            args.subset_repetitions, config["seed"], exp2_contexts.heldout_weights(setup, spec, jobs),
         )
-        chosen = exp2.sample_policies(setup, values, [budget], args.subset_repetitions, protocol["n_walks"], config["seed"], jobs)
+        chosen = exp2_policies.sample_policies(setup, values, [budget], args.subset_repetitions, protocol["n_walks"], config["seed"], jobs)
         source = "sampled for the subset"
     for column in ("estimator", "predicate", "policy"):
         chosen[column] = chosen[column].astype(str)
@@ -150,7 +155,7 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
           f"{args.subset_repetitions} repetitions = {n_trials} trials ({len(chosen)} decisions)", file=sys.stderr, flush=True)
     warm_up(jobs)
     start = time.perf_counter()
-    fast = exp2.evaluate(setup, chosen, spec, jobs, majority=False)
+    fast = exp2_evaluate.evaluate(setup, chosen, spec, jobs, majority=False)
     fast_seconds = time.perf_counter() - start
     start = time.perf_counter()
     reference = reference_subset(setup, chosen, spec, jobs)
@@ -171,7 +176,7 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
             "n_decisions": len(chosen),
             "policies": source,
             "workers": jobs,
-            "fast_includes": "exp2.evaluate: setup.cubes, fold_tables fits for the subset's predicates, decisions",
+            "fast_includes": "exp2_evaluate.evaluate: setup.cubes, fold_tables fits for the subset's predicates, decisions",
         },
         "subset_reference_seconds": round(reference_seconds, 3),
         "subset_fast_seconds": round(fast_seconds, 3),

@@ -9,19 +9,27 @@ import argparse
 from _common import params, run
 
 from guided_exploration import protocols
+from guided_exploration.embedding.structure import figure1
+from guided_exploration.protocols.budget import contexts as budget
+from guided_exploration.protocols.count import contexts as count
 from guided_exploration.common.io import atomic_dir, write_json, write_parquet
 from guided_exploration.tracking import Tracked
+
+STEP = {"budget": budget, "count": count}
 
 
 def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
-    tables = protocol.contexts(protocol.jobs)
+    step = STEP[protocol.kind]
+    tables = step.run(protocol, protocol.jobs)
     with atomic_dir(protocol.out / "contexts") as out:
         for name, table in tables.items():
             write_parquet(table, out / f"{name}.parquet")
-    shared = protocol.figure1(protocol.known_weights(tables))
+    title = f"{protocol.dataset_name}: predicates by their context kappas (Euclidean), MDS"
+    shared = figure1(step.known_weights(tables), protocol.similarity(), protocol.sensorimotor_figure, title,
+                     protocol.ds.predicate_types, protocol.seed)
     write_json({"dataset": protocol.dataset_name, "structure": shared}, protocol.reports / "contexts.json")
     if "skipped" in shared:
         print(f"{protocol.name}: Mantel test of embedding vs sensorimotor distances skipped: {shared['skipped']}")

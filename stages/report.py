@@ -8,9 +8,13 @@ import pandas as pd
 from _common import params, run
 
 from guided_exploration import protocols
+from guided_exploration.protocols.budget import report as budget
+from guided_exploration.protocols.count import report as count
 from guided_exploration.results import claims
 from guided_exploration.common.io import atomic_file, write_json, write_text
 from guided_exploration.tracking import Tracked
+
+STEP = {"budget": budget, "count": count}
 
 
 def main() -> Tracked:
@@ -18,7 +22,7 @@ def main() -> Tracked:
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
     per_predicate = pd.read_parquet(protocol.out / "results" / "per_predicate.parquet")
-    metrics, extra, summary = protocol.report(per_predicate)
+    metrics, extra, summary = STEP[protocol.kind].run(protocol, per_predicate)
     write_json(metrics, protocol.reports / "metrics.json")
     write_json({k: v for k, v in extra.items() if isinstance(v, dict | list)}, protocol.reports / "summary.json")
     # The per-predicate table the claims stage tests the analysis plan on (reports/verdicts/).

@@ -6,15 +6,19 @@ import argparse
 from _common import params, run
 
 from guided_exploration import protocols
+from guided_exploration.protocols.budget import surrogate as budget
+from guided_exploration.protocols.count import surrogate as count
 from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.tracking import Tracked
+
+STEP = {"budget": budget, "count": count}
 
 
 def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
-    tables = protocol.surrogate(protocols.read_tables(protocol.out / "contexts"))
+    tables = STEP[protocol.kind].run(protocol, protocols.read_tables(protocol.out / "contexts"))
     with atomic_dir(protocol.out / "surrogate") as out:
         for name, table in tables.items():
             write_parquet(table, out / f"{name}.parquet")
@@ -25,6 +29,7 @@ def main() -> Tracked:
     print(f"{protocol.name}: {values['predicate'].nunique()} predicates x {values['estimator'].nunique()} estimators; "
           f"lexical fallbacks to uniform weights: {fallbacks}{skipped}")
     return Tracked(f"surrogate@{protocol.name}", protocol.dataset_name, {"lexical_fallbacks": fallbacks})
+
 
 if __name__ == "__main__":
     run(main)

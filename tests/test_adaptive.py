@@ -15,6 +15,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from guided_exploration import datasets, protocols
+from guided_exploration.protocols.budget import contexts as budget_contexts
+from guided_exploration.protocols.budget import evaluate as budget_evaluate
+from guided_exploration.protocols.budget import policies as budget_policies
+from guided_exploration.protocols.budget import surrogate as budget_surrogate
 from guided_exploration.beyond import ablations
 from guided_exploration.beyond import adaptive
 from guided_exploration.embedding import vectors as embeddings
@@ -24,8 +28,9 @@ from guided_exploration.method.decision import decide
 from guided_exploration.common.errors import DataError
 from guided_exploration.method.evaluation import fold_tables
 from guided_exploration.method.reliability import label_vector
-from guided_exploration.method.policies import TOLERANCE, BehaviorGraph
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph
+from guided_exploration.protocols.budget import evaluate as exp2_evaluate
+from guided_exploration.protocols.budget import setup as exp2_setup
 from tests.test_policies import AUTHORS_SECONDS
 
 BEHAVIORS = ("look", "press", "push", "grasp", "drop", "lift", "hold", "lower")
@@ -256,8 +261,8 @@ def exp2_quick(tmp_path_factory, params, ispy32):
             "estimators": ["uniform", "ba", "random"],
             "ablations": {**params["protocol"]["exp2"]["ablations"], "reference": "uniform", "estimators": ["uniform", "ba"], "estimator_rows": []}}}}}
         protocol = protocols.load("exp2", config)
-        tables = protocol.contexts(2)
-        surrogate = protocol.surrogate(tables)
+        tables = budget_contexts.run(protocol, 2)
+        surrogate = budget_surrogate.run(protocol, tables)
         yield config, protocol, tables, surrogate
     finally:
         os.chdir(here)
@@ -267,8 +272,8 @@ def exp2_quick(tmp_path_factory, params, ispy32):
 def exp2_evaluated(exp2_quick):
     """The quick protocol's policies and evaluate_tables results, computed once."""
     _, protocol, tables, surrogate = exp2_quick
-    policies = protocol.policies(surrogate, 2)
-    return policies, protocol.evaluate_tables(tables, policies, 2)
+    policies = budget_policies.run(protocol, surrogate, 2)
+    return policies, budget_evaluate.run(protocol, tables, policies, 2)
 
 
 def without(config: dict, **changes) -> dict:
@@ -281,8 +286,8 @@ def without(config: dict, **changes) -> dict:
 def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick, exp2_evaluated):
     config, protocol, tables, surrogate = exp2_quick
     policies, results = exp2_evaluated
-    alone = protocols.load("exp2", without(config, ablations=None)).policies(surrogate, 2)
-    base = policies[policies["variant"] == exp2.BASE]
+    alone = budget_policies.run(protocols.load("exp2", without(config, ablations=None)), surrogate, 2)
+    base = policies[policies["variant"] == exp2_setup.BASE]
     # The protocol's own policies do not depend on the variants beside them.
     pd.testing.assert_frame_equal(
         base.drop(columns="variant").astype({"estimator": str, "predicate": str, "policy": str}).reset_index(drop=True),
@@ -302,7 +307,7 @@ def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick, 
     assert first.isin(["lift", "hold", "lower", "drop"]).any()
     assert not base["policy"].astype(str).str.split(",").str[0].isin(["lift", "hold", "lower", "drop"]).any()
     # The evaluator's decisions of the protocol's own rows do not change either.
-    plain = exp2.evaluate(protocol.setup, alone, protocol.spec, 2)
+    plain = exp2_evaluate.evaluate(protocol.setup, alone, protocol.spec, 2)
     cols = ["estimator", "budget", "predicate", "repetition", "object", "decision", "label"]
     pd.testing.assert_frame_equal(results["decisions"][cols].reset_index(drop=True), plain[cols].reset_index(drop=True))
     assert set(results["variants"]["variant"]) == {"uniform_costs", "no_preconditions"}
@@ -317,11 +322,11 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick, exp2_evalua
     ours = rows[rows["policy"] == "adaptive"]
     # With the training policy's time, the settled vote is the fixed policy's.
     assert (ours["decision"].to_numpy() == fixed["decision"].to_numpy()).mean() > 0.99
-    spent = policies[policies["variant"] == exp2.BASE]["seconds"].to_numpy()
+    spent = policies[policies["variant"] == exp2_setup.BASE]["seconds"].to_numpy()
     assert (ours["seconds"].to_numpy() <= spent + 1e-6).mean() > 0.99
     assert ours["seconds"].mean() < 0.8 * spent.mean()
     # The per-predicate side tables (what stage beyond reads instead of re-scoring the rows).
-    side = protocol.side_tables(results)
+    side = results
     per = side["adaptive_per_predicate"]
     assert set(per["policy"]) == set(adaptive.RULES)
     assert len(per) == len(adaptive.RULES) * rows.groupby(["estimator", "budget", "predicate"]).ngroups
@@ -333,7 +338,7 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick, exp2_evalua
     assert per["auc"].between(0, 1).all() and not np.allclose(ours["margin"].to_numpy(), fixed["margin"].to_numpy())
     # A protocol without ablation variants has an empty variants table, scored as empty.
     assert side["variants_per_predicate"].empty == results["variants"].empty
-    assert exp2.side_per_predicate(results["variants"].iloc[:0], "variant").empty
+    assert exp2_evaluate.side_per_predicate(results["variants"].iloc[:0], "variant").empty
 
 
 def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick, exp2_evaluated):
@@ -354,7 +359,7 @@ def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick,
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
     q = "heavy"
     tables = fold_tables(setup.cubes(), label_vector(setup.ds, q, setup.unexplored), protocol.spec, setup.fidelity.weight_metric)
-    part = policies[(policies["predicate"] == q) & (policies["variant"] == exp2.BASE)]
+    part = policies[(policies["predicate"] == q) & (policies["variant"] == exp2_setup.BASE)]
     part = part.sort_values(["estimator", "budget", "repetition"], kind="stable")
     counts = part[[f"n_{b}" for b in behaviors]].to_numpy().reshape(-1, len(setup.unexplored), len(behaviors))
     budgets = part["budget"].to_numpy()[:: len(setup.unexplored)]
@@ -370,15 +375,15 @@ def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick,
     np.testing.assert_allclose(got["seconds"].to_numpy(), expected, rtol=1e-6)
     spent = got["seconds"].to_numpy(float)
     assert (spent > 0).any() and (np.abs(spent[:, None] - np.r_[0.0, cost][None, :]).min(axis=1) < 1e-5).all()
-    explored = exp2._explore_task(tables, setup.graph, protocol.spec, counts, budgets, context_behavior)
-    backwards = exp2._explore_task(tables, setup.graph, protocol.spec, counts[::-1], budgets[::-1], context_behavior)
+    explored = exp2_evaluate._explore_task(tables, setup.graph, protocol.spec, counts, budgets, context_behavior)
+    backwards = exp2_evaluate._explore_task(tables, setup.graph, protocol.spec, counts[::-1], budgets[::-1], context_behavior)
     n_o = len(setup.unexplored)
     for rule in adaptive.RULES:
         again = explored.seconds[rule].reshape(-1, n_o)[::-1].ravel()
         assert backwards.seconds[rule].tobytes() == again.tobytes()
         assert backwards.decisions[rule].tobytes() == explored.decisions[rule].reshape(-1, n_o)[::-1].ravel().tobytes()
     # The side table: AUC of the margins and the 0-second shares per predicate.
-    side = protocol.side_tables(results)["adaptive_per_predicate"]
+    side = results["adaptive_per_predicate"]
     assert side["auc"].between(0, 1).all() and side["idle"].between(0, 1).all()
     assert (side["idle_unweighted"] <= side["idle"] + 1e-12).all()
 

@@ -15,7 +15,10 @@ from guided_exploration.results import scoring
 from guided_exploration.method import surrogate
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import decisions, fold_tables, votes
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.protocols.budget import evaluate as exp2_evaluate
+from guided_exploration.protocols.budget import policies as exp2_policies
+from guided_exploration.protocols.budget import setup as exp2_setup
+from guided_exploration.results import budget_summary as exp2_summary
 from guided_exploration.method.reliability import label_vector
 
 PREDICATES = ["heavy", "red"]
@@ -67,7 +70,7 @@ def real(ispy32):
     """Real decisions of the fast evaluator: two test predicates, random use counts per
     (repetition, object) under two budgets' worth of behaviors (the evaluator reads only
     the counts), plus the majority rows."""
-    setup = exp2.Setup.of(ispy32, PREDICATES)
+    setup = exp2_setup.Setup.of(ispy32, PREDICATES)
     rng = np.random.default_rng(0)
     n_objects, behaviors = len(setup.unexplored), setup.behaviors
     frames = []
@@ -81,9 +84,9 @@ def real(ispy32):
             for i, b in enumerate(behaviors):
                 frame[f"n_{b}"] = counts[:, i]
             frames.append(frame)
-    policies = exp2.categorical(pd.concat(frames, ignore_index=True).assign(policy="", seconds=0.0, variant=exp2.BASE))
+    policies = exp2_policies.categorical(pd.concat(frames, ignore_index=True).assign(policy="", seconds=0.0, variant=exp2_setup.BASE))
     spec = ClassifierSpec()
-    return setup, policies, spec, exp2.evaluate(setup, policies, spec, jobs=2)
+    return setup, policies, spec, exp2_evaluate.evaluate(setup, policies, spec, jobs=2)
 
 
 def test_margin_is_the_vote_each_decision_is_the_sign_of(real):
@@ -98,7 +101,7 @@ def test_margin_is_the_vote_each_decision_is_the_sign_of(real):
     for q in PREDICATES[:1]:
         tables = fold_tables(setup.cubes(), label_vector(setup.ds, q, setup.unexplored), spec)
         part = policies[policies["predicate"] == q].sort_values(["budget", "repetition"], kind="stable")
-        counts = exp2.policy_counts(part, behaviors)
+        counts = exp2_evaluate.policy_counts(part, behaviors)
         mine = ours[ours["predicate"] == q].sort_values(["budget", "repetition"], kind="stable")
         o = np.tile(np.arange(len(setup.unexplored)), len(part) // len(setup.unexplored))
         expected = np.zeros(len(part))
@@ -113,23 +116,23 @@ def test_margin_is_the_vote_each_decision_is_the_sign_of(real):
 
 def test_auc_of_real_trials_is_roc_auc_score_and_the_majority_has_none(real):
     decided = real[3]
-    per_trial = exp2.scores(decided)
+    per_trial = exp2_evaluate.scores(decided)
     ours = per_trial[per_trial["estimator"] != "majority"].set_index(TRIAL)
     rows = decided[decided["estimator"] != "majority"].groupby(TRIAL, observed=True)
     expected = rows.apply(lambda t: roc_auc_score(t["label"] > 0, t["margin"]))
     np.testing.assert_allclose(ours.loc[expected.index, "auc"], expected, atol=1e-12)
     assert decided.loc[decided["estimator"] == "majority", "margin"].isna().all()
     assert per_trial.loc[per_trial["estimator"] == "majority", "auc"].isna().all()
-    per_predicate = exp2.per_predicate(per_trial)
-    metrics = exp2.summary(per_predicate, seed=0)
+    per_predicate = exp2_evaluate.per_predicate(per_trial)
+    metrics = exp2_summary.summary(per_predicate, seed=0)
     cell = metrics["uniform"]["316"]
     values = per_predicate.loc[(per_predicate["estimator"] == "uniform") & (per_predicate["budget"] == 316.0), "auc"]
     assert cell["auc"] == pytest.approx(values.mean(), abs=1e-6) and cell["auc_n_predicates"] == len(PREDICATES)
     assert 0 <= cell["auc_ci_low"] <= cell["auc"] <= cell["auc_ci_high"] <= 1
     assert metrics["majority"]["316"]["auc"] is None
-    text = exp2.summary_markdown(metrics, "paper")
+    text = exp2_summary.summary_markdown(metrics, "paper")
     assert "| majority | - | - |" in text and f"{cell['auc']:.3f} [" in text
-    rows = exp2.plot_rows(metrics)
+    rows = exp2_summary.plot_rows(metrics)
     assert rows.loc[rows["estimator"] == "uniform", "auc"].notna().all() and rows.loc[rows["estimator"] == "majority", "auc"].isna().all()
 
 
@@ -155,14 +158,14 @@ def test_budget_figures_over_a_sweep(tmp_path):
              "auc": float(rng.uniform(0.3, 0.9)), "auc_std": 0.05, "repetitions": 2}
             for e in names for b in budgets for i in range(12)]
     per_predicate = pd.DataFrame(rows)
-    metrics = exp2.summary(per_predicate, seed=0)
+    metrics = exp2_summary.summary(per_predicate, seed=0)
     folder = tmp_path / "figures"
-    figures.budget_figures(exp2.plot_rows(metrics), per_predicate, folder, "sweep", "kappa", "Cohen's kappa")
+    figures.budget_figures(exp2_summary.plot_rows(metrics), per_predicate, folder, "sweep", "kappa", "Cohen's kappa")
     for name in ("kappa_by_budget", "kappa_by_budget_others", "differences_vs_uniform"):
         assert (folder / f"{name}.png").stat().st_size > 10_000, name
     # Figure 8 at the paper's three budgets only: a different picture, the others unchanged.
     paper = tmp_path / "paper"
-    figures.budget_figures(exp2.plot_rows(metrics), per_predicate, paper, "sweep", "kappa", "Cohen's kappa", figure8_budgets=[108, 212, 316])
+    figures.budget_figures(exp2_summary.plot_rows(metrics), per_predicate, paper, "sweep", "kappa", "Cohen's kappa", figure8_budgets=[108, 212, 316])
     assert (paper / "kappa_by_budget.png").read_bytes() != (folder / "kappa_by_budget.png").read_bytes()
     assert (paper / "differences_vs_uniform.png").read_bytes() == (folder / "differences_vs_uniform.png").read_bytes()
     for value, key in (("kappa", "vs_uniform"), ("auc", "auc_vs_uniform")):

@@ -16,7 +16,8 @@ import pytest
 import yaml
 
 from guided_exploration.protocols import classifier_study
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.protocols.budget import evaluate as exp2_evaluate
+from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.common.errors import DataError
@@ -41,8 +42,8 @@ def chosen_protocol(params) -> dict:
 
 
 @pytest.fixture(scope="module")
-def setup(ispy32) -> exp2.Setup:
-    return exp2.Setup.of(ispy32, ["heavy"])
+def setup(ispy32) -> exp2_setup.Setup:
+    return exp2_setup.Setup.of(ispy32, ["heavy"])
 
 
 @pytest.mark.parametrize("context", ["drop__audio", "look__color", "look__fc7"])
@@ -82,7 +83,7 @@ def test_fast_evaluator_decides_as_the_reference_under_the_chosen_option(ispy32,
             rows.append({"estimator": "random", "budget": 0.0, "predicate": "heavy", "repetition": r, "object": o, "policy": policy,
                          **{f"n_{b}": c for b, c in zip(behaviors, counts)}})
     policies = pd.DataFrame(rows)
-    fast = exp2.evaluate(setup, policies, spec, jobs=1, majority=False).set_index(["repetition", "object"])["decision"].sort_index()
+    fast = exp2_evaluate.evaluate(setup, policies, spec, jobs=1, majority=False).set_index(["repetition", "object"])["decision"].sort_index()
     labels = label_vector(ispy32, "heavy", setup.unexplored)
     expected = []
     for r, part in policies.groupby("repetition"):
@@ -112,11 +113,11 @@ def test_the_choice_never_reads_the_unexplored_objects(ispy32, params):
     config = dict(params["classifier_study"]["exp2"])
     config["candidates"] = {k: config["candidates"][k] for k in ("reference", "linear_std_balanced")}
     config["context_only"] = []
-    original = exp2.Setup.of(ispy32, ["heavy"])
+    original = exp2_setup.Setup.of(ispy32, ["heavy"])
     config["known"] = original.known[:3]
     results, _ = classifier_study.run_study(ispy32, original, config, jobs=2)
     scrambled_ds = scrambled_unexplored(ispy32)
-    scrambled = exp2.Setup.of(scrambled_ds, ["heavy"])
+    scrambled = exp2_setup.Setup.of(scrambled_ds, ["heavy"])
     assert scrambled.known[:3] == original.known[:3]
     again, _ = classifier_study.run_study(scrambled_ds, scrambled, config, jobs=2)
     assert {n: r["selection_score"] for n, r in results.items()} == {n: r["selection_score"] for n, r in again.items()}

@@ -11,7 +11,11 @@ from sklearn.metrics import roc_auc_score
 from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.results import scoring
 from guided_exploration.embedding import similarity
-from guided_exploration.protocols import count as exp1
+from guided_exploration.method.surrogate import values as exp1_values
+from guided_exploration.protocols.count import contexts as exp1_contexts
+from guided_exploration.protocols.count import evaluate as exp1_evaluate
+from guided_exploration.protocols.count import policies as exp1_policies
+from guided_exploration.protocols.count import setup as exp1_setup
 from guided_exploration.protocols.base import TRIAL
 from guided_exploration.method.classifiers import ClassifierSpec
 
@@ -36,11 +40,11 @@ def poscos(icra2014) -> pd.DataFrame:
 
 
 def _protocol(ds, poscos, seed: int, k: int = 7):
-    setup = exp1.Setup.of(ds, runs=RUNS, n_explored=12, seed=seed)
-    weights, means = exp1.run_tables(setup, ClassifierSpec(kernel="rbf"), jobs=2)
-    values = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(k))
-    policies = exp1.sample_behaviors(setup, values, list(range(1, 12)))
-    decided = exp1.evaluate(setup, weights, means, policies)
+    setup = exp1_setup.Setup.of(ds, runs=RUNS, n_explored=12, seed=seed)
+    weights, means = exp1_contexts.run_tables(setup, ClassifierSpec(kernel="rbf"), jobs=2)
+    values = exp1_values.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(k))
+    policies = exp1_policies.sample_behaviors(setup, values, list(range(1, 12)))
+    decided = exp1_evaluate.evaluate(setup, weights, means, policies)
     per_trial = scoring.scores(decided, TRIAL)
     return setup, weights, values, policies, scoring.per_predicate(per_trial, TRIAL[:3], "repetition"), decided, means
 
@@ -72,7 +76,7 @@ def test_guided_puts_most_mass_on_look_for_a_color_word(icra2014, poscos, protoc
     With the paper's k = 7 of 9 known words, lex averages over nearly every known word;
     look is then still above its uniform share (1/11) for each color word."""
     setup, weights = protocol[0], protocol[1]
-    narrow = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(2))
+    narrow = exp1_values.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(2))
     for values, floor in ((narrow, 0.5), (protocol[2], 1 / 11)):
         guided = values[values["estimator"] == "lex"].groupby(["predicate", "behavior"])["weight"].mean()
         for color in COLORS:
@@ -136,8 +140,8 @@ def test_stratified_draws_teach_every_held_out_word(icra2014):
     among the explored objects; random sampling does not, and its draws are the
     stratified ones whenever the first draw already qualifies."""
     runs = 40
-    stratified = exp1.Setup.of(icra2014, runs=runs, n_explored=12, seed=0)
-    plain = exp1.Setup.of(icra2014, runs=runs, n_explored=12, seed=0, sampling="random")
+    stratified = exp1_setup.Setup.of(icra2014, runs=runs, n_explored=12, seed=0)
+    plain = exp1_setup.Setup.of(icra2014, runs=runs, n_explored=12, seed=0, sampling="random")
     labels = icra2014.labels.pivot(index="object", columns="predicate", values="label")
     short = 0
     for run in range(runs):
@@ -162,8 +166,8 @@ def test_oracle_reads_only_the_explored_objects(protocol, poscos):
     tampered = weights.copy()
     test = tampered["objects"] == "test"
     tampered.loc[test, "weight"] = 1.0 - tampered.loc[test, "weight"]
-    before = exp1.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(7))
-    after = exp1.behavior_value_table(setup, tampered, {"glove50": poscos}, ESTIMATORS, settings(7))
+    before = exp1_values.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(7))
+    after = exp1_values.behavior_value_table(setup, tampered, {"glove50": poscos}, ESTIMATORS, settings(7))
     for method, same in (("oracle", True), ("oracle_upper", False), ("lex", True)):
         a = before[before["estimator"] == method]["value"].to_numpy()
         b = after[after["estimator"] == method]["value"].to_numpy()
@@ -174,5 +178,5 @@ def test_identical_seeds_identical_results(icra2014, poscos, protocol):
     again = _protocol(icra2014, poscos, seed=0)
     pd.testing.assert_frame_equal(again[3], protocol[3])
     pd.testing.assert_frame_equal(again[4], protocol[4])
-    other = exp1.Setup.of(icra2014, runs=RUNS, n_explored=12, seed=1)
+    other = exp1_setup.Setup.of(icra2014, runs=RUNS, n_explored=12, seed=1)
     assert not np.array_equal(other.split(0)[0], protocol[0].split(0)[0])

@@ -17,7 +17,11 @@ from joblib import Parallel, delayed
 from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.embedding import similarity
 from guided_exploration.common.parallel import n_jobs
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.method.surrogate import values as exp2_values
+from guided_exploration.protocols.budget import contexts as exp2_contexts
+from guided_exploration.protocols.budget import evaluate as exp2_evaluate
+from guided_exploration.protocols.budget import policies as exp2_policies
+from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.method.evaluation import fold_tables, reference_decisions, reference_votes
@@ -40,19 +44,19 @@ def config(params) -> dict:
 
 
 @pytest.fixture(scope="module")
-def setup(ispy32) -> exp2.Setup:
-    return exp2.Setup.of(ispy32, PREDICATES)
+def setup(ispy32) -> exp2_setup.Setup:
+    return exp2_setup.Setup.of(ispy32, PREDICATES)
 
 
 @pytest.fixture(scope="module")
 def weights(setup, config) -> pd.DataFrame:
     """Every known predicate on O_E (lex needs them all), the two test predicates on O_U."""
-    return exp2.context_weights(setup, config["spec"], jobs=2)
+    return exp2_contexts.context_weights(setup, config["spec"], jobs=2)
 
 
 @pytest.fixture(scope="module")
 def heldout(setup, config) -> pd.DataFrame:
-    return exp2.heldout_weights(setup, config["spec"], jobs=2)
+    return exp2_contexts.heldout_weights(setup, config["spec"], jobs=2)
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +68,7 @@ def poscos(ispy32) -> pd.DataFrame:
 
 @pytest.fixture(scope="module")
 def values(setup, weights, heldout, poscos, config) -> pd.DataFrame:
-    _, behavior_values = exp2.surrogate_values(
+    _, behavior_values = exp2_values.surrogate_values(
         setup, weights, poscos, ESTIMATORS, config["k"], config["epsilon"], config["value"], REPETITIONS, config["seed"], heldout
     )
     return behavior_values
@@ -72,8 +76,8 @@ def values(setup, weights, heldout, poscos, config) -> pd.DataFrame:
 
 def run_profile(setup, values, config, jobs: int) -> pd.DataFrame:
     """Policies, decisions and per-repetition scores of the tiny profile."""
-    policies = exp2.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], jobs)
-    return exp2.scores(exp2.evaluate(setup, policies, config["spec"], jobs, majority=False))
+    policies = exp2_policies.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], jobs)
+    return exp2_evaluate.scores(exp2_evaluate.evaluate(setup, policies, config["spec"], jobs, majority=False))
 
 
 @pytest.fixture(scope="module")
@@ -81,7 +85,7 @@ def default_scores(setup, values, config) -> pd.DataFrame:
     return run_profile(setup, values, config, jobs=2)
 
 
-def reference(setup: exp2.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
+def reference(setup: exp2_setup.Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int) -> pd.DataFrame:
     """evaluation.reference_votes trial by trial (every classifier from raw features), and
     the decisions they are the signs of."""
     cubes, context_behavior = setup.cubes(), dict(setup.context_behavior)
@@ -106,11 +110,11 @@ def decisions_by_trial(decided: pd.DataFrame, column: str = "decision") -> pd.Se
 
 
 def test_fast_evaluator_decides_as_the_reference(ispy32, values, config):
-    one = exp2.Setup.of(ispy32, ["heavy"])
+    one = exp2_setup.Setup.of(ispy32, ["heavy"])
     chosen = values[(values["estimator"] == "random") & (values["predicate"] == "heavy")]
-    policies = exp2.sample_policies(one, chosen, [108.0], REPETITIONS, config["n_walks"], config["seed"], jobs=2)
+    policies = exp2_policies.sample_policies(one, chosen, [108.0], REPETITIONS, config["n_walks"], config["seed"], jobs=2)
     assert (policies["seconds"] > 0).all()
-    fast_rows = exp2.evaluate(one, policies, config["spec"], jobs=1, majority=False)
+    fast_rows = exp2_evaluate.evaluate(one, policies, config["spec"], jobs=1, majority=False)
     slow_rows = reference(one, policies, config["spec"], jobs=2)
     fast, slow = decisions_by_trial(fast_rows), decisions_by_trial(slow_rows)
     assert len(fast) == REPETITIONS * len(one.unexplored)
@@ -131,18 +135,18 @@ def test_worker_count_does_not_change_scores(setup, values, config, default_scor
 
 
 def test_budget_below_the_cheapest_behavior_gives_empty_policies(ispy32, values, config):
-    one = exp2.Setup.of(ispy32, ["heavy"])
+    one = exp2_setup.Setup.of(ispy32, ["heavy"])
     budget = min(one.graph.seconds) / 2
     chosen = values[values["predicate"] == "heavy"]
-    policies = exp2.sample_policies(one, chosen, [budget], REPETITIONS, config["n_walks"], config["seed"], jobs=1)
+    policies = exp2_policies.sample_policies(one, chosen, [budget], REPETITIONS, config["n_walks"], config["seed"], jobs=1)
     assert len(policies) == len(ESTIMATORS) * REPETITIONS * len(one.unexplored)
     assert (policies["policy"].astype(str) == "").all() and (policies["seconds"] == 0).all()
-    assert (exp2.policy_counts(policies, one.behaviors) == 0).all()
-    decided = exp2.evaluate(one, policies, config["spec"], jobs=1, majority=False)
+    assert (exp2_evaluate.policy_counts(policies, one.behaviors) == 0).all()
+    decided = exp2_evaluate.evaluate(one, policies, config["spec"], jobs=1, majority=False)
     assert (decided["decision"] == -1).all()
     positives = int((decided["label"] > 0).sum())
     assert positives > 0  # heavy has positive objects in O_U: those decisions are all wrong
-    scores = exp2.scores(decided)
+    scores = exp2_evaluate.scores(decided)
     assert (scores["tp"] == 0).all() and (scores["fp"] == 0).all() and (scores["kappa"] == 0).all()
     # Nothing explored, every vote 0: the AUC ranks nothing (ties count half).
     assert (decided["margin"] == 0).all() and (scores["auc"] == 0.5).all()
@@ -163,7 +167,7 @@ def test_dask_backend_gives_the_same_scores(setup, values, weights, config, defa
         on_dask = run_profile(setup, values, config, jobs=2)
     assert len(stream.data) > 0, "no task ran on the Dask workers"
     pd.testing.assert_frame_equal(on_dask, default_scores)
-    expected = exp2.wide(weights, UNEXPLORED).loc[setup.test, oracle.columns]
+    expected = exp2_values.wide(weights, UNEXPLORED).loc[setup.test, oracle.columns]
     np.testing.assert_array_equal(oracle.to_numpy(), expected.to_numpy())
 
 
@@ -174,7 +178,7 @@ def test_oracle_weights_are_the_nested_ones_with_full_exploration(setup, heldout
     oracle = values[(values["estimator"] == "oracle") & (values["predicate"] == "heavy")]
     assert sorted(oracle["object"].unique()) == sorted(setup.unexplored)
     assert (values.loc[values["estimator"] != "oracle", "object"] == -1).all()
-    rows = exp2._value_rows(oracle, setup.behaviors, REPETITIONS, setup.unexplored)
+    rows = exp2_policies._value_rows(oracle, setup.behaviors, REPETITIONS, setup.unexplored)
     assert rows.shape == (REPETITIONS * len(setup.unexplored), len(setup.behaviors))
     assert len(np.unique(rows, axis=0)) > 1  # each held-out object its own values
 
@@ -191,18 +195,18 @@ def test_paper_mode_behavior_weights_are_normalised_behavior_kappas(setup, weigh
 def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, heldout, poscos, config):
     """Their weight formula (counts re-weighted, not refitted), A(q,b) unshared, per-second
     values with their times; nested weights with their formula in both evaluators."""
-    authors = exp2.Setup.of(ispy32, ["heavy"], Fidelity("authors"))
+    authors = exp2_setup.Setup.of(ispy32, ["heavy"], Fidelity("authors"))
     metric = authors.fidelity.weight_metric
     reweighted = with_weights(weights.drop(columns="weight"), metric)
-    _, chosen = exp2.surrogate_values(
+    _, chosen = exp2_values.surrogate_values(
         authors, reweighted, poscos, ["ba+lex", "oracle"], config["k"], config["epsilon"], config["value"], 1, config["seed"],
         with_weights(heldout[heldout["predicate"] == "heavy"].drop(columns="weight"), metric),
     )
     ba = chosen[chosen["estimator"] == "ba+lex"].set_index("behavior")["value"]
     assert ba["look"] > 0 and authors.seconds["press"] == authors.seconds["push"] == 22.0
     oracle = chosen[chosen["estimator"] == "oracle"]
-    policies = exp2.sample_policies(authors, oracle, [108.0], 1, config["n_walks"], config["seed"], jobs=1)
-    fast = exp2.evaluate(authors, policies, config["spec"], jobs=1, majority=False)
+    policies = exp2_policies.sample_policies(authors, oracle, [108.0], 1, config["n_walks"], config["seed"], jobs=1)
+    fast = exp2_evaluate.evaluate(authors, policies, config["spec"], jobs=1, majority=False)
     cubes, context_behavior = authors.cubes(), dict(authors.context_behavior)
     labels = label_vector(ispy32, "heavy", authors.unexplored)
     for name, part in fast.groupby("estimator", observed=True):

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from sklearn.metrics import confusion_matrix
 
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.common.errors import DataError
 from guided_exploration.method.evaluation import heldout_counts
@@ -79,7 +79,7 @@ def test_authors_settings():
 
 # the oracle does not see the held-out object --------------------------------------------
 def test_oracle_weights_ignore_the_held_out_objects_features(ispy32):
-    setup = exp2.Setup.of(ispy32, ["heavy"])
+    setup = exp2_setup.Setup.of(ispy32, ["heavy"])
     contexts = ["drop__audio", "lift__haptics", "push__haptics"]
     cubes = {c: ispy32.observations[c].cube(setup.unexplored) for c in contexts}
     labels = label_vector(ispy32, "heavy", setup.unexplored)

@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 from guided_exploration import datasets
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
-from guided_exploration.method.policies import BehaviorGraph
+from guided_exploration.datasets.graph import BehaviorGraph
 from guided_exploration.datasets.report import data_report, markdown
 
 from .test_bad_input import _stage, make_custom

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from guided_exploration import cli, datasets
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.common.io import write_parquet
 from guided_exploration.method.reliability import reliability_weights
@@ -28,7 +28,7 @@ def workspace(tmp_path_factory, ispy32, params) -> Path:
     root = tmp_path_factory.mktemp("plan")
     shutil.copy(ROOT / "params.yaml", root / "params.yaml")
     datasets.write(ispy32, root / "data" / "processed" / "ispy32")
-    setup = exp2.Setup.of(ispy32)
+    setup = exp2_setup.Setup.of(ispy32)
     wide = reliability_weights(ispy32, setup.known, setup.explored, ClassifierSpec.from_params(params["protocol"]["exp2"]["classifier"]), n_jobs=2)
     long = wide.reset_index().melt(id_vars="predicate", var_name="context", value_name="weight").assign(objects=datasets.EXPLORED)
     write_parquet(long, root / "data" / "processed" / "protocols" / "exp2" / "contexts" / "reliability.parquet")

@@ -16,15 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from guided_exploration.datasets.dataset import behaviors_from_config
-from guided_exploration.method.policies import (
-    TOLERANCE,
-    BehaviorGraph,
-    choose_policies,
-    choose_policy,
-    sample_walk,
-    sample_walks,
-    task_rng,
-)
+from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph
+from guided_exploration.method.policies import choose_policies, choose_policy, sample_walk, sample_walks
+from guided_exploration.common.seeding import task_rng
 
 ROOT = Path(__file__).resolve().parents[1]
 # The authors' code's times (METHOD.md); the graph itself comes from the dataset config.

@@ -17,7 +17,9 @@ from guided_exploration.beyond import priors
 from guided_exploration.embedding import similarity
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.common.errors import DataError
-from guided_exploration.protocols import budget as exp2
+from guided_exploration.method.surrogate import values as exp2_values
+from guided_exploration.protocols.budget import contexts as exp2_contexts
+from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.datasets.report import data_report
 from guided_exploration.method.surrogate import SurrogateInputs, behavior_weights, make_estimator
 
@@ -195,9 +197,9 @@ def test_descriptions_must_cover_every_behavior():
 def real(ispy32, params):
     """Behavior values of every Exp 2 test predicate for the estimators that need no
     annotator, with ba and uniform beside them (glove50 for lex and text)."""
-    setup = exp2.Setup.of(ispy32)
+    setup = exp2_setup.Setup.of(ispy32)
     spec = ClassifierSpec.from_params(params["protocol"]["exp2"]["classifier"])
-    weights = exp2.context_weights(setup, spec, jobs=2)
+    weights = exp2_contexts.context_weights(setup, spec, jobs=2)
     predicates = list(ispy32.predicates["predicate"])
     kv = embeddings.load_backend({"backend": "glove50"})
     vectors, _ = embeddings.predicate_vectors(kv, predicates)
@@ -205,7 +207,7 @@ def real(ispy32, params):
     cosines = similarity.description_cosines(vectors, predicates, embeddings.description_vectors({"backend": "glove50"}, descriptions, kv))
     names = ["uniform", "lex", "ba", "prior", "lex_all", "norms", "text", "text+lex"]
     poscos = similarity.poscos_matrix(vectors, predicates)
-    _, values = exp2.surrogate_values(setup, weights, poscos, names, 3, 0.001, "paper", 2, 0, None, cosines)
+    _, values = exp2_values.surrogate_values(setup, weights, poscos, names, 3, 0.001, "paper", 2, 0, None, cosines)
     return setup, names, values, weights, poscos
 
 
@@ -236,8 +238,8 @@ def test_the_paper_estimators_do_not_depend_on_the_new_ones(ispy32, real):
     similarity, as beside the new estimators."""
     _, _, values, weights, poscos = real
     paper = ["uniform", "lex", "ba"]
-    small = exp2.Setup.of(ispy32, ["heavy", "red"])
-    _, alone = exp2.surrogate_values(small, weights, poscos, paper, 3, 0.001, "paper", 2, 0)
+    small = exp2_setup.Setup.of(ispy32, ["heavy", "red"])
+    _, alone = exp2_values.surrogate_values(small, weights, poscos, paper, 3, 0.001, "paper", 2, 0)
     beside = values[values["estimator"].isin(paper) & values["predicate"].isin(["heavy", "red"])]
     key = ["estimator", "predicate", "behavior"]
     pd.testing.assert_frame_equal(alone.sort_values(key).reset_index(drop=True)[key + ["weight", "value"]],
@@ -272,8 +274,8 @@ def test_bad_custom_modality_norms(tmp_path, text, pattern):
 # Exp 1 (icra2014: no norms, no descriptions) ---------------------------------------------
 def test_exp1_runs_prior_and_lex_all_and_skips_norms_and_text(tmp_path, monkeypatch, params, icra2014):
     from guided_exploration import protocols
-    from guided_exploration.protocols import count
-
+    from guided_exploration.method.surrogate import values as count_values
+    from guided_exploration.protocols.count import setup as count_setup
     monkeypatch.chdir(tmp_path)
     datasets.write(icra2014, tmp_path / "data" / "processed" / "icra2014")
     names = ["uniform", "lex", "prior", "lex_all", "norms", "text", "text+lex"]
@@ -281,14 +283,14 @@ def test_exp1_runs_prior_and_lex_all_and_skips_norms_and_text(tmp_path, monkeypa
     assert exp1.estimators == ["uniform", "lex", "prior", "lex_all"]
     assert exp1.skipped == {"norms": "icra2014 has no modality norms", "text": "icra2014 has no behavior descriptions",
                             "text+lex": "icra2014 has no behavior descriptions"}
-    setup = count.Setup.of(icra2014, 1, 12, 0)
+    setup = count_setup.Setup.of(icra2014, 1, 12, 0)
     rng = np.random.default_rng(0)
     contexts = list(setup.context_behavior.index)
     weights = pd.DataFrame([{"repetition": 0, "objects": o, "predicate": p, "context": c, "weight": float(rng.random())}
                             for o in ("explored", "test") for p in setup.predicates for c in contexts])
     predicates = setup.predicates
     vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}), predicates)
-    values = count.behavior_value_table(setup, weights, {"glove50": similarity.poscos_matrix(vectors, predicates)}, exp1.estimators,
+    values = count_values.behavior_value_table(setup, weights, {"glove50": similarity.poscos_matrix(vectors, predicates)}, exp1.estimators,
                                         {**params["estimator"], "ties": "exact"})
     assert set(values["estimator"]) == set(exp1.estimators)
     sums = values.groupby(["estimator", "predicate"])["weight"].sum()

@@ -15,6 +15,11 @@ import pandas as pd
 import pytest
 
 from guided_exploration import datasets, protocols
+from guided_exploration.protocols.budget import contexts as budget_contexts
+from guided_exploration.protocols.budget import evaluate as budget_evaluate
+from guided_exploration.protocols.budget import policies as budget_policies
+from guided_exploration.protocols.budget import report as budget_report
+from guided_exploration.protocols.budget import surrogate as budget_surrogate
 from guided_exploration.results import claims
 from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.embedding import similarity
@@ -22,9 +27,7 @@ from guided_exploration.protocols import splits
 from guided_exploration.datasets import EXPLORED
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_parquet
-from guided_exploration.protocols import budget
-
-
+from guided_exploration.protocols.budget import setup as budget_setup
 def test_splits_are_seeded_disjoint_and_cover_the_objects():
     objects = np.arange(32)
     drawn = splits.draw(objects, 16, 10, seed=0)
@@ -54,22 +57,22 @@ def test_each_split_has_its_own_known_and_test_predicates(ispy32):
     labels = ispy32.labels.pivot(index="predicate", columns="object", values="label")
     tests = []
     for split in splits.draw(ispy32.objects["object"], 16, 3, seed=0):
-        setup = budget.Setup.of(ispy32, split=split)
+        setup = budget_setup.Setup.of(ispy32, split=split)
         assert np.array_equal(setup.explored, split.explored) and np.array_equal(setup.unexplored, split.unexplored)
         for objects, chosen in ((split.explored, setup.known), (split.unexplored, setup.test)):
             part = labels[objects]
             rule = ((part > 0).sum(axis=1) >= 2) & ((part < 0).sum(axis=1) >= 2)
             assert sorted(chosen) == sorted(rule[rule].index)
         tests.append(set(setup.test))
-    fixed = budget.Setup.of(ispy32)
+    fixed = budget_setup.Setup.of(ispy32)
     assert len(fixed.known) == 61 and len(fixed.test) == 48
     assert len({frozenset(t) for t in tests}) > 1  # the splits differ in their test predicates
     # A listed predicate that is not a test predicate of a split is left out of that split only.
     rare = next(p for p in labels.index if any(p not in t for t in tests) and any(p in t for t in tests))
-    by_split = [budget.Setup.of(ispy32, [rare], split=s).test for s in splits.draw(ispy32.objects["object"], 16, 3, seed=0)]
+    by_split = [budget_setup.Setup.of(ispy32, [rare], split=s).test for s in splits.draw(ispy32.objects["object"], 16, 3, seed=0)]
     assert by_split == [[rare] if rare in t else [] for t in tests]
     with pytest.raises(DataError, match=r"'nosuchword' is not a test predicate"):
-        budget.Setup.of(ispy32, ["nosuchword"], split=splits.draw(ispy32.objects["object"], 16, 1, seed=0)[0])
+        budget_setup.Setup.of(ispy32, ["nosuchword"], split=splits.draw(ispy32.objects["object"], 16, 1, seed=0)[0])
 
 
 @pytest.fixture()
@@ -86,13 +89,12 @@ def workspace(tmp_path, monkeypatch, ispy32):
 
 def run_stages(protocol) -> tuple[dict, dict[str, pd.DataFrame]]:
     """contexts, surrogate, policies, evaluate and report, as the stage scripts call them."""
-    contexts = protocol.contexts(2)
-    surrogate = protocol.surrogate(contexts)
-    policies = protocol.policies(surrogate, 2)
-    results = protocol.evaluate_tables(contexts, policies, 2)
-    scores = protocol.scores(results["decisions"])
-    per_predicate = protocol.per_predicate(scores)
-    metrics, extra, _ = protocol.report(per_predicate)
+    contexts = budget_contexts.run(protocol, 2)
+    surrogate = budget_surrogate.run(protocol, contexts)
+    policies = budget_policies.run(protocol, surrogate, 2)
+    results = budget_evaluate.run(protocol, contexts, policies, 2)
+    scores, per_predicate = results["scores"], results["per_predicate"]
+    metrics, extra, _ = budget_report.run(protocol, per_predicate)
     tables = {"contexts": contexts["reliability"], "heldout": contexts["heldout"], "values": surrogate["behavior_values"],
               "policies": policies, "decisions": results["decisions"], "scores": scores, "per_predicate": per_predicate}
     return metrics, tables | {"extra": extra}
@@ -155,18 +157,18 @@ def test_the_sweep_reaches_metrics_below_108_seconds(workspace, params):
                 ablations={"reference": "lex", "estimators": ["lex"], "variants": {"no_preconditions": {"preconditions": False}}})
     config["protocol"] = {"exp2": exp2}
     protocol = protocols.load("exp2", config)
-    contexts = protocol.contexts(2)
-    policies = protocol.policies(protocol.surrogate(contexts), 2)
-    base = policies[policies["variant"] == budget.BASE]
+    contexts = budget_contexts.run(protocol, 2)
+    policies = budget_policies.run(protocol, budget_surrogate.run(protocol, contexts), 2)
+    base = policies[policies["variant"] == budget_setup.BASE]
     assert sorted(base["budget"].unique()) == [5.0, 10.0, 40.0, 108.0, 212.0]
     assert sorted(policies.loc[policies["variant"] == "no_preconditions", "budget"].unique()) == [108.0, 212.0]
     # At 5 and 10 s only look fits (0.8 s, five uses): the same 4 s for every estimator.
     assert set(base.loc[base["budget"] < 20, "seconds"].round(6)) == {4.0}
     at40 = base[base["budget"] == 40.0]
     assert at40["seconds"].max() <= 40 and (at40["seconds"] > 20).any()
-    results = protocol.evaluate_tables(contexts, policies, 2)
+    results = budget_evaluate.run(protocol, contexts, policies, 2)
     assert sorted(results["adaptive"]["budget"].unique()) == [108.0, 212.0]
-    metrics, extra, _ = protocol.report(protocol.per_predicate(protocol.scores(results["decisions"])))
+    metrics, extra, _ = budget_report.run(protocol, results["per_predicate"])
     assert {"5", "10", "40", "108", "212"} <= set(metrics["ba"])
     # Below 20 s every estimator explores alike, so its kappa is uniform's.
     for name in ("lex", "ba", "ba+lex", "random"):

@@ -14,7 +14,7 @@ from scipy import stats as scipy_stats
 from guided_exploration.results import figures
 from guided_exploration.results import scoring
 from guided_exploration.results import stats
-from guided_exploration.method.policies import task_rng
+from guided_exploration.common.seeding import task_rng
 
 ROOT = Path(__file__).resolve().parents[1]
 SCORES = np.array([0.12, 0.40, -0.05, 0.33, 0.90, 0.0, 0.25, 0.61])

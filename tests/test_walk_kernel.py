@@ -9,7 +9,8 @@ import pytest
 
 from guided_exploration.method import policies
 from guided_exploration.method import walk_kernel
-from guided_exploration.method.policies import BehaviorGraph, _walks, _walks_reference, choose_policies
+from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.method.policies import _walks, _walks_reference, choose_policies
 
 
 def random_graph(rng: np.random.Generator, n_behaviors: int) -> BehaviorGraph:

@@ -24,8 +24,11 @@ from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.datasets import example
 from guided_exploration.embedding import similarity
 from guided_exploration.common.errors import DataError
-from guided_exploration.method.policies import BehaviorGraph, choose_policy, task_rng
+from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.method.policies import choose_policy
+from guided_exploration.common.seeding import task_rng
 from guided_exploration.method.surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, needing
+from guided_exploration.protocols.budget.setup import paper_budgets
 
 PARAMS = Path("params.yaml")
 PROCESSED = Path("data/processed")
@@ -200,7 +203,7 @@ def run_plan(args: argparse.Namespace) -> dict:
     # Without --budget: the protocol's first paper budget (else its first budget) in seconds, or (none configured, or a
     # count protocol) the paper's rule's first: each behavior once.
     default = (protocol.get("paper_budgets") or protocol.get("budgets") or [None])[0] if protocol.get("kind") == "budget" else None
-    budget = float(args.budget if args.budget is not None else default if default is not None else protocols.budget.paper_budgets(ds.behaviors["seconds"])[0])
+    budget = float(args.budget if args.budget is not None else default if default is not None else paper_budgets(ds.behaviors["seconds"])[0])
     if not (math.isfinite(budget) and budget >= 0):
         raise UsageError(f"--budget must be a number of seconds >= 0, got {args.budget}")
     annotation = parse_annotation(args.annotation, list(ds.behaviors["behavior"]), ds.name)

@@ -21,7 +21,7 @@ import pandas as pd
 
 from guided_exploration.results import stats
 from guided_exploration.common.errors import DataError
-from guided_exploration.method.policies import BehaviorGraph
+from guided_exploration.datasets.graph import BehaviorGraph
 
 FLAGS = {"uniform_costs": False, "preconditions": True}
 ANYWHERE = "anywhere"

@@ -56,7 +56,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.sparse.csgraph import shortest_path
 
-from guided_exploration.method.policies import TOLERANCE, BehaviorGraph, _multiset_codes
+from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph, multiset_codes
 
 # The rules that explore step by step (``history``), and the one-observation baseline.
 STEPWISE = ("adaptive", "adaptive_authors")
@@ -162,7 +162,7 @@ def _best_moves(graph: BehaviorGraph, look: Paths, state, uses, remaining, worth
         # A path overruns the cap when it uses b more often than b has uses left; the
         # trials share a few patterns of uses left, each checked once.
         room = graph.max_uses - uses[rows]
-        _, pattern, inverse = np.unique(_multiset_codes(room)[0], return_index=True, return_inverse=True)
+        _, pattern, inverse = np.unique(multiset_codes(room)[0], return_index=True, return_inverse=True)
         over = (counts[None, :, :] > room[pattern][:, None, :]).any(axis=2)[inverse]
         value = np.zeros((len(rows), len(first)))
         # j-th uses along each path: 0/1 [behavior, path]; j past the path's counts adds 0.

@@ -1,4 +1,4 @@
-"""Annotator agreement: Cohen's kappa between annotators, for labels and behavior marks."""
+"""Annotator agreement: Cohen's kappa (common.kappa) between annotators, for labels and behavior marks."""
 
 from __future__ import annotations
 
@@ -6,13 +6,8 @@ import itertools
 
 import numpy as np
 import pandas as pd
-from sklearn.metrics import cohen_kappa_score
 
-
-def _kappa(a: np.ndarray, b: np.ndarray) -> float:
-    if len(np.unique(np.concatenate([a, b]))) < 2:
-        return 1.0  # both annotators gave one identical answer everywhere: full agreement
-    return float(cohen_kappa_score(a, b))
+from guided_exploration.common.kappa import cohen_kappa as _kappa  # both unanimous alike: 1.0
 
 
 def label_agreement(votes: pd.DataFrame) -> float:

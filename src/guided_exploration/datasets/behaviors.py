@@ -21,7 +21,7 @@ from pathlib import Path
 import yaml
 
 from guided_exploration.common.errors import DataError
-from guided_exploration.method.policies import BehaviorGraph
+from guided_exploration.datasets.graph import BehaviorGraph
 from guided_exploration.datasets.dataset import behaviors_from_config
 from guided_exploration.datasets.features import MAX_FILE_MIB, check_file
 

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.spatial.distance import squareform
+from scipy.spatial.distance import pdist, squareform
 from scipy.stats import spearmanr
+
+from guided_exploration.embedding import projection
 
 
 # Fewer labels leave at most 3 distances: too few to rank, and 3! = 6 permutations.
@@ -34,3 +36,13 @@ def mantel(a: pd.DataFrame, b: pd.DataFrame, permutations: int = 999, seed: int 
         shuffled = db[np.ix_(order, order)]
         hits += spearmanr(x, squareform((shuffled + shuffled.T) / 2, checks=False)).statistic >= rho
     return {"spearman": rho, "mantel_p": (hits + 1) / (permutations + 1), "n_predicates": len(labels), "permutations": permutations}
+
+
+def figure1(known: pd.DataFrame, similarity: pd.DataFrame, path, title: str, types: dict | None, seed: int = 0) -> dict:
+    """Figure 1b: MDS of the predicates' vectors of context kappas (``known``, predicate x
+    context; Euclidean) drawn to ``path``, and the structure it shares with the word
+    embedding (``similarity``, poscos): Spearman and Mantel p (:func:`mantel`)."""
+    distances = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
+    coords = projection.mds(distances, seed=seed)
+    projection.plot(coords, path, title, types)
+    return mantel(1.0 - similarity, distances, permutations=999, seed=seed)

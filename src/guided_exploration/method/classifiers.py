@@ -16,7 +16,7 @@ Options (``conf/classifier/*.yaml``, README "Classifier options"):
   fits the same StandardScaler on the training rows of each fit and builds the kernel of
   the scaled rows.
 - ``class_weight``: null or ``balanced`` (sklearn's).
-- ``combine``: how the context decisions are combined (:mod:`guided_exploration.method.combine`):
+- ``combine``: how the context decisions are combined (:mod:`guided_exploration.method.decision`):
   ``eq1`` (default, Eq. 1), ``power`` (w^p), ``threshold`` (w if w >= t, else 0) or
   ``top`` (only the m heaviest contexts); ``combine_param`` holds p, t or m.
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
-from guided_exploration.method.combine import combine_vote
+from guided_exploration.method.decision import combine_vote
 from guided_exploration.method.decision import sign
 from guided_exploration.common.kappa import confusion_counts, weight_counts
 from guided_exploration.method.reliability import observation_rows
@@ -118,7 +118,7 @@ def votes(
     """The Eq. 1 votes (margins) for many trials at once: ``counts`` [..., object, behavior]
     holds how often each policy used each behavior; ``context_behavior`` [context] the
     behavior index of each context; ``combine`` (Eq. 1 by default) as in
-    :mod:`guided_exploration.method.combine`. Returns votes shaped [..., object]; their sign
+    :mod:`guided_exploration.method.decision`. Returns votes shaped [..., object]; their sign
     (decision.sign) is the decision."""
     n = np.minimum(counts[..., context_behavior], tables.n_trials)  # [..., object, context]
     n_objects = counts.shape[-2]

@@ -1,7 +1,7 @@
 """The protocol engine's interface: every protocol kind (``protocol.<name>.kind``)
-subclasses :class:`Protocol` in its own module and registers itself with
-:func:`register`; the DVC stages (contexts, surrogate, policies, evaluate, report,
-track) call only this interface. Both kinds speak one column vocabulary, :data:`TRIAL`:
+subclasses :class:`Protocol` in its own package and registers itself with
+:func:`register`; each stage script loads the protocol (:func:`load`) and calls the
+``run`` of its kind's module of the stage's name. Both kinds speak one column vocabulary, :data:`TRIAL`:
 ``estimator`` (an estimator of ``estimator.names``, or a baseline), ``budget`` (seconds
 per object for ``budget``, the number of distinct behaviors for ``count``),
 ``predicate`` and ``repetition``."""
@@ -14,12 +14,9 @@ from typing import ClassVar
 
 import pandas as pd
 import pyarrow.parquet as pq
-from scipy.spatial.distance import pdist, squareform
 
 from guided_exploration import datasets
-from guided_exploration.results import claims
-from guided_exploration.results import figures
-from guided_exploration.embedding import projection
+from guided_exploration.common import plotting
 from guided_exploration.embedding import similarity
 from guided_exploration.method import surrogate
 from guided_exploration.method.classifiers import ClassifierSpec
@@ -27,7 +24,6 @@ from guided_exploration.common.errors import DataError
 from guided_exploration.protocols.fidelity import Fidelity
 from guided_exploration.common.parallel import n_jobs
 from guided_exploration.common.registry import registering
-from guided_exploration.embedding.structure import mantel
 
 PROCESSED = Path("data/processed")
 # Each protocol's tables (contexts, surrogate, policies, results), apart from the datasets.
@@ -95,9 +91,10 @@ def ingested(name: str, params: dict) -> datasets.Dataset:
 
 
 class Protocol:
-    """What every stage asks of a protocol; outputs land under data/processed/protocols/<name>/
-    and reports/<name>/. A kind implements contexts, surrogate, policies, evaluate,
-    scores, per_predicate and report."""
+    """A protocol's configuration and what its stages share; outputs land under
+    data/processed/protocols/<name>/ and reports/<name>/. A kind subclasses it in its own
+    package, whose modules contexts, surrogate, policies, evaluate and report hold each
+    stage's work (each a ``run(protocol, ...)``)."""
 
     kind: ClassVar[str]
     # How a budget reads in labels: "{budget} s" (seconds) or "N={budget}" (behaviors).
@@ -124,8 +121,8 @@ class Protocol:
         self.primary = self.fidelity.primary_metric
         # Figure bands: the 95% interval of the mean over predicates, or the authors' error bar.
         self.bands = self.config.get("bands", "ci")
-        if self.bands not in figures.BANDS:
-            raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(figures.BANDS)}, got {self.bands!r}")
+        if self.bands not in plotting.BANDS:
+            raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(plotting.BANDS)}, got {self.bands!r}")
         self.ds = ingested(self.dataset_name, params)
         # The estimators it runs: the protocol's own list, or every one of estimator.names.
         names = self.config.get("estimators") or e["names"]
@@ -172,11 +169,6 @@ class Protocol:
             lines.append(f"Skipped: the Mantel test of Figure 1b against the embedding ({structure['skipped']}).")
         return "".join(f"\n{line}\n" for line in lines)
 
-    def side_tables(self, results: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
-        """Per-predicate scores of :meth:`evaluate_tables`' side tables (written beside
-        them as ``<name>.parquet``), so that later stages need not re-score their rows."""
-        return {}
-
     # Columns of the policy table the evaluate stage does not read.
     unread_policy_columns: tuple[str, ...] = ()
 
@@ -186,26 +178,10 @@ class Protocol:
         names = pq.read_schema(path).names
         return pd.read_parquet(path, columns=[c for c in names if c not in self.unread_policy_columns])
 
-    def evaluate_tables(self, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
-        """The evaluate stage's tables: ``decisions`` (what :meth:`evaluate` gives) and any
-        side tables of the kind (written beside it as ``<name>.parquet``)."""
-        return {"decisions": self.evaluate(tables, policies, jobs)}
-
-    def describe_policies(self, policies: pd.DataFrame) -> tuple[str, dict]:
-        """A line about the sampled policies for the stage's log, and metrics to track."""
-        return "", {}
-
     @classmethod
     def cell_label(cls) -> str:
         """The MLflow name of one nested run (estimator x budget)."""
         return "{estimator} @ " + cls.budget_label
-
-    REFERENCE_CLASSIFIER: dict = {}
-
-    def setting(self) -> dict:
-        """(fidelity, classifier) for the claims table."""
-        fidelity, classifier = claims.setting(self.config, self.REFERENCE_CLASSIFIER)
-        return {"fidelity": fidelity, "classifier": classifier, "primary": self.primary}
 
     @property
     def sensorimotor_figure(self) -> Path:
@@ -230,14 +206,3 @@ class Protocol:
         (the embed stage's, when the dataset configures descriptions), or None."""
         path = self.behavior_similarity_path
         return similarity.read_behavior_similarity(path) if path.is_file() else None
-
-    def figure1(self, known: pd.DataFrame) -> dict:
-        """Figure 1b: MDS of the predicates' vectors of context kappas (Euclidean), and the
-        structure it shares with the word embedding (Spearman, Mantel p)."""
-        distances = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
-        coords = projection.mds(distances, seed=self.seed)
-        path = self.sensorimotor_figure
-        projection.plot(coords, path, f"{self.dataset_name}: predicates by their context kappas (Euclidean), MDS", self.ds.predicate_types)
-        return mantel(1.0 - self.similarity(), distances, permutations=999, seed=self.seed)
-
-

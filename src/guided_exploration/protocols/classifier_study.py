@@ -1,5 +1,5 @@
 """The Exp 2 classifier study: which per-context classifier and which combination of
-context decisions (:mod:`guided_exploration.method.combine`) to use, chosen on the explored
+context decisions (:mod:`guided_exploration.method.decision`) to use, chosen on the explored
 objects O_E and their known predicates only.
 
 Selection score of a candidate (classifier, combination): for each known predicate p,
@@ -25,7 +25,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
-from guided_exploration.method.combine import combine_decide
+from guided_exploration.method.decision import combine_decide
 from guided_exploration.datasets import Dataset
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.kappa import cohen_kappa_counts, confusion_counts, reference_kappa_counts

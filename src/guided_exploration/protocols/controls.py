@@ -50,7 +50,11 @@ from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.datasets import Dataset
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.progress import progress
-from guided_exploration.protocols import budget
+from guided_exploration.method.surrogate import values as budget_values
+from guided_exploration.protocols.budget import contexts as budget_contexts
+from guided_exploration.protocols.budget import evaluate as budget_evaluate
+from guided_exploration.protocols.budget import policies as budget_policies
+from guided_exploration.protocols.budget import setup as budget_setup
 from guided_exploration.common.seeding import task_rng
 from guided_exploration.embedding.similarity import poscos_matrix
 
@@ -213,18 +217,18 @@ def _with(vectors: KeyedVectors, new: dict[str, np.ndarray]) -> KeyedVectors:
 # the protocol --------------------------------------------------------------------------
 def run(kind: str, strength: float, seed: int, settings: Settings, estimator: dict) -> pd.DataFrame:
     """One control dataset through the budget protocol's functions, in this process:
-    per (estimator, budget, word) the mean kappa over the repetitions (budget.per_predicate),
+    per (estimator, budget, word) the mean kappa over the repetitions (budget_evaluate.per_predicate),
     words named ``<seed>/<word>`` so that datasets pool."""
     ds, similarity, words = generate(kind, strength, seed, settings)
-    setup = budget.Setup.of(ds, words, where="controls")
+    setup = budget_setup.Setup.of(ds, words, where="controls")
     spec = ClassifierSpec.from_params(settings.classifier, "controls.classifier")
-    weights = budget.context_weights(setup, spec)
-    _, values = budget.surrogate_values(
+    weights = budget_contexts.context_weights(setup, spec)
+    _, values = budget_values.surrogate_values(
         setup, weights, similarity, list(settings.estimators), estimator["k"], estimator["epsilon"], estimator["value"],
         settings.repetitions, seed,
     )
-    policies = budget.sample_policies(setup, values, list(settings.budgets), settings.repetitions, settings.n_walks, seed)
-    table = budget.per_predicate(budget.scores(budget.evaluate(setup, policies, spec, majority=False)))
+    policies = budget_policies.sample_policies(setup, values, list(settings.budgets), settings.repetitions, settings.n_walks, seed)
+    table = budget_evaluate.per_predicate(budget_evaluate.scores(budget_evaluate.evaluate(setup, policies, spec, majority=False)))
     return table.assign(predicate=f"{seed}/" + table["predicate"].astype(str))
 
 

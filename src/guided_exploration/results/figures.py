@@ -11,13 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from guided_exploration.common.io import atomic_file
-from guided_exploration.common.plotting import pyplot
+from guided_exploration.common.plotting import BANDS, pyplot
 from guided_exploration.results.scoring import paired_differences
 
-BANDS = {
-    "ci": "bars: 95% bootstrap interval of the mean over predicates",
-    "spread": "bars: the authors' error bar (per-predicate std over repetitions, averaged), clipped to the metric's range",
-}
 
 # Figure 8 as the paper drew it: its four estimators, and the baselines beside them.
 FIGURE8 = ("uniform", "lex", "ba", "ba+lex", "random", "oracle", "oracle_upper")

@@ -1,0 +1,69 @@
+"""Stage contexts of the budget kind: the reliability weights w_{p,c} of the known
+predicates on O_E, the test predicates' on O_U (for oracle_upper) and, for the oracle,
+per held-out object on the rest of O_U."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from joblib import Parallel, delayed
+from guided_exploration.protocols.budget.setup import Setup
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.datasets import EXPLORED, UNEXPLORED
+from guided_exploration.method.evaluation import heldout_counts
+from guided_exploration.common.progress import progress
+from guided_exploration.method.reliability import COUNTS, label_vector, reliability_counts, with_weights
+
+
+# contexts ------------------------------------------------------------------------------
+def context_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.DataFrame:
+    """Long table [predicate, context, tp, fp, fn, tn, weight, objects]: w_{p,c} of the
+    known predicates on O_E and, for oracle_upper, the test predicates' on all of O_U,
+    with the leave-one-object-out confusion counts they come from (the weight metric of
+    the setup's fidelity mode)."""
+    parts = []
+    for name, predicates, objects in (
+        (EXPLORED, setup.known, setup.explored),
+        (UNEXPLORED, setup.test, setup.unexplored),
+    ):
+        counts = reliability_counts(setup.ds, predicates, objects, spec, n_jobs=jobs)
+        parts.append(with_weights(counts, setup.fidelity.weight_metric).assign(objects=name))
+    return pd.concat(parts, ignore_index=True)
+
+
+def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.DataFrame:
+    """Long table [predicate, object, context, tp, fp, fn, tn, weight]: for each test
+    predicate q and held-out object o of O_U, q's weights by leave-one-object-out over
+    O_U - {o} with every observation (the oracle's; object o never seen)."""
+    cubes = setup.cubes()
+    contexts = list(cubes)
+    jobs_iter = (delayed(heldout_counts)(cubes, label_vector(setup.ds, q, setup.unexplored), spec) for q in setup.test)
+    results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
+    n_objects = len(setup.unexplored)
+    frames = []
+    for q, counts in zip(setup.test, progress(results, total=len(setup.test), desc="held-out weights")):
+        frame = pd.DataFrame({
+            "predicate": q,
+            "object": np.tile(setup.unexplored, len(contexts)),
+            "context": np.repeat(contexts, n_objects),
+        })
+        for i, column in enumerate(COUNTS):
+            frame[column] = counts[:, i, :].reshape(-1)
+        frames.append(frame)
+    return with_weights(pd.concat(frames, ignore_index=True), setup.fidelity.weight_metric)
+
+
+def run(protocol, jobs: int) -> dict[str, pd.DataFrame]:
+    """The contexts stage's tables of a budget protocol: ``reliability`` (:func:`context_weights`)
+    and ``heldout`` (:func:`heldout_weights`), on the fixed split or on each seeded one."""
+    def step(setup, variants, seed):
+        return {"reliability": context_weights(setup, protocol.spec, jobs), "heldout": heldout_weights(setup, protocol.spec, jobs)}
+
+    return protocol.each_split(step)
+
+
+def known_weights(tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
+    """Figure 1b's weights: O_E's; with splits, each known predicate's mean over the splits it is known on."""
+    part = tables["reliability"]
+    part = part[part["objects"] == EXPLORED]
+    return part.pivot_table(index="predicate", columns="context", values="weight", aggfunc="mean")

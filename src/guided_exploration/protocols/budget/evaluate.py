@@ -1,0 +1,207 @@
+"""Stage evaluate of the budget kind: every policy's decisions on its held-out object
+(method.evaluation), the adaptive rules' at test time (beyond.adaptive), the no-skill
+majority, and the per-trial and per-predicate scores."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from joblib import Parallel, delayed
+from guided_exploration.protocols.budget.setup import BASE, Setup
+from guided_exploration.beyond import adaptive
+from guided_exploration.results import scoring
+from guided_exploration.protocols import splits
+from guided_exploration.method.decision import transform_weights
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.decision import sign
+from guided_exploration.method.evaluation import fold_tables, votes
+from guided_exploration.common.progress import progress
+from guided_exploration.method.reliability import label_vector
+
+
+# evaluate ------------------------------------------------------------------------------
+def policy_counts(policies: pd.DataFrame, behaviors: list[str]) -> np.ndarray:
+    return policies[[f"n_{b}" for b in behaviors]].to_numpy(np.int64)
+
+
+def _explore_task(tables, graph, spec, counts: np.ndarray, budgets: np.ndarray, context_behavior: np.ndarray) -> adaptive.Explored:
+    """The adaptive rules on trials ``counts`` [trial, object, behavior] (the training
+    policies) of one predicate, from the evaluator's tables."""
+    n_trials, n_objects, _ = counts.shape
+    flat = counts.reshape(-1, counts.shape[2])
+    objects = np.tile(np.arange(n_objects), n_trials)
+    trained = np.minimum(flat, tables.n_trials)
+    n = trained[:, context_behavior]  # [trial, context]
+    c = np.arange(len(context_behavior))[None, :]
+    weights = transform_weights(tables.nested_kappa[c, n, objects[:, None]], spec.combine, spec.combine_param)
+    predictions = tables.outer_predictions[c, n, objects[:, None]]
+    return adaptive.explore(graph, context_behavior, weights, predictions, trained, np.repeat(budgets, n_objects))
+
+
+def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None):
+    tables = fold_tables(cubes, labels, spec, metric)
+    margin = votes(tables, counts, context_behavior, spec.combine, spec.combine_param)
+    if explore is None:
+        return margin, None
+    graph, rows, budgets = explore
+    return margin, _explore_task(tables, graph, spec, counts[rows], budgets, context_behavior)
+
+
+KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
+
+
+def evaluate_all(
+    setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True, rules: tuple[str, ...] = (),
+    rule_budgets: list[float] | None = None,
+) -> dict[str, pd.DataFrame]:
+    """Decisions for every policy row (one per held-out object), with their ``margin`` (the
+    Eq. 1 vote whose sign each is, float32; the adaptive rules' own, adaptive.Explored)
+    and the truth; the nested weights with the setup's fidelity metric. ``decisions``: the protocol's own
+    rows (``variant`` base) and, with ``majority``, the no-skill baseline's rows
+    (:func:`majority_rows`); ``variants``: the ablation variants' rows; ``adaptive``: for
+    each of ``rules`` (adaptive.RULES), the base rows' training policies explored
+    adaptively at test time (at ``rule_budgets`` only, when given), with the ``seconds``
+    spent per object, the vote (``margin``) and whether every training-fold weight was 0
+    (``unweighted``). One evaluator table per predicate serves them all."""
+    cubes = setup.cubes()
+    behaviors = setup.behaviors
+    context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
+    n_objects = len(setup.unexplored)
+    if "variant" not in policies:
+        policies = policies.assign(variant=BASE)
+    # Rows keep the object order of setup.unexplored within each repetition (a stable sort).
+    order = policies.sort_values(["predicate", "variant", "estimator", "budget", "repetition"], kind="stable")
+    groups = [(q, part) for q, part in order.groupby("predicate", sort=False, observed=True)]
+
+    def explore(part: pd.DataFrame):
+        if not rules:
+            return None
+        rows = (part["variant"].to_numpy() == BASE)[::n_objects]
+        if rule_budgets is not None:
+            rows &= part["budget"].isin(rule_budgets).to_numpy()[::n_objects]
+        return setup.graph, rows, part["budget"].to_numpy()[::n_objects][rows]
+
+    jobs_iter = (
+        delayed(_evaluate_task)(
+            cubes,
+            label_vector(setup.ds, q, setup.unexplored),
+            spec,
+            policy_counts(part, behaviors).reshape(-1, n_objects, len(behaviors)),
+            context_behavior,
+            setup.fidelity.weight_metric,
+            explore(part),
+        )
+        for q, part in groups
+    )
+    results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
+    frames, variant_frames, adaptive_frames = [], [], []
+    for (q, part), (margin, explored) in zip(groups, progress(results, total=len(groups), desc="evaluate")):
+        truth = np.tile(label_vector(setup.ds, q, setup.unexplored), len(part) // n_objects)
+        margin = margin.reshape(-1)
+        rows = part[["variant", *KEYS]].assign(decision=sign(margin), margin=margin.astype(np.float32), label=truth)
+        base = rows["variant"].to_numpy() == BASE
+        frames.append(rows[base].drop(columns="variant"))
+        variant_frames.append(rows[~base])
+        if explored is not None:
+            explored_rows = rows[base] if rule_budgets is None else rows[base & rows["budget"].isin(rule_budgets).to_numpy()]
+            for rule in rules:
+                adaptive_frames.append(explored_rows.drop(columns="variant").assign(
+                    policy=rule, decision=explored.decisions[rule], seconds=explored.seconds[rule].astype(np.float32),
+                    margin=explored.margins[rule].astype(np.float32), unweighted=explored.unweighted,
+                ))
+    if majority:
+        frames.append(majority_rows(setup, sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())))
+    out = {"decisions": pd.concat(frames, ignore_index=True), "variants": pd.concat(variant_frames, ignore_index=True)}
+    if rules:
+        out["adaptive"] = pd.concat(adaptive_frames, ignore_index=True)
+    for table in out.values():
+        for column in ("estimator", "predicate"):
+            table[column] = table[column].astype(str)
+    return out
+
+
+def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True) -> pd.DataFrame:
+    """The protocol's own decisions (:func:`evaluate_all`'s ``decisions``)."""
+    return evaluate_all(setup, policies, spec, jobs, majority)["decisions"]
+
+
+# The side tables of evaluate_all and the column that tells their rows apart.
+SIDE_KEYS = {"variants": "variant", "adaptive": "policy"}
+
+
+def side_per_predicate(decided: pd.DataFrame, key: str) -> pd.DataFrame:
+    """A side table's :func:`per_predicate` rows per ``key`` (variant, policy) and, where
+    the rows carry them (adaptive): the mean seconds spent per object, the share of
+    trials that spend 0 s (``idle``), that have every training-fold weight 0
+    (``unweighted``) and both (``idle_unweighted``); the AUC of the vote ``margin`` comes
+    with the scores (scoring.scores)."""
+    group = [key, *TRIAL[:3]]
+    table = scoring.per_predicate(scoring.scores(decided, [key, *TRIAL]), group, "repetition")
+    shares = {}
+    if "seconds" in decided:
+        shares["seconds"] = decided["seconds"]
+        shares["idle"] = decided["seconds"] == 0
+    if "unweighted" in decided:
+        shares["unweighted"] = decided["unweighted"]
+        shares["idle_unweighted"] = decided["unweighted"] & (decided["seconds"] == 0)
+    if shares:
+        means = decided[group].assign(**shares).groupby(group, observed=True, sort=False).mean()
+        table = table.merge(means.reset_index(), on=group, how="left", validate="one_to_one")
+    return table
+
+
+def majority_rows(setup: Setup, budgets: list[float]) -> pd.DataFrame:
+    """The ``majority`` rows: each held-out object of O_U decided by the majority label of
+    the other 15 (no exploration, so the same at every budget; one repetition). It casts
+    no vote: its ``margin`` is NaN, and so is its AUC (scoring.scores)."""
+    n = len(setup.unexplored)
+    folds = ~np.eye(n, dtype=bool)
+    frames = []
+    for q in setup.test:
+        labels = label_vector(setup.ds, q, setup.unexplored)
+        decided = scoring.majority_decisions(labels, folds)
+        for budget in budgets:
+            frames.append(pd.DataFrame({
+                "estimator": "majority", "budget": float(budget), "predicate": q, "repetition": np.int16(0),
+                "object": setup.unexplored.astype(np.int16), "decision": decided, "margin": np.float32(np.nan), "label": labels,
+            }))
+    return pd.concat(frames, ignore_index=True)
+
+
+TRIAL = ["estimator", "budget", "predicate", "repetition"]
+
+
+def scores(decided: pd.DataFrame) -> pd.DataFrame:
+    """Per (estimator, budget, predicate, repetition): the confusion matrix over the
+    held-out objects, Cohen's kappa, the authors' formula, accuracy and F1."""
+    return scoring.scores(decided, TRIAL)
+
+
+def per_predicate(per_repetition: pd.DataFrame) -> pd.DataFrame:
+    """Per (estimator, budget, predicate): means over the repetitions and the std of kappa."""
+    return scoring.per_predicate(per_repetition, TRIAL[:3], "repetition")
+
+
+def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
+    """Every table the evaluate stage writes: ``decisions``, the side tables (``variants``,
+    ``adaptive``) with their per-predicate scores, ``scores`` (per trial) and
+    ``per_predicate``; with splits, each predicate's per-split means averaged over the
+    splits where it is a test predicate (``splits``: how many)."""
+    def step(setup, variants, seed, policies):
+        return evaluate_all(setup, policies["policies"], protocol.spec, jobs, rules=protocol.rules,
+                            rule_budgets=protocol.paper_budgets)
+
+    results = protocol.each_split(step, {"policies": policies})
+
+    def side(setup, variants, seed, results):
+        return {f"{name}_per_predicate": side_per_predicate(results[name], key) for name, key in SIDE_KEYS.items() if name in results}
+
+    results |= protocol.each_split(side, results)
+    decided = results["decisions"]
+    if protocol.splits:
+        trials = scoring.scores(decided, [splits.SPLIT, *TRIAL])
+        predicates = splits.averaged(scoring.per_predicate(trials, [splits.SPLIT, *TRIAL[:3]], "repetition"), TRIAL[:3])
+    else:
+        trials = scores(decided)
+        predicates = per_predicate(trials)
+    return results | {"scores": trials, "per_predicate": predicates}
