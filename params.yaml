@@ -213,7 +213,7 @@ protocol:
       gamma: scale
     kind: count
     dataset: icra2014
-    runs: 75
+    repetitions: 75
     n_explored: 12
     explored_sampling: stratified
     behavior_counts: null
@@ -224,7 +224,7 @@ protocol:
     figure3_embeddings: null
     profiles:
       quick:
-        runs: 3
+        repetitions: 3
   exp1_random:
     classifier:
       kernel: rbf
@@ -232,7 +232,7 @@ protocol:
       gamma: scale
     kind: count
     dataset: icra2014
-    runs: 75
+    repetitions: 75
     n_explored: 12
     explored_sampling: random
     behavior_counts: null
@@ -243,7 +243,7 @@ protocol:
     figure3_embeddings: null
     profiles:
       quick:
-        runs: 3
+        repetitions: 3
 classifier_study:
   exp2:
     dataset: ispy32

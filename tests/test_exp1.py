@@ -40,7 +40,7 @@ def poscos(icra2014) -> pd.DataFrame:
 
 
 def _protocol(ds, poscos, seed: int, k: int = 7):
-    setup = exp1_setup.Setup.of(ds, runs=RUNS, n_explored=12, seed=seed)
+    setup = exp1_setup.Setup.of(ds, repetitions=RUNS, n_explored=12, seed=seed)
     weights, means = exp1_contexts.run_tables(setup, ClassifierSpec(kernel="rbf"), jobs=2)
     values = exp1_values.behavior_value_table(setup, weights, {"glove50": poscos}, ESTIMATORS, settings(k))
     policies = exp1_policies.sample_behaviors(setup, values, list(range(1, 12)))
@@ -140,8 +140,8 @@ def test_stratified_draws_teach_every_held_out_word(icra2014):
     among the explored objects; random sampling does not, and its draws are the
     stratified ones whenever the first draw already qualifies."""
     runs = 40
-    stratified = exp1_setup.Setup.of(icra2014, runs=runs, n_explored=12, seed=0)
-    plain = exp1_setup.Setup.of(icra2014, runs=runs, n_explored=12, seed=0, sampling="random")
+    stratified = exp1_setup.Setup.of(icra2014, repetitions=runs, n_explored=12, seed=0)
+    plain = exp1_setup.Setup.of(icra2014, repetitions=runs, n_explored=12, seed=0, sampling="random")
     labels = icra2014.labels.pivot(index="object", columns="predicate", values="label")
     short = 0
     for run in range(runs):
@@ -178,5 +178,5 @@ def test_identical_seeds_identical_results(icra2014, poscos, protocol):
     again = _protocol(icra2014, poscos, seed=0)
     pd.testing.assert_frame_equal(again[3], protocol[3])
     pd.testing.assert_frame_equal(again[4], protocol[4])
-    other = exp1_setup.Setup.of(icra2014, runs=RUNS, n_explored=12, seed=1)
+    other = exp1_setup.Setup.of(icra2014, repetitions=RUNS, n_explored=12, seed=1)
     assert not np.array_equal(other.split(0)[0], protocol[0].split(0)[0])

@@ -164,7 +164,7 @@ def test_task_rng_is_deterministic_per_key(ispy32):
 
 
 def test_task_rng_does_not_depend_on_python_hash_seed():
-    code = "from guided_exploration.method.policies import task_rng; print(task_rng(1, 'ba', 212, 'red').random())"
+    code = "from guided_exploration.common.seeding import task_rng; print(task_rng(1, 'ba', 212, 'red').random())"
     outputs = {
         subprocess.run(
             [sys.executable, "-c", code], env={"PYTHONHASHSEED": seed}, capture_output=True, text=True, check=True

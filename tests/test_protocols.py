@@ -33,7 +33,7 @@ def test_quick_profile_overrides_a_protocol(params):
     assert protocols.protocol_config("exp2", params)["repetitions"] == 100
     quick = protocols.protocol_config("exp2", {**params, "profile": "quick"})
     assert quick["repetitions"] == 3 and quick["predicates"] == ["heavy", "red", "empty", "tall"] and "profiles" not in quick
-    assert protocols.protocol_config("exp1", {**params, "profile": "quick"})["runs"] == 3
+    assert protocols.protocol_config("exp1", {**params, "profile": "quick"})["repetitions"] == 3
 
 
 def test_a_dataset_without_annotations_skips_ba_and_says_so(tmp_path, monkeypatch, params, icra2014):

@@ -42,7 +42,7 @@ protocol:
   exp1:
     kind: count  # Exp 1: N distinct behaviors, equal costs, no preconditions
     dataset: icra2014
-    runs: 75
+    repetitions: 75
     # Objects explored per run (they give the known predicates' weights and train q).
     n_explored: 12
     # stratified: redraw a run's explored objects until every held-out word has >= 2
@@ -61,14 +61,14 @@ protocol:
     # results are what `make repro`'s install produces.
     figure3_embeddings: null
     profiles:
-      quick: {runs: 3}
+      quick: {repetitions: 3}
 
   # Exp 1 with the explored objects drawn as they fall: some runs then hold fewer than 2
   # positives of the held-out word (counted in its report).
   exp1_random:
     kind: count
     dataset: icra2014
-    runs: 75
+    repetitions: 75
     n_explored: 12
     explored_sampling: random
     behavior_counts: null
@@ -78,4 +78,4 @@ protocol:
     bands: ci
     figure3_embeddings: null
     profiles:
-      quick: {runs: 3}
+      quick: {repetitions: 3}

@@ -31,6 +31,7 @@ from guided_exploration.method.surrogate.base import (
     long_table,
     make_estimator,
     needing,
+    register,
 )
 
 __all__ = [
@@ -45,4 +46,5 @@ __all__ = [
     "long_table",
     "make_estimator",
     "needing",
+    "register",
 ]

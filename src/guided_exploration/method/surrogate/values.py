@@ -156,7 +156,7 @@ def behavior_value_table(
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
     equal = pd.Series(1.0 / len(setup.behaviors), index=pd.Index(setup.behaviors, name="behavior"))
     cases = []
-    for run, part in progress(weights.groupby("repetition"), total=setup.runs, desc="surrogate values"):
+    for repetition, part in progress(weights.groupby("repetition"), total=setup.repetitions, desc="surrogate values"):
         explored = part[part["objects"] == "explored"].pivot(index="predicate", columns="context", values="weight")
         test = part[part["objects"] == "test"].pivot(index="predicate", columns="context", values="weight")
         for q in setup.predicates:
@@ -180,6 +180,6 @@ def behavior_value_table(
                         found[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
             for label, wb in found.items():
                 v = behavior_values(wb, seconds, settings["epsilon"], settings["value"])
-                cases.append(((label, run, q), wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
+                cases.append(((label, repetition, q), wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
     return long_table(cases, ("estimator", "repetition", "predicate"), "behavior")
 

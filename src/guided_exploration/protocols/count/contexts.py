@@ -48,25 +48,25 @@ def run_tables(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> tuple[pd.Da
     the oracle's values), and the mean prediction G_{p,c}(o) for every test object."""
     contexts = list(setup.context_behavior.index)
     tasks = []
-    for run in range(setup.runs):
-        explored, test = setup.split(run)
+    for repetition in range(setup.repetitions):
+        explored, test = setup.split(repetition)
         order = np.concatenate([explored, test])
         cubes = {c: setup.ds.observations[c].cube(order) for c in contexts}
         labels = {p: label_vector(setup.ds, p, order) for p in setup.predicates}
-        tasks.append((run, test, cubes, labels))
+        tasks.append((repetition, test, cubes, labels))
     results = Parallel(n_jobs=jobs, return_as="generator")(
         delayed(_run_task)(cubes, labels, setup.n_explored, spec) for _, _, cubes, labels in tasks
     )
     weight_rows, mean_rows = [], []
-    for (run, test, _, _), (weights, test_kappa, means) in zip(tasks, progress(results, total=len(tasks), desc="exp1 runs")):
+    for (repetition, test, _, _), (weights, test_kappa, means) in zip(tasks, progress(results, total=len(tasks), desc="exp1 runs")):
         for name, table in (("explored", weights), ("test", test_kappa)):
             frame = pd.DataFrame(table, index=setup.predicates, columns=contexts).rename_axis("predicate").reset_index()
-            weight_rows.append(frame.melt(id_vars="predicate", var_name="context", value_name="weight").assign(repetition=run, objects=name))
+            weight_rows.append(frame.melt(id_vars="predicate", var_name="context", value_name="weight").assign(repetition=repetition, objects=name))
         p, c, o = np.meshgrid(np.arange(len(setup.predicates)), np.arange(len(contexts)), np.arange(len(test)), indexing="ij")
         mean_rows.append(
             pd.DataFrame(
                 {
-                    "repetition": run,
+                    "repetition": repetition,
                     "predicate": np.array(setup.predicates)[p.ravel()],
                     "context": np.array(contexts)[c.ravel()],
                     "object": test[o.ravel()],
@@ -77,7 +77,7 @@ def run_tables(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> tuple[pd.Da
     return pd.concat(weight_rows, ignore_index=True), pd.concat(mean_rows, ignore_index=True)
 
 
-def run(protocol, jobs: int) -> dict[str, pd.DataFrame]:
+def repetition(protocol, jobs: int) -> dict[str, pd.DataFrame]:
     """The contexts stage's tables of a count protocol: ``reliability`` and ``test_means``."""
     weights, means = run_tables(protocol.setup, protocol.spec, jobs)
     return {"reliability": weights, "test_means": means}

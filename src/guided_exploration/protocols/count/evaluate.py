@@ -23,9 +23,9 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
     table = means.set_index(["repetition", "predicate", "context", "object"])["mean"].sort_index()
     frames = []
     groups = policies.groupby(["repetition", "predicate"], sort=False)
-    for (run, q), part in progress(groups, total=groups.ngroups, desc="exp1 decisions"):
-        w = explored.loc[(run, q)].reindex(contexts).to_numpy()
-        g = table.loc[(run, q)].unstack("object").reindex(contexts)
+    for (repetition, q), part in progress(groups, total=groups.ngroups, desc="exp1 decisions"):
+        w = explored.loc[(repetition, q)].reindex(contexts).to_numpy()
+        g = table.loc[(repetition, q)].unstack("object").reindex(contexts)
         objects = g.columns.to_numpy()
         chosen = np.array([np.isin(behavior_of, b.split(",")) for b in part["behaviors"]])  # [policy, context]
         margin = vote((w * chosen)[:, None, :], g.to_numpy().T[None, :, :])  # [policy, object]
@@ -34,7 +34,7 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
             pd.DataFrame(
                 {
                     "estimator": np.repeat(part["estimator"].to_numpy(), len(objects)),
-                    "repetition": run,
+                    "repetition": repetition,
                     "predicate": q,
                     "budget": np.repeat(part["budget"].to_numpy(), len(objects)),
                     "object": np.tile(objects, len(part)),
@@ -44,23 +44,23 @@ def evaluate(setup: Setup, weights: pd.DataFrame, means: pd.DataFrame, policies:
                 }
             )
         )
-        frames.append(_majority(setup, setup.split(int(run))[0], int(run), q, objects, truth, sorted(part["budget"].unique())))
+        frames.append(_majority(setup, setup.split(int(repetition))[0], int(repetition), q, objects, truth, sorted(part["budget"].unique())))
     return pd.concat(frames, ignore_index=True)
 
 
-def _majority(setup: Setup, explored: np.ndarray, run: int, q: str, objects: np.ndarray, truth: np.ndarray, counts: list[int]) -> pd.DataFrame:
+def _majority(setup: Setup, explored: np.ndarray, repetition: int, q: str, objects: np.ndarray, truth: np.ndarray, counts: list[int]) -> pd.DataFrame:
     """``majority`` rows: every test object gets the majority label of the run's explored
     objects (a tie is negative), the same at every N; it casts no vote (``margin`` NaN)."""
     labels = label_vector(setup.ds, q, explored)
     decided = scoring.majority_decisions(labels, np.ones((1, len(labels)), dtype=bool))[0]
     n = len(objects)
     return pd.DataFrame({
-        "estimator": "majority", "repetition": run, "predicate": q, "budget": np.repeat(np.asarray(counts, dtype=int), n),
+        "estimator": "majority", "repetition": repetition, "predicate": q, "budget": np.repeat(np.asarray(counts, dtype=int), n),
         "object": np.tile(objects, len(counts)), "decision": np.int8(decided), "margin": np.float32(np.nan), "label": np.tile(truth, len(counts)),
     })
 
 
-def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
+def repetition(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
     """Every table the evaluate stage writes: ``decisions``, ``scores`` (per trial) and
     ``per_predicate`` (with each predicate's type)."""
     decided = evaluate(protocol.setup, tables["reliability"], tables["test_means"], policies)

@@ -17,16 +17,16 @@ def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> p
     if any(not 1 <= n <= len(behaviors) for n in counts):
         raise DataError("params.yaml", f"behavior_counts must lie in 1..{len(behaviors)}, got {counts}")
     rows = []
-    for (method, run, q), part in values.groupby(["estimator", "repetition", "predicate"], sort=False):
+    for (estimator, repetition, predicate), part in values.groupby(["estimator", "repetition", "predicate"], sort=False):
         v = part.set_index("behavior")["value"].reindex(behaviors).to_numpy(float)
         for n in counts:
-            rng = task_rng(setup.seed, "exp1-policy", method, int(run), q, int(n))
+            rng = task_rng(setup.seed, "exp1-policy", estimator, int(repetition), predicate, int(n))
             chosen = rng.choice(len(behaviors), size=n, replace=False, p=v / v.sum())
-            rows.append({"estimator": method, "repetition": int(run), "predicate": q, "budget": int(n), "behaviors": ",".join(behaviors[i] for i in chosen)})
+            rows.append({"estimator": estimator, "repetition": int(repetition), "predicate": predicate, "budget": int(n), "behaviors": ",".join(behaviors[i] for i in chosen)})
     return pd.DataFrame(rows)
 
 
-def run(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
+def repetition(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
     """The policy table of a count protocol (one process: the draws are cheap)."""
     return sample_behaviors(protocol.setup, surrogate["behavior_values"], protocol.counts)
 

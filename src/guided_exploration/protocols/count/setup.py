@@ -34,14 +34,14 @@ class Setup:
     ds: Dataset
     predicates: list[str]
     context_behavior: pd.Series
-    runs: int
+    repetitions: int
     n_explored: int
     seed: int
     sampling: str = "stratified"
 
     @classmethod
     def of(
-        cls, ds: Dataset, runs: int, n_explored: int, seed: int, predicates: list[str] | None = None,
+        cls, ds: Dataset, repetitions: int, n_explored: int, seed: int, predicates: list[str] | None = None,
         sampling: str = "stratified", where: str = "protocol.exp1",
     ) -> Setup:
         names = list(ds.predicates["predicate"])
@@ -52,26 +52,26 @@ class Setup:
             names = [p for p in names if p in set(predicates)]
         if not 2 <= n_explored < len(ds.objects):
             raise DataError("params.yaml", f"{where}.n_explored must lie in 2..{len(ds.objects) - 1}, got {n_explored}")
-        if runs < 1:
-            raise DataError("params.yaml", f"{where}.runs must be >= 1, got {runs}")
+        if repetitions < 1:
+            raise DataError("params.yaml", f"{where}.repetitions must be >= 1, got {repetitions}")
         if sampling not in SAMPLINGS:
             raise DataError("params.yaml", f"{where}.explored_sampling must be one of {', '.join(SAMPLINGS)}, got {sampling!r}")
         contexts = ds.contexts[ds.contexts["enabled"]]
-        return cls(ds, names, contexts.set_index("context")["behavior"], runs, n_explored, seed, sampling)
+        return cls(ds, names, contexts.set_index("context")["behavior"], repetitions, n_explored, seed, sampling)
 
     @property
     def behaviors(self) -> list[str]:
         return list(self.ds.behaviors["behavior"])
 
-    def split(self, run: int) -> tuple[np.ndarray, np.ndarray]:
+    def split(self, repetition: int) -> tuple[np.ndarray, np.ndarray]:
         """The run's explored objects and the rest (see :meth:`draw`)."""
-        explored, rest, _ = self.draws[run]
+        explored, rest, _ = self.draws[repetition]
         return explored, rest
 
     @cached_property
     def draws(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
         """:meth:`draw` of every run, drawn once."""
-        return [self.draw(run) for run in range(self.runs)]
+        return [self.draw(repetition) for repetition in range(self.repetitions)]
 
     def teachable(self, explored: np.ndarray) -> bool:
         """Whether every predicate has >= 2 positive and >= 2 negative labels among
@@ -81,13 +81,13 @@ class Setup:
         negatives = len(explored) - positives
         return bool(((positives >= MIN_EXAMPLES) & (negatives >= MIN_EXAMPLES)).all())
 
-    def draw(self, run: int) -> tuple[np.ndarray, np.ndarray, int]:
+    def draw(self, repetition: int) -> tuple[np.ndarray, np.ndarray, int]:
         """The run's explored objects, the rest, and how many draws were rejected. Each
         run samples from its own Generator; ``stratified`` draws again (from the same
         Generator) until every held-out word has >= 2 positives and >= 2 negatives among
         the explored objects, ``random`` keeps the first draw."""
         objects = self.ds.objects["object"].to_numpy()
-        rng = task_rng(self.seed, "exp1-explored", run)
+        rng = task_rng(self.seed, "exp1-explored", repetition)
         for rejected in range(MAX_DRAWS):
             explored = np.sort(rng.choice(objects, self.n_explored, replace=False))
             if self.sampling == "random" or self.teachable(explored):
@@ -104,5 +104,5 @@ class Setup:
             "rejected_draws": int(sum(d[2] for d in draws)),
             "runs_redrawn": int(sum(d[2] > 0 for d in draws)),
             "runs_with_a_word_below_2_2": int(sum(not self.teachable(d[0]) for d in draws)),
-            "runs": self.runs,
+            "runs": self.repetitions,
         }
