@@ -127,7 +127,7 @@ def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_pa
 @pytest.mark.parametrize("case", ["directory", "locked"])
 def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, monkeypatch, case):
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(tracking, "SQLITE_TIMEOUT", 0.2)
+    monkeypatch.setattr(tracking.store, "SQLITE_TIMEOUT", 0.2)
     lock = None
     if case == "directory":
         (tmp_path / "mlflow.db").mkdir()

@@ -13,8 +13,7 @@ import pandas as pd
 from guided_exploration.results import plan
 from guided_exploration.results import stats
 from guided_exploration.common.errors import DataError
-from guided_exploration.common.io import atomic_file
-from guided_exploration.common.plotting import pyplot
+from guided_exploration.common.plotting import pyplot, save
 
 FIXED = "fixed"
 BASELINE = "best_one"  # adaptive.py: one observation of the behavior worth most per second
@@ -316,10 +315,7 @@ def kappa_vs_seconds(summary: dict, path: Path, title: str) -> None:
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.06 / rows, 1, 1))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, dpi=110, format="png")
-    plt.close(fig)
+    save(fig, path, dpi=110)
 
 
 def ablation_per_predicate(fixed: pd.DataFrame, variants: pd.DataFrame, base_rows: list[str]) -> pd.DataFrame:

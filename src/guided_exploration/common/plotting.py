@@ -1,7 +1,12 @@
 """matplotlib, imported on first use with the Agg backend (no display), so that stages
-which draw nothing do not pay for importing it."""
+which draw nothing do not pay for importing it; and the one way a figure is saved (a PNG
+written atomically, then closed)."""
 
 from __future__ import annotations
+
+from pathlib import Path
+
+from guided_exploration.common.io import atomic_file
 
 # What a figure's bars show (``protocol.<name>.bands``).
 BANDS = {
@@ -18,3 +23,11 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save(fig, path: str | Path, tight: bool = False, dpi: int = 120) -> None:
+    """``fig`` as a PNG at ``path`` (``tight``: the bounding box of what is drawn), written
+    atomically, and closed."""
+    with atomic_file(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=dpi, **({"bbox_inches": "tight"} if tight else {}))
+    pyplot().close(fig)

@@ -9,8 +9,7 @@ import numpy as np
 import pandas as pd
 from sklearn.manifold import MDS
 
-from guided_exploration.common.io import atomic_file
-from guided_exploration.common.plotting import pyplot
+from guided_exploration.common.plotting import pyplot, save
 
 
 def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
@@ -54,6 +53,4 @@ def plot(coords: pd.DataFrame, path: str | Path, title: str, groups: dict[str, s
     ax.set_yticks([])
     ax.set_aspect("equal", adjustable="datalim")
     fig.tight_layout()
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
-    plt.close(fig)
+    save(fig, path)

@@ -105,9 +105,11 @@ class Protocol:
         self.params = params
         self.config = protocol_config(name, params)
         self.dataset_name = self.config.get("dataset")
-        # The configuration is checked before any data is read: errors name the parameter.
+        # The configuration is checked before any data is read: errors name the parameter
+        # (the estimator settings with the estimators this protocol runs, below).
         e = params["estimator"]
-        surrogate.check_estimators(e["names"], e["k"], e["epsilon"], e["value"])
+        names = self.config.get("estimators") or e["names"]
+        surrogate.check_estimators(names, e["k"], e["epsilon"], e["value"])
         self.check(self.config)
         self.spec = ClassifierSpec.from_params(self.config.get("classifier") or {}, where=f"protocol.{name}.classifier")
         self.seed = int(params["seed"])
@@ -125,8 +127,6 @@ class Protocol:
             raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(plotting.BANDS)}, got {self.bands!r}")
         self.ds = ingested(self.dataset_name, params)
         # The estimators it runs: the protocol's own list, or every one of estimator.names.
-        names = self.config.get("estimators") or e["names"]
-        surrogate.check_estimators(names, e["k"], e["epsilon"], e["value"])
         self.estimators, self.skipped = self.applicable(names)
 
     def check(self, config: dict) -> None:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from joblib import Parallel, delayed
 
+from guided_exploration.common.plotting import pyplot, save
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.method.decision import combine_decide
 from guided_exploration.datasets import Dataset
@@ -250,12 +251,7 @@ def markdown(results: dict) -> str:
 
 def figure(results: dict, path) -> None:
     """Selection score (O_E) against ceiling (O_U), one point per candidate."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 6))
+    fig, ax = pyplot().subplots(figsize=(8, 6))
     for name, r in results.items():
         if r["selection_score"] is None:
             continue
@@ -271,8 +267,4 @@ def figure(results: dict, path) -> None:
     ax.legend(loc="lower right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    from pathlib import Path
-
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)

@@ -7,8 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from guided_exploration.common.io import atomic_file
-from guided_exploration.common.plotting import pyplot
+from guided_exploration.common.plotting import pyplot, save
 
 # One colour per estimator, the same in both panels.
 COLOURS = {"ba": "tab:green", "ba+lex": "tab:purple", "lex": "tab:orange", "random": "tab:gray"}
@@ -69,9 +68,7 @@ def power_figure(report: dict, path: str | Path) -> None:
     fig.suptitle(f"Planted positive control: {report['settings']['words_per_dataset']} test words a dataset, "
                  f"one dataset a seed, tight budgets {budgets} s", fontsize=10)
     fig.tight_layout(rect=(0, 0.07, 1, 1))
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _claim_rows(result: dict) -> list[str]:

@@ -10,8 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from guided_exploration.common.io import atomic_file
-from guided_exploration.common.plotting import BANDS, pyplot
+from guided_exploration.common.plotting import BANDS, pyplot, save
 from guided_exploration.results.scoring import paired_differences
 
 
@@ -128,11 +127,6 @@ def _legend(fig, axes) -> None:
     fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.88), fontsize=8, frameon=False)
 
 
-def _save(fig, path: str | Path) -> None:
-    with atomic_file(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120, bbox_inches="tight")
-
-
 def lines_with_bands(
     series: Series, path: str | Path, title: str, xlabel: str, ylabel: str = "Cohen's kappa", bands: str = "ci",
     log_x: bool = False, caption: str | None = None, zero: bool = False,
@@ -174,8 +168,7 @@ def panels(
     _legend(fig, axes.flat)
     fig.suptitle(f"{title}\n{caption or BANDS[bands]}", fontsize=9)
     fig.tight_layout()
-    _save(fig, path)
-    plt.close(fig)
+    save(fig, path, tight=True)
 
 
 def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: str, ylabel: str = "Cohen's kappa") -> None:
@@ -194,8 +187,7 @@ def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: s
     ax.grid(axis="y", alpha=0.3)
     _legend(fig, [ax])
     fig.tight_layout()
-    _save(fig, path)
-    plt.close(fig)
+    save(fig, path, tight=True)
 
 
 def comparison_series(differences: dict, methods, baseline: str = "uniform", limits: tuple[float, float] = (-2.0, 2.0)) -> Series:

@@ -22,7 +22,6 @@ import os
 import re
 import sqlite3
 import subprocess
-import sys
 import time
 import warnings
 from collections.abc import Iterator, Mapping
@@ -378,81 +377,13 @@ def log(record: Tracked, params: Mapping | None = None, root: str | Path | None 
         return run.run_id if run.active else None
 
 
-def experiment_id(uri: str | None = None) -> str | None:
-    """The id of the pipeline's experiment in the store, None when nothing is tracked yet."""
-    uri = uri or tracking_uri()
-    if uri.startswith("sqlite:///") and not Path(uri.removeprefix("sqlite:///")).is_file():
-        return None
-    try:
-        from mlflow import MlflowClient
-
-        _quiet_store_logs()
-        experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
-    except Exception:  # noqa: BLE001 - only a link to print
-        return None
-    return experiment.experiment_id if experiment else None
 
 
-def runs_page(experiment_id: str) -> str:
-    """The UI's page of an experiment's runs: MLflow 3 opens on its GenAI (traces) pages
-    unless told the workflow is model training."""
-    return f"#/experiments/{experiment_id}/runs?workflowType=machine_learning"
 
 
-def ui_command(uri: str | None = None, port: int = 5000) -> tuple[list[str], dict[str, str]]:
-    """The `mlflow ui` command line on 127.0.0.1 for the store, and its environment: one
-    worker and no job runner (this UI only browses runs; each extra process re-imports
-    MLflow, which takes seconds)."""
-    mlflow = Path(sys.executable).with_name("mlflow")
-    command = [str(mlflow) if mlflow.is_file() else "mlflow", "ui", "--backend-store-uri", uri or tracking_uri(),
-               "--host", "127.0.0.1", "--port", str(port), "--workers", "1"]
-    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true", "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
-    return command, env
 
 
-DIGEST_TAG = "results.digest"
 
 
-def results_digest(name: str, metrics: Mapping) -> str:
-    """What identifies a protocol's results in the store: its name, the DVC experiment
-    (if any) and the metrics themselves."""
-    import hashlib
-
-    text = json.dumps({"protocol": name, "experiment": os.environ.get("DVC_EXP_NAME"), "metrics": metrics}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()
 
 
-def log_results(name: str, dataset: str | None, metrics: Mapping, keys: tuple[str, ...], label: str,
-                params: Mapping | None = None, artifacts: list[str | Path] = (), root: str | Path | None = None) -> str:
-    """One ``results@<protocol>`` run with a nested run per cell of ``metrics`` (estimator
-    x budget, method x N), whether or not DVC ran the stages that made them: logged
-    unless a run with the same results (:func:`results_digest`) is already in the store.
-    Returns "logged", "present" or "not tracked"."""
-    if not enabled():
-        return "not tracked"
-    digest = results_digest(name, metrics)
-    uri = tracking_uri(root)
-    try:
-        with _store_logs_silenced():
-            _check_sqlite(uri)
-            from mlflow import MlflowClient
-
-            _quiet_store_logs()
-            experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
-            if experiment is not None:
-                found = MlflowClient(tracking_uri=uri).search_runs(
-                    [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1)
-                if found:
-                    return "present"
-    except Exception as exc:  # noqa: BLE001
-        _warn(f"cannot read the store, results of {name} not tracked ({_one_line(exc)}); store {uri}")
-        return "not tracked"
-    record = Tracked(f"results@{name}", None, dict(metrics), list(artifacts), Nested.grid(metrics, keys, label), params)
-    with stage_run(record.stage, record.params, None, root, fixed_name=True) as run:
-        run.set_tags({DIGEST_TAG: digest, "protocol": name, "dataset": dataset})
-        run.log_metrics(record.metrics)
-        for path in record.artifacts:
-            run.log_artifact(path)
-        for child in record.nested:
-            run.nested(*child)
-        return "logged" if run.active else "not tracked"
