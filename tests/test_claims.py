@@ -187,8 +187,8 @@ def test_the_check_stage_refuses_a_bad_plan_before_any_data_is_read(tmp_path):
 
 
 def test_the_readme_summary_of_the_claims_is_what_claims_json_says():
-    """The README's "In short" paragraph after the claims table states verdicts, not
-    numbers; each statement is checked against reports/claims.json."""
+    """The README's "In short" paragraph after the claims table (the claims block stays in the
+    README) states verdicts; each statement is checked against reports/claims.json."""
     readme = (ROOT / "README.md").read_text()
     summary = " ".join(readme[readme.index("In short: under the declared plan"):].split("\n\n")[0].split())
     rows = json.loads((ROOT / "reports" / "claims.json").read_text())["claims"]

@@ -1,6 +1,8 @@
-"""The numbers the README's "Power: tight budgets and repeated splits" section states in
-prose are those of the committed reports (metrics.json, claims.json), so a rerun that
-moves them fails here instead of leaving the prose stale."""
+"""The numbers the results pages state in prose and in their hand-made tables are those of
+the committed reports (reports/**.json, reports/*.md), so a rerun that moves them fails here
+instead of leaving the prose stale: docs/results.md (Exp 2, power, the classifier study,
+Exp 1), docs/beyond.md (the summary of the generated tables), docs/speed.md (make bench,
+make bench-scale) and the README's summary of the claims."""
 
 from __future__ import annotations
 
@@ -12,11 +14,15 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _section(title: str) -> str:
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index(title)
-    end = readme.find("\n## ", start + 1)
-    body = readme[start:end if end != -1 else None]
+RESULTS = ROOT / "docs" / "results.md"
+
+
+def _section(title: str, page: Path = RESULTS) -> str:
+    """A page's section from its heading to the next heading of level 2, whitespace collapsed."""
+    text = page.read_text()
+    start = text.index(title)
+    end = text.find("\n## ", start + 1)
+    body = text[start:end if end != -1 else None]
     return " ".join(body.split())
 
 
@@ -34,7 +40,7 @@ def _d(metrics: dict, estimator: str, budget: str) -> str:
 
 @pytest.fixture(scope="module")
 def power() -> str:
-    return _section("### Power: tight budgets and repeated splits")
+    return _section("## Power: tight budgets and repeated splits")
 
 
 def test_the_sweep_numbers_are_exp2s(power):
@@ -79,9 +85,9 @@ def _cell(cell: dict) -> str:
 
 
 def test_the_exp2_tables_are_the_metrics():
-    """Every row of the README's four Exp 2 tables (exp2, exp2_authors, exp2_balanced,
+    """Every row of the four Exp 2 tables of docs/results.md (exp2, exp2_authors, exp2_balanced,
     exp2_authors_balanced, in that order) is its metrics.json at the paper's budgets."""
-    lines = (ROOT / "README.md").read_text().splitlines()
+    lines = RESULTS.read_text().splitlines()
     heads = [i for i, line in enumerate(lines) if "vs uniform (diff, raw Wilcoxon p: a description)" in line]
     assert len(heads) == 4
     for head, protocol in zip(heads, ("exp2", "exp2_authors", "exp2_balanced", "exp2_authors_balanced")):
@@ -101,7 +107,7 @@ def test_the_exp2_tables_are_the_metrics():
 
 
 def test_the_exp2_prose_is_the_metrics():
-    text = _section("### Experiment 2: 32 objects")
+    text = _section("## Experiment 2: 32 objects")
     m = _metrics("exp2")
     ba = [m["ba"][b]["vs_uniform"] for b in ("108", "316")]
     assert (f"ba's gains ({ba[0]['diff']:+.3f} at 108 s, {ba[1]['diff']:+.3f} at 316 s; wins/ties/losses "
