@@ -128,3 +128,105 @@ def test_the_exp2_prose_is_the_metrics():
     assert (f"ba leads uniform by {', '.join(_d(balanced, 'ba', b) for b in budgets)} and ba+lex by "
             f"{', '.join(_d(balanced, 'ba+lex', b) for b in budgets)}") in text
     assert f"`oracle_upper` leads at 108 s by {_d(balanced, 'oracle_upper', '108')}." in text
+
+
+# Experiment 1 (docs/results.md): the two kappa tables, the threshold table, the per-predicate
+# table at N = 1 and every number of the prose, from metrics.json, summary.json and the
+# per-predicate verdicts of exp1 and exp1_random.
+
+def _summary(protocol: str) -> dict:
+    return json.loads((ROOT / "reports" / protocol / "summary.json").read_text())
+
+
+def _table(text: str, head: str) -> list[list[str]]:
+    """The rows of the first markdown table after the line that contains `head`, cells split."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if head in line)
+    while not lines[start].startswith("| "):
+        start += 1
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("| "):
+            break
+        rows.append(line[2:-2].split(" | "))
+    return rows
+
+
+@pytest.fixture(scope="module")
+def exp1_text() -> str:
+    text = RESULTS.read_text()
+    start = text.index("## Experiment 1: 36 containers")
+    return text[start:text.index("\n## ", start + 1)]
+
+
+@pytest.mark.parametrize("protocol, head", [("exp1", "`exp1` (stratified):"), ("exp1_random", "`exp1_random` (random draws):")])
+def test_the_exp1_kappa_tables_are_the_metrics(exp1_text, protocol, head):
+    m = _metrics(protocol)
+    rows = _table(exp1_text, head)
+    header = exp1_text.splitlines()[[i for i, line in enumerate(exp1_text.splitlines()) if head in line][0] + 2]
+    levels = [c.strip()[2:] for c in header[2:-2].split(" | ")[1:]]
+    assert levels == ["1", "2", "3", "5", "8", "11"]
+    assert sorted(r[0] for r in rows) == sorted(m)
+    for name, *cells in rows:
+        assert cells == [f"{m[name][n]['kappa']:.3f} [{m[name][n]['ci_low']:.2f}, {m[name][n]['ci_high']:.2f}]"
+                         for n in levels], (protocol, name)
+
+
+def test_the_exp1_threshold_table_is_the_summaries(exp1_text):
+    reach = {p: _summary(p)["reach"] for p in ("exp1", "exp1_random")}
+    assert reach["exp1"]["threshold"] == reach["exp1_random"]["threshold"] == 0.95
+    rows = _table(exp1_text, "Smallest N with kappa > 0.95 per predicate type")
+    assert sorted(r[0] for r in rows) == sorted(reach["exp1"]["smallest_n"])
+    for name, *cells in rows:
+        want = [reach[p]["smallest_n"][name][t] for p in ("exp1", "exp1_random") for t in ("color", "contents", "weight")]
+        assert cells == ["-" if n is None else str(n) for n in want], name
+
+
+def test_the_exp1_per_predicate_table_is_the_verdicts(exp1_text):
+    verdicts = json.loads((ROOT / "reports" / "verdicts" / "exp1.json").read_text())
+    rows = _table(exp1_text, "Per-predicate kappa with N = 1 (Figure 3, stratified)")
+    header = exp1_text.splitlines()[[i for i, line in enumerate(exp1_text.splitlines())
+                                     if "Per-predicate kappa with N = 1" in line][0] + 2]
+    estimators = header[2:-2].split(" | ")[1:]
+    assert sorted(estimators) == sorted(verdicts["values"])
+    assert [r[0] for r in rows] == verdicts["units"]
+    for i, (unit, *cells) in enumerate(rows):
+        assert cells == [f"{verdicts['values'][e]['1'][i]:.3f}" for e in estimators], unit
+
+
+def test_the_exp1_prose_is_the_reports(exp1_text):
+    text = " ".join(exp1_text.split())
+    m, mr = _metrics("exp1"), _metrics("exp1_random")
+    strat, rand = _summary("exp1")["sampling"], _summary("exp1_random")["sampling"]
+    assert (f"{strat['runs_redrawn']} of the {strat['runs']} runs were redrawn "
+            f"({strat['rejected_draws']} draws rejected in all)") in text
+    assert f"{rand['runs_with_a_word_below_2_2']} of its {rand['runs']} runs leave some word" in text
+    assert strat["runs_with_a_word_below_2_2"] == 0 and rand["rejected_draws"] == 0
+    below = [str(n) for n in range(1, 11)]
+    assert all(x["lex"][n]["kappa"] > x["random"][n]["kappa"] for x in (m, mr) for n in below)
+    assert all(x["lex"]["11"]["kappa"] == x["random"]["11"]["kappa"] for x in (m, mr))
+    vs = {n: m["lex"][n]["vs_random"] for n in ("1", "3", "5")}
+    assert f"(stratified: {vs['1']['diff']:+.3f} at N = 1, {vs['3']['diff']:+.3f} at N = 3, {vs['5']['diff']:+.3f} at N = 5;" in text
+    wins = [m["lex"][str(n)]["vs_random"]["wins"] for n in range(1, 6)]
+    assert f"it wins on {min(wins)}-{max(wins)} of the 10 predicates at each N up to 5" in text
+    uni = {n: m["uniform"][n]["vs_random"] for n in ("1", "3")}
+    assert f"random ({uni['1']['diff']:+.3f} at N = 1, {uni['3']['diff']:+.3f} at N = 3;" in text
+    losses = [uni[n]["losses"] for n in ("1", "3")]
+    assert f"it loses on {min(losses)}-{max(losses)} of 10 predicates" in text
+    reach = _summary("exp1")["reach"]["smallest_n"]
+    reach_r = _summary("exp1_random")["reach"]["smallest_n"]
+    assert f"(lex at N = {reach['lex']['contents']}, random at N = {reach['random']['contents']};" in text
+    assert reach_r["lex"]["contents"] is None and reach_r["random"]["contents"] is None
+    assert f"neither ever does: {mr['lex']['11']['by_type']['contents']:.3f} with all 11 behaviors" in text
+    assert (f"weight words pass with {reach['lex']['weight']} behaviors for lex against "
+            f"{reach['random']['weight']} (stratified) or {reach_r['random']['weight']} (random) for random") in text
+    colors = [{f"{x[e]['11']['by_type']['color']:.3f}" for e in ("lex", "random", "uniform")} for x in (m, mr)]
+    assert all(len(c) == 1 for c in colors)
+    assert f"not even with all 11 behaviors ({colors[0].pop()} stratified, {colors[1].pop()} with random draws:" in text
+    assert all(r[e]["color"] is None for r in (reach, reach_r) for e in ("lex", "random", "uniform"))
+    assert reach["oracle"]["color"] == 3 and "passes at N = 3)" in text
+    assert f"at N = 1 ({m['lex']['1']['by_type']['color']:.3f} vs {m['random']['1']['by_type']['color']:.3f})" in text
+    verdicts = json.loads((ROOT / "reports" / "verdicts" / "exp1.json").read_text())
+    light = verdicts["units"].index("light")
+    assert (f"its kappa at N = 1 is {verdicts['values']['lex']['1'][light]:.3f} against "
+            f"{verdicts['values']['random']['1'][light]:.3f} for random") in text
