@@ -230,3 +230,84 @@ def test_the_exp1_prose_is_the_reports(exp1_text):
     light = verdicts["units"].index("light")
     assert (f"its kappa at N = 1 is {verdicts['values']['lex']['1'][light]:.3f} against "
             f"{verdicts['values']['random']['1'][light]:.3f} for random") in text
+
+
+# The Exp 2 classifier study (docs/results.md): every cell of its table and every figure of its
+# prose from reports/exp2/classifiers.json.
+
+STUDY_ROWS = {  # the table's rows, in order, and the candidate each one is
+    "reference: linear SVC, C = 1": "reference",
+    "**linear SVC, C = 1, balanced (chosen)**": "linear_balanced",
+    "linear SVC, C = 1, standardized": "linear_std",
+    "linear SVC, C = 1, standardized, balanced": "linear_std_balanced",
+    "linear SVC, C = 0.1, standardized, balanced": "linear_std_balanced_C0p1",
+    "RBF SVC, C = 1, standardized, balanced": "rbf_std_balanced",
+    "RBF SVC, C = 10, standardized, balanced": "rbf_std_balanced_C10",
+    "logistic regression, C = 1, standardized, balanced": "logreg_std_balanced",
+}
+
+
+def _study() -> dict:
+    return json.loads((ROOT / "reports" / "exp2" / "classifiers.json").read_text())
+
+
+def _combination(row: dict) -> str:
+    params = row["params"]
+    return params["combine"] if params["combine_param"] is None else f"{params['combine']} {params['combine_param']:g}"
+
+
+@pytest.fixture(scope="module")
+def study_text() -> str:
+    return _section("## Exp 2 classifier study")
+
+
+def test_the_classifier_study_table_is_classifiers_json():
+    study = _study()
+    rows = _table(RESULTS.read_text(), "| classifier | context kappa median [q1, q3] (O_E)")
+    assert [r[0] for r in rows] == list(STUDY_ROWS)
+    candidates = {name for name, row in study.items() if row["combination"] == "eq1"}
+    assert candidates == set(STUDY_ROWS.values())
+    chosen = [name for name, row in study.items() if row["chosen"]]
+    assert chosen == ["linear_balanced"]
+    for label, *cells in rows:
+        name = STUDY_ROWS[label]
+        row = study[name]
+        bold = (lambda s: f"**{s}**") if row["chosen"] else (lambda s: s)
+        assert cells[0] == (f"{row['known_context_kappa_median']:.3f} [{row['known_context_kappa_q1']:.3f}, "
+                            f"{row['known_context_kappa_q3']:.3f}]"), label
+        assert cells[1] == f"{row['known_best_context_kappa_mean']:.3f}", label
+        if row["selection_score"] is None:
+            assert cells[2:] == ["not run"] * 3, label
+            continue
+        assert cells[2] == bold(f"{row['selection_score']:.3f}"), label
+        ceiling = bold(f"{row['ceiling']:.3f}")
+        assert cells[3] == f"{ceiling} / {row['ceiling_reference']:.3f}", label
+        family = [r for r in study.values() if r["classifier"] == row["classifier"] and r["selection_score"] is not None]
+        best = max(family, key=lambda r: r["selection_score"])
+        assert cells[4] == f"{_combination(best)}: {best['selection_score']:.3f}, {best['ceiling']:.3f}", label
+
+
+def test_the_classifier_study_prose_is_classifiers_json(study_text):
+    study = _study()
+    ref, chosen = study["reference"], study["linear_balanced"]
+    n_known, n_test = ref["n_known_predicates"], ref["n_test_predicates"]
+    assert f"mean over the {n_known} known predicates" in study_text
+    assert f"O_U with the {n_test} test predicates" in study_text
+    assert f"on these {n_known} known predicates" in study_text
+    assert f"({ref['known_weight_zero_fraction']:.0%} of the reference's context weights are 0" in study_text
+    assert f"balanced leaves {chosen['known_weight_zero_fraction']:.0%} at 0" in study_text
+    assert (f"lifts the median to {chosen['known_context_kappa_median']:.2f} and the best context to "
+            f"{chosen['known_best_context_kappa_mean']:.2f} on average") in study_text
+    own = [r for r in study.values() if r["classifier"] == "linear_balanced" and r["selection_score"] is not None]
+    assert max(own, key=lambda r: r["selection_score"])["combination"] == "eq1"  # "No combination beats Eq. 1 on O_E"
+    assert f"The chosen ceiling is {chosen['ceiling']:.3f} (reference {ref['ceiling']:.3f})" in study_text
+    assert "the goal of 0.25 is not reached" in study_text and chosen["ceiling"] < 0.25
+    top = max((r for r in study.values() if r["ceiling"] is not None), key=lambda r: r["ceiling"])
+    assert top["ceiling"] < 0.25
+    assert (f"the best ceiling of any candidate x combination in the table is {top['ceiling']:.3f} "
+            f"(balanced + {_combination(top)})") in study_text
+    assert top["classifier"] == "linear_balanced" and top["selection_score"] < chosen["selection_score"]
+    assert f"({ref['ceiling_reference']:.3f} -> {chosen['ceiling_reference']:.3f})" in study_text
+    logreg = study["logreg_std_balanced"]
+    assert logreg["selection_score"] is None and "context_only" in logreg["evaluated"]
+    assert logreg["known_context_kappa_median"] < chosen["known_context_kappa_median"]
