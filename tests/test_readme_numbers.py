@@ -148,7 +148,7 @@ def _table(text: str, head: str) -> list[list[str]]:
     for line in lines[start + 2:]:
         if not line.startswith("| "):
             break
-        rows.append(line[2:-2].split(" | "))
+        rows.append([cell.strip() for cell in line.strip()[1:-1].split("|")])
     return rows
 
 
@@ -311,3 +311,101 @@ def test_the_classifier_study_prose_is_classifiers_json(study_text):
     logreg = study["logreg_std_balanced"]
     assert logreg["selection_score"] is None and "context_only" in logreg["evaluated"]
     assert logreg["known_context_kappa_median"] < chosen["known_context_kappa_median"]
+
+
+# Speed (docs/speed.md): the make bench table and prose from reports/bench.json, the cost
+# curve's tables and prose from reports/bench_scale.json.
+
+SPEED = ROOT / "docs" / "speed.md"
+PHASES = {
+    "contexts": "contexts (weights, held-out weights)",
+    "surrogate": "surrogate_values",
+    "policies (compiled walks)": "sample_policies",
+    "evaluate with variants and adaptive": "evaluate (fixed, variants, adaptive)",
+}
+
+
+def _report(name: str) -> dict:
+    return json.loads((ROOT / "reports" / name).read_text())
+
+
+def test_the_bench_table_and_prose_are_bench_json():
+    bench = _report("bench.json")
+    text = " ".join(SPEED.read_text().split())
+    modes = [bench["fidelity"][m] for m in ("paper", "authors")]
+    rows = {r[0]: r[1:] for r in _table(SPEED.read_text(), "| figure | `paper` | `authors` | target |")}
+    targets = bench["targets"]
+    assert rows["full protocol from ingested data"] == [
+        *(f"{f['full_protocol_seconds']:.0f} s, {f['full_protocol_cpu_seconds']:.0f} CPU s" for f in modes),
+        f"<= {targets['full_protocol_seconds']} s: {'met' if all(f['full_protocol_seconds'] <= 60 for f in modes) else 'not met'}"]
+    for label, key in PHASES.items():
+        assert rows[label][:2] == [f"{f['phase_seconds'][key]:.1f} s, {f['phase_cpu_seconds'][key]:.1f} CPU s" for f in modes], label
+    assert rows["peak memory (parent + workers)"] == [*(f"{f['peak_memory_mib']:.0f} MiB" for f in modes), f"< {targets['peak_memory_mib']} MiB"]
+    assert all(f["peak_memory_mib"] < targets["peak_memory_mib"] for f in modes)
+    subset = next(k for k in rows if k.startswith("subset "))
+    sub = modes[0]["subset"]
+    assert subset == (f"subset {', '.join(sub['predicates'])} x {', '.join(sub['estimators'])} x {sub['budget']:.0f} s x "
+                      f"{sub['repetitions']} repetitions ({sub['n_trials']} trials, {sub['n_decisions']} decisions): "
+                      "reference / fast evaluator")
+    assert all(f["subset"] == sub for f in modes)
+    assert rows[subset] == [*(f"{f['subset_reference_seconds']:.1f} s / {f['subset_fast_seconds']:.1f} s ({f['subset_speedup']:.0f}x)"
+                              for f in modes), f">= {targets['subset_speedup']}x"]
+    assert all(f["subset_speedup"] >= targets["subset_speedup"] for f in modes)
+    assert rows["identical decisions"][:2] == [
+        f"{'yes' if f['identical_decisions'] else 'no'} ({f['differing_decisions']} of {sub['n_decisions']} differ)" for f in modes]
+    machine = bench["machine"]
+    load = machine["load_average_1min"]
+    assert (f"({machine['cpu_count']} cores, {bench['workers']} workers, 1-min load average {load['start']:g} at the start, "
+            f"{load['end']:g} at the end)") in text
+    full = modes[0]["full_protocol"]
+    n = len(full["estimators"]) * len(full["budgets"]) * full["repetitions"] * full["n_test_predicates"] * full["n_objects"]
+    assert (f"{len(full['estimators'])} estimators x {len(full['budgets'])} budgets x {full['repetitions']} repetitions x "
+            f"{full['n_test_predicates']} test predicates x {full['n_objects']} held-out objects = {n:,} policies") in text
+    assert f"{full['n_policies']:,} policies in all" in text
+    variants = full["ablation_variants"]
+    assert set(variants) == {"uniform_costs", "no_preconditions"} and all(v == ["lex", "ba"] for v in variants.values())
+    assert full["n_policies"] == n + n // len(full["estimators"]) * sum(len(v) for v in variants.values())
+    assert len(modes[0]["kappa_at_middle_budget"]) == len(modes[1]["kappa_at_middle_budget"]) == 13
+    assert "for all 13 rows in both modes" in text
+
+
+def _scale_point(scale: dict, objects: int, predicates: int) -> dict:
+    return next(p for p in scale["points"] if p["n_objects"] == objects and p["n_predicates"] == predicates)
+
+
+def test_the_cost_curve_tables_and_prose_are_bench_scale_json():
+    scale = _report("bench_scale.json")
+    page = SPEED.read_text()
+    text = " ".join(page.split())
+    rows = _table(page, "| objects x predicates | evaluated |")
+    assert len(rows) == len(scale["points"])
+    for size, evaluated, seconds, cpu, peak in rows:
+        objects, predicates = (int(x) for x in size.split(" x "))
+        point = _scale_point(scale, objects, predicates)
+        assert [evaluated, seconds, cpu, peak] == [str(point["n_evaluated_predicates"]), f"{point['seconds']:.1f}",
+                                                   f"{point['cpu_seconds']:.1f}", f"{point['peak_memory_mib']:.0f}"], size
+    axes = {r[0].split(" ")[0]: r[1:] for r in _table(page, "| axis | exponent: seconds |")}
+    for axis, cells in axes.items():
+        fit, target = scale["axes"][axis]["exponents"], scale["targets"][axis]
+        assert cells[:3] == [f"{fit[k]['exponent']:.2f} ± {fit[k]['stderr']:.2f}" for k in ("seconds", "cpu_seconds", "peak_memory_mib")]
+        assert cells[3] == f"<= {target['max_exponent']:g}"
+        assert cells[4].startswith("yes") == (target["met"] and target["met_cpu"])
+    load = scale["machine"]["load_average_1min"]
+    assert f"1-min load average {load['start']:.1f} at the start and {load['end']:.1f} at the end" in text
+    mid, big = _scale_point(scale, 128, 80), _scale_point(scale, 256, 80)
+    import math
+    assert (f"128 to 256 objects alone is an exponent of {math.log2(big['cpu_seconds'] / mid['cpu_seconds']):.1f} in CPU seconds "
+            f"({mid['cpu_seconds']:.1f} to {big['cpu_seconds']:.1f} CPU s)") in text
+    phase = big["phase_cpu_seconds"]
+    assert f"(contexts: {phase['contexts']:.0f} CPU s)" in text
+    assert f"the evaluator ({phase['evaluate']:.0f} CPU s for {big['n_evaluated_predicates']} predicates)" in text
+    assert f"policy sampling is {phase['policies']:.1f} CPU s" in text
+    growth = big["phase_cpu_seconds"]["evaluate"] / mid["phase_cpu_seconds"]["evaluate"]
+    assert f"grow about {growth:.0f}x per doubling" in text and f"an exponent of about {math.log2(growth):.1f})" in text
+    dask = scale["dask"]
+    assert f"({big['peak_memory_mib']:.0f} MiB at the largest point, {dask['dask_peak_memory_mib']:.0f} MiB on Dask)" in text
+    assert f"far below the {scale['memory_ceiling_mib']} MiB ceiling" in text
+    assert dask["point"] == "256 objects x 80 predicates" and dask["identical"]
+    assert (f"the largest point took {dask['dask_seconds']:.1f} s ({dask['dask_cpu_seconds']:.1f} CPU s, {dask['dask_tasks']} tasks "
+            f"on the workers, cluster start {dask['cluster_start_seconds']:.1f} s) against {dask['local_seconds']:.1f} s locally "
+            f"({dask['local_cpu_seconds']:.1f} CPU s;") in text
