@@ -409,3 +409,52 @@ def test_the_cost_curve_tables_and_prose_are_bench_scale_json():
     assert (f"the largest point took {dask['dask_seconds']:.1f} s ({dask['dask_cpu_seconds']:.1f} CPU s, {dask['dask_tasks']} tasks "
             f"on the workers, cluster start {dask['cluster_start_seconds']:.1f} s) against {dask['local_seconds']:.1f} s locally "
             f"({dask['local_cpu_seconds']:.1f} CPU s;") in text
+
+
+# Beyond the paper (docs/beyond.md): the bullets that summarise the generated block state no
+# number the block (reports/exp2/beyond.md, itself checked equal to the report) does not.
+
+BEYOND = ROOT / "docs" / "beyond.md"
+NUMBER = r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?![\w])"
+
+
+def _numbers(text: str) -> set[str]:
+    import re
+    return {n.lstrip("+-") for n in re.findall(NUMBER, text.replace("`", " "))}
+
+
+def _block_section(report: str, title: str) -> str:
+    start = report.index(title)
+    end = report.find("\n### ", start + 1)
+    return report[start:end if end != -1 else None]
+
+
+@pytest.mark.parametrize("bullet, title", [
+    ("**Adaptive exploration at test time buys nothing", "### Adaptive exploration at test time"),
+    ("**No annotator-free prior matches the annotators", "### Priors without annotators"),
+    ("**The ablations change nothing significantly.**", "### Ablations"),
+])
+def test_the_beyond_bullets_state_the_generated_numbers(bullet, title):
+    page = BEYOND.read_text()
+    start = page.index(bullet)
+    end = min(i for i in (page.find("\n- **", start + 1), page.find("\n\n", start)) if i != -1)
+    said = _numbers(page[start:end])
+    report = (ROOT / "reports" / "exp2" / "beyond.md").read_text()
+    known = _numbers(_block_section(report, title))
+    assert said, bullet
+    assert said <= known, f"{bullet}: not in the generated section: {sorted(said - known)}"
+
+
+def test_the_beyond_intro_is_exp2s():
+    m = _metrics("exp2")["uniform"]["108"]
+    assert f"(exp2, {m['n_predicates']} predicates, {m['repetitions']} repetitions)" in BEYOND.read_text()
+
+
+def test_the_readme_summary_numbers_are_the_claims():
+    readme = (ROOT / "README.md").read_text()
+    summary = " ".join(readme[readme.index("In short: under the declared plan"):].split("\n\n")[0].split())
+    rows = [r for r in _claims() if r["kind"] == "budget"]
+    splits = _metrics("exp2_splits")["uniform"]["108"]
+    assert f"on the {splits['splits']} repeated splits ({splits['n_predicates']} predicates)" in summary
+    over = sorted(r["mde"] for r in rows if r["protocol"] == "exp2" and r["mde"] > 0.05)
+    assert f"several detectable effects ({over[0]:.3f}-{over[-1]:.3f}) exceed the margin" in summary
