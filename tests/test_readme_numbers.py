@@ -60,7 +60,7 @@ def test_the_split_numbers_are_exp2_splits(power):
     fixed = _metrics("exp2")
     on = ", ".join(f"{m['uniform'][b]['kappa']:.3f}" for b in ("108", "212", "316"))
     off = ", ".join(f"{fixed['uniform'][b]['kappa']:.3f}" for b in ("108", "212", "316"))
-    assert f"(uniform {on} against {off};" in power
+    assert f"(uniform {on} against {off})" in power
     assert f"20 s gives every estimator uniform's {m['uniform']['20']['kappa']:.3f}" in power
     said = ", ".join(f"{e} {_d(m, e, '40')} / {_d(m, e, '60')}" for e in ("lex", "ba", "ba+lex"))
     assert f"({said};" in power
@@ -458,3 +458,40 @@ def test_the_readme_summary_numbers_are_the_claims():
     assert f"on the {splits['splits']} repeated splits ({splits['n_predicates']} predicates)" in summary
     over = sorted(r["mde"] for r in rows if r["protocol"] == "exp2" and r["mde"] > 0.05)
     assert f"several detectable effects ({over[0]:.3f}-{over[-1]:.3f}) exceed the margin" in summary
+
+
+def test_the_rest_of_the_power_section_is_the_reports(power):
+    """What test_the_sweep_numbers_are_exp2s and test_the_split_numbers_are_exp2_splits leave:
+    the p's and ties at the tight budgets, the splits per predicate, the repetitions' spread
+    and its Monte-Carlo error, the claims' SDs."""
+    m, s = _metrics("exp2"), _metrics("exp2_splits")
+    named = ("lex", "ba", "ba+lex", "oracle", "random")
+    p = min(m[e][b]["vs_uniform"]["p"] for e in named for b in ("40", "60"))
+    assert f"none significant (raw Wilcoxon p of {p:.2g} or more;" in power
+    ties = [m[e]["40"]["vs_uniform"]["ties"] for e in ("lex", "ba", "ba+lex", "oracle")]
+    assert (f"at 40 s, {min(ties)}-{max(ties)} of the {m['uniform']['40']['n_predicates']} predicates tie with uniform "
+            f"for lex, ba, ba+lex and the oracle, {m['random']['40']['vs_uniform']['ties']} for random") in power
+    p = min(s[e][b]["vs_uniform"]["p"] for e in ("lex", "ba", "ba+lex") for b in ("40", "60"))
+    assert f"ba+lex {_d(s, 'ba+lex', '40')} / {_d(s, 'ba+lex', '60')}; raw p of {p:.2g} or more)" in power
+    upper = [s["oracle_upper"][b]["vs_uniform"]["p"] for b in ("40", "60")]
+    assert f"raw p {upper[0]:.2g} / {upper[1]:.2g})" in power
+    n = s["uniform"]["20"]["n_predicates"]
+    assert all(s[e]["20"]["vs_uniform"]["ties"] == n for e in s if e not in ("uniform", "majority"))
+    assert f"({n} ties of {n})" in power
+    cell = s["uniform"]["108"]
+    assert f"{cell['predicate_splits'] / cell['n_predicates']:.1f} splits per predicate" in power
+    assert f"draws {cell['splits']} splits" in power
+    import math
+    paper = [m[e][b]["kappa_spread"] for e in ("uniform", "lex", "ba", "ba+lex") for b in ("108", "212", "316")]
+    rand = [m["random"][b]["kappa_spread"] for b in ("108", "212", "316")]
+    reps = m["uniform"]["108"]["repetitions"]
+    assert f"over exp2's {reps} repetitions" in power
+    assert f"is {min(paper):.3f}-{max(paper):.3f} for the paper's four estimators" in power
+    assert f"({min(rand):.2f}-{max(rand):.2f} for random" in power
+    assert (f"{min(paper) / math.sqrt(reps):.3f}-{max(paper) / math.sqrt(reps):.3f} at {reps} repetitions and "
+            f"{min(paper) / math.sqrt(5):.3f}-{max(paper) / math.sqrt(5):.3f} at 5") in power
+    rows = {(r["protocol"], r["contrast"]): r for r in _claims() if r["kind"] == "budget"}
+    contrasts = ("ba - uniform", "ba+lex - uniform", "lex - uniform")
+    fixed = [rows[("exp2", c)]["sd"] for c in contrasts]
+    split = [rows[("exp2_splits", c)]["sd"] for c in contrasts]
+    assert f"(SD of the paired differences {min(split):.3f}-{max(split):.3f} against {min(fixed):.3f}-{max(fixed):.3f})" in power
