@@ -495,3 +495,34 @@ def test_the_rest_of_the_power_section_is_the_reports(power):
     fixed = [rows[("exp2", c)]["sd"] for c in contrasts]
     split = [rows[("exp2_splits", c)]["sd"] for c in contrasts]
     assert f"(SD of the paired differences {min(split):.3f}-{max(split):.3f} against {min(fixed):.3f}-{max(fixed):.3f})" in power
+
+
+def test_the_rest_of_the_exp2_prose_is_the_metrics():
+    """The ranges and orderings the Exp 2 prose states, beside the figures test_the_exp2_prose_is_the_metrics checks."""
+    text = _section("## Experiment 2: 32 objects")
+    budgets = ("108", "212", "316")
+    m = _metrics("exp2")
+    assert all(m[e][b]["vs_uniform"]["diff"] < 0 for e in ("ba+lex", "lex") for b in budgets)
+    assert "ba+lex and lex are below uniform at every budget" in text
+    beyond = ("norms", "text", "text+lex", "prior", "lex_all")
+    assert "(norms, text, text+lex, prior, lex_all:" in text
+    widest = max(abs(m[e][b]["vs_uniform"]["diff"]) for e in beyond for b in budgets)
+    assert f"are within ±{widest:.3f} of uniform, none significant" in text
+    assert min(m[e][b]["vs_uniform"]["p"] for e in beyond for b in budgets) > 0.05
+    methods = [e for e in m if e not in ("majority", "oracle", "oracle_upper")]
+    assert all(max(methods, key=lambda e: m[e][b]["kappa"]) == "prior" for b in budgets)
+    assert "`prior`, which ignores the word altogether, is the best of the non-oracle rows at every budget" in text
+    shown = [e for e in m if e not in ("majority", "oracle_upper")]
+    ref = [m[e][b]["kappa_reference"] for e in shown for b in budgets]
+    majority = m["majority"]["108"]["kappa_reference"]
+    assert max(ref) < majority < m["oracle_upper"]["108"]["kappa_reference"]
+    assert f"above every method's {min(ref):.3f}-{max(ref):.3f}" in text
+    assert f"tops it: {m['oracle_upper']['108']['kappa_reference']:.3f} at 108 s)" in text
+    a = _metrics("exp2_authors")
+    shown = [e for e in a if e != "majority"]
+    ref = [a[e][b]["kappa_reference"] for e in shown for b in budgets]
+    off = max(abs(a[e][b]["vs_uniform"]["diff"]) for e in shown if e != "uniform" for b in budgets)
+    assert f"every estimator sits at {min(ref):.3f}-{max(ref):.3f}, within {off:.3f} of uniform" in text
+    assert f"`majority` ({a['majority']['108']['kappa_reference']:.3f}) is as good" in text
+    kappas = [a[e][b]["kappa"] for e in shown for b in budgets]
+    assert f"(Cohen's kappa {max(kappas):.2f} to {min(kappas):.2f})" in text
