@@ -2,7 +2,8 @@
 the committed reports (reports/**.json, reports/*.md), so a rerun that moves them fails here
 instead of leaving the prose stale: docs/results.md (Exp 2, power, the classifier study,
 Exp 1), docs/beyond.md (the summary of the generated tables), docs/speed.md (make bench,
-make bench-scale) and the README's summary of the claims."""
+make bench-scale), docs/data.md's data report table and the README's summary of the claims.
+A number no committed report holds is not stated."""
 
 from __future__ import annotations
 
@@ -526,3 +527,30 @@ def test_the_rest_of_the_exp2_prose_is_the_metrics():
     assert f"`majority` ({a['majority']['108']['kappa_reference']:.3f}) is as good" in text
     kappas = [a[e][b]["kappa"] for e in shown for b in budgets]
     assert f"(Cohen's kappa {max(kappas):.2f} to {min(kappas):.2f})" in text
+
+
+def test_the_data_report_table_is_the_data_reports():
+    """docs/data.md's "The data reports, as measured" table is reports/data/<dataset>.json."""
+    ispy, icra = (json.loads((ROOT / "reports" / "data" / f"{d}.json").read_text()) for d in ("ispy32", "icra2014"))
+    rows = {r[0]: r[1:] for r in _table((ROOT / "docs" / "data.md").read_text(), "| figure | ispy32 | icra2014 |")}
+    positives = {}
+    types = dict(item.split(": ") for item in (ROOT / "reports" / "data" / "icra2014.md").read_text()
+                 .split("| predicate_types | ")[1].split(" |")[0].split(", "))
+    for item in (ROOT / "reports" / "data" / "icra2014.md").read_text().split("| positives_per_predicate | ")[1].split(" |")[0].split(", "):
+        word, n = item.split(": ")
+        positives.setdefault(types[word], set()).add(int(n))
+    assert all(len(n) == 1 for n in positives.values())
+    (weight,), (color,), (contents,) = positives["weight"], positives["color"], positives["contents"]
+    assert weight == color
+    assert rows["objects"] == [str(ispy["n_objects"]), str(icra["n_objects"])]
+    assert rows["contexts"] == [f"{ispy['n_contexts']} ({ispy['n_contexts_in_data']} in the data)", str(icra["n_contexts"])]
+    assert icra["n_contexts_in_data"] == icra["n_contexts"]
+    assert rows["observations per object and context"] == [str(ispy["observations_per_context"]), str(icra["observations_per_context"])]
+    assert rows["predicates"] == [str(ispy["n_predicates"]),
+                                  f"{icra['n_predicates']} (weight and color words {weight} objects each, contents words {contents})"]
+    assert rows["label annotator kappa (mean within-group pairwise Cohen's)"] == [f"{ispy['label_annotator_kappa']:.3f}", "-"]
+    kept = ", ".join(str(a) for a in ispy["behavior_annotators_kept"])
+    assert rows["behavior annotators kept"] == [f"{kept} (of {ispy['n_behavior_annotators']})", "-"]
+    assert rows["their mean pairwise kappa"] == [f"{ispy['behavior_annotator_kappa']:.3f}", "-"]
+    assert rows["test predicates (>= 2 +/- in O_U)"] == [str(ispy["n_test_predicates"]), str(icra["n_test_predicates"])]
+    assert rows["known predicates (>= 2 +/- in O_E)"] == [str(ispy["n_known_predicates"]), str(icra["n_known_predicates"])]
