@@ -554,3 +554,14 @@ def test_the_data_report_table_is_the_data_reports():
     assert rows["their mean pairwise kappa"] == [f"{ispy['behavior_annotator_kappa']:.3f}", "-"]
     assert rows["test predicates (>= 2 +/- in O_U)"] == [str(ispy["n_test_predicates"]), str(icra["n_test_predicates"])]
     assert rows["known predicates (>= 2 +/- in O_E)"] == [str(ispy["n_known_predicates"]), str(icra["n_known_predicates"])]
+
+
+def test_the_majority_anchor_is_the_metrics():
+    """'How to read the tables': the majority row scores Cohen's kappa 0, yet 0.6-0.8 under the
+    authors' formula, in every protocol (Exp 2's leave-one-out shifts it below 0: stated there)."""
+    text = _section("## How to read the tables")
+    assert "no skill, Cohen's kappa 0, yet 0.6-0.8 under the authors' formula" in text
+    for protocol in ("exp1", "exp1_random", "exp2", "exp2_authors", "exp2_balanced", "exp2_authors_balanced", "exp2_splits"):
+        for cell in _metrics(protocol)["majority"].values():
+            assert 0.6 <= cell["kappa_reference"] <= 0.8, protocol
+    assert all(c["kappa"] == 0 for c in _metrics("exp1")["majority"].values())
