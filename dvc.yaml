@@ -5,9 +5,27 @@ stages:
     do:
       cmd: python stages/fetch.py ${key}
       deps:
-        - stages/fetch.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/fetch.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets/sources.py
+        - src/guided_exploration/tracking
         - data/manifests/${key}.sha256
       params:
         - sources.${key}
@@ -18,9 +36,45 @@ stages:
   check:
     cmd: python stages/check.py
     deps:
-      - stages/check.py
       - stages/_common.py
-      - src/guided_exploration
+      - stages/check.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/beyond/__init__.py
+      - src/guided_exploration/beyond/ablations.py
+      - src/guided_exploration/beyond/adaptive.py
+      - src/guided_exploration/common
+      - src/guided_exploration/config/__init__.py
+      - src/guided_exploration/config/check.py
+      - src/guided_exploration/datasets/__init__.py
+      - src/guided_exploration/datasets/agreement.py
+      - src/guided_exploration/datasets/behaviors.py
+      - src/guided_exploration/datasets/custom.py
+      - src/guided_exploration/datasets/dataset.py
+      - src/guided_exploration/datasets/extractors
+      - src/guided_exploration/datasets/features.py
+      - src/guided_exploration/datasets/graph.py
+      - src/guided_exploration/datasets/icra2014.py
+      - src/guided_exploration/datasets/ispy32.py
+      - src/guided_exploration/datasets/raw.py
+      - src/guided_exploration/embedding/__init__.py
+      - src/guided_exploration/embedding/similarity.py
+      - src/guided_exploration/method/__init__.py
+      - src/guided_exploration/method/classifiers.py
+      - src/guided_exploration/method/surrogate/__init__.py
+      - src/guided_exploration/method/surrogate/base.py
+      - src/guided_exploration/method/surrogate/estimators.py
+      - src/guided_exploration/protocols/__init__.py
+      - src/guided_exploration/protocols/base.py
+      - src/guided_exploration/protocols/budget/__init__.py
+      - src/guided_exploration/protocols/budget/setup.py
+      - src/guided_exploration/protocols/count/__init__.py
+      - src/guided_exploration/protocols/count/setup.py
+      - src/guided_exploration/protocols/fidelity.py
+      - src/guided_exploration/protocols/splits.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/plan.py
+      - src/guided_exploration/results/stats.py
+      - src/guided_exploration/tracking
     params:
       - dataset
       - protocol
@@ -36,9 +90,27 @@ stages:
     do:
       cmd: python stages/ingest.py ${key}
       deps:
-        - stages/ingest.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/ingest.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets/report.py
+        - src/guided_exploration/tracking
         - data/processed/checked.json
         - ${item.path}
       params:
@@ -56,9 +128,31 @@ stages:
     do:
       cmd: python stages/embed.py ${key}
       deps:
-        - stages/embed.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/embed.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/plotting.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/projection.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/embedding/vectors.py
+        - src/guided_exploration/tracking
         - data/processed/${key}
       params:
         - embedding
@@ -78,9 +172,49 @@ stages:
     do:
       cmd: python stages/contexts.py ${key}
       deps:
-        - stages/contexts.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/contexts.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/projection.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/embedding/structure.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/decision.py
+        - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/contexts.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/contexts.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
         - data/processed/checked.json
         - data/processed/${item.dataset}
         - data/processed/embedding/${item.dataset}
@@ -102,9 +236,44 @@ stages:
     do:
       cmd: python stages/surrogate.py ${key}
       deps:
-        - stages/surrogate.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/surrogate.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/embedding/vectors.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/budget/surrogate.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/count/surrogate.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/contexts
         - data/processed/embedding/${item.dataset}
       params:
@@ -120,9 +289,46 @@ stages:
     do:
       cmd: python stages/policies.py ${key}
       deps:
-        - stages/policies.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/policies.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/policies.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/method/walk_kernel.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/policies.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/policies.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/surrogate
       params:
         - protocol.${key}
@@ -136,9 +342,48 @@ stages:
     do:
       cmd: python stages/evaluate.py ${key}
       deps:
-        - stages/evaluate.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/evaluate.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/decision.py
+        - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/evaluate.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/evaluate.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/scoring.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/contexts
         - data/processed/protocols/${key}/policies.parquet
       params:
@@ -152,9 +397,43 @@ stages:
     do:
       cmd: python stages/report.py ${key}
       deps:
-        - stages/report.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/report.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/report.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/report.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results
+        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/results
         - reports/${key}/contexts.json  # a side analysis skipped is said in summary.md
       params:
@@ -186,9 +465,20 @@ stages:
   claims:
     cmd: python stages/claims.py
     deps:
-      - stages/claims.py
       - stages/_common.py
-      - src/guided_exploration
+      - stages/claims.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/common/__init__.py
+      - src/guided_exploration/common/errors.py
+      - src/guided_exploration/common/io.py
+      - src/guided_exploration/common/seeding.py
+      - src/guided_exploration/method/__init__.py
+      - src/guided_exploration/method/classifiers.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/claims.py
+      - src/guided_exploration/results/plan.py
+      - src/guided_exploration/results/stats.py
+      - src/guided_exploration/tracking
       - reports/verdicts
     params:
       - analysis
@@ -200,15 +490,52 @@ stages:
       - reports/claims.json:
           cache: false
 
-  # Controls with a known answer (README "Controls"): synthetic datasets made in memory,
+  # Controls with a known answer (docs/results.md, "Controls with a known answer"): synthetic datasets made in memory,
   # a planted positive and a null through the budget protocol's functions, the plan's
   # claims against uniform tested on them, and the power curve. Reads no data.
   controls:
     cmd: python stages/controls.py
     deps:
-      - stages/controls.py
       - stages/_common.py
-      - src/guided_exploration
+      - stages/controls.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/beyond/__init__.py
+      - src/guided_exploration/beyond/ablations.py
+      - src/guided_exploration/beyond/adaptive.py
+      - src/guided_exploration/common
+      - src/guided_exploration/datasets/__init__.py
+      - src/guided_exploration/datasets/agreement.py
+      - src/guided_exploration/datasets/behaviors.py
+      - src/guided_exploration/datasets/custom.py
+      - src/guided_exploration/datasets/dataset.py
+      - src/guided_exploration/datasets/extractors
+      - src/guided_exploration/datasets/features.py
+      - src/guided_exploration/datasets/graph.py
+      - src/guided_exploration/datasets/icra2014.py
+      - src/guided_exploration/datasets/ispy32.py
+      - src/guided_exploration/datasets/raw.py
+      - src/guided_exploration/datasets/synthetic_features.py
+      - src/guided_exploration/embedding/__init__.py
+      - src/guided_exploration/embedding/similarity.py
+      - src/guided_exploration/method
+      - src/guided_exploration/protocols/__init__.py
+      - src/guided_exploration/protocols/base.py
+      - src/guided_exploration/protocols/budget/__init__.py
+      - src/guided_exploration/protocols/budget/contexts.py
+      - src/guided_exploration/protocols/budget/evaluate.py
+      - src/guided_exploration/protocols/budget/policies.py
+      - src/guided_exploration/protocols/budget/setup.py
+      - src/guided_exploration/protocols/controls.py
+      - src/guided_exploration/protocols/controls_report.py
+      - src/guided_exploration/protocols/count/__init__.py
+      - src/guided_exploration/protocols/count/setup.py
+      - src/guided_exploration/protocols/fidelity.py
+      - src/guided_exploration/protocols/splits.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/plan.py
+      - src/guided_exploration/results/scoring.py
+      - src/guided_exploration/results/stats.py
+      - src/guided_exploration/tracking
     params:
       - controls
       - analysis
@@ -229,15 +556,48 @@ stages:
     cmd: python stages/track.py
     always_changed: true
     deps:
-      - stages/track.py
       - stages/_common.py
-      - src/guided_exploration
+      - stages/track.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/beyond/__init__.py
+      - src/guided_exploration/beyond/ablations.py
+      - src/guided_exploration/beyond/adaptive.py
+      - src/guided_exploration/common
+      - src/guided_exploration/datasets/__init__.py
+      - src/guided_exploration/datasets/agreement.py
+      - src/guided_exploration/datasets/behaviors.py
+      - src/guided_exploration/datasets/custom.py
+      - src/guided_exploration/datasets/dataset.py
+      - src/guided_exploration/datasets/extractors
+      - src/guided_exploration/datasets/features.py
+      - src/guided_exploration/datasets/graph.py
+      - src/guided_exploration/datasets/icra2014.py
+      - src/guided_exploration/datasets/ispy32.py
+      - src/guided_exploration/datasets/raw.py
+      - src/guided_exploration/embedding/__init__.py
+      - src/guided_exploration/embedding/similarity.py
+      - src/guided_exploration/method/__init__.py
+      - src/guided_exploration/method/classifiers.py
+      - src/guided_exploration/method/surrogate/__init__.py
+      - src/guided_exploration/method/surrogate/base.py
+      - src/guided_exploration/method/surrogate/estimators.py
+      - src/guided_exploration/protocols/__init__.py
+      - src/guided_exploration/protocols/base.py
+      - src/guided_exploration/protocols/budget/__init__.py
+      - src/guided_exploration/protocols/budget/setup.py
+      - src/guided_exploration/protocols/count/__init__.py
+      - src/guided_exploration/protocols/count/setup.py
+      - src/guided_exploration/protocols/fidelity.py
+      - src/guided_exploration/protocols/splits.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/stats.py
+      - src/guided_exploration/tracking
       - reports/claims.json
     params:
       - protocol
       - profile
 
-  # Beyond the paper on a budget protocol (README "Beyond the paper"): adaptive test-time
+  # Beyond the paper on a budget protocol (docs/beyond.md): adaptive test-time
   # exploration against the fixed policy, the annotation-free priors against the
   # annotators, the authors' unpublished ablations.
   beyond:
@@ -245,9 +605,41 @@ stages:
     do:
       cmd: python stages/beyond.py ${key}
       deps:
-        - stages/beyond.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/beyond.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/plan.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/results
         - data/processed/protocols/${key}/surrogate
         - data/processed/protocols/${key}/policies.parquet
@@ -275,16 +667,52 @@ stages:
         - reports/figures/${key}_kappa_vs_seconds.png:
             cache: false
 
-  # The classifier study of a budget protocol (README "Classifier options"): candidates x
+  # The classifier study of a budget protocol (docs/results.md, "Exp 2 classifier study"): candidates x
   # combinations, chosen on O_E's known predicates only; the O_U ceiling reported beside.
   classifiers:
     foreach: ${classifier_study}
     do:
       cmd: python stages/classifiers.py ${key}
       deps:
-        - stages/classifiers.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/classifiers.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/decision.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/classifier_study.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
         - data/processed/${item.dataset}
       params:
         - classifier_study.${key}
@@ -306,9 +734,27 @@ stages:
     do:
       cmd: python stages/synthesize.py ${key}
       deps:
-        - stages/synthesize.py
         - stages/_common.py
-        - src/guided_exploration
+        - stages/synthesize.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets/synthetic.py
+        - src/guided_exploration/tracking
       params:
         - dataset.${key}.generator
       outs:

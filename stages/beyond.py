@@ -38,7 +38,7 @@ def main() -> Tracked:
     policies = pd.read_parquet(protocol.out / "policies.parquet", columns=["variant", "estimator", "budget", "seconds"])
     policies = policies[(policies["variant"] == "base") & policies["budget"].isin(protocol.paper_budgets)]
     reports = protocol.reports
-    # Section headings at level 3: the README quotes this file inside its own section.
+    # Section headings at level 3: docs/beyond.md quotes this file inside its own section.
     text = [f"**{name}: beyond the paper** (written by stage beyond@{name})\n"]
     metrics = {}
 

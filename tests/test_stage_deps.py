@@ -1,75 +1,23 @@
-"""Caching that cannot go stale: every DVC stage depends on all the code it runs.
-
-The modules a stage runs are found from the imports of its script, followed through
-the package (``guided_exploration``) transitively; each must be a dependency of the
-stage in dvc.yaml, as a file or through a folder that holds it. dvc.lock holds no
-stage that dvc.yaml lacks."""
+"""Caching that cannot go stale, and edits that rerun only what they can change: every DVC
+stage depends on all the code it runs and on no other (config.stage_deps generates the
+lists from the imports; dvc.yaml must be current), imports point one way along the
+pipeline, and dvc.lock holds no stage that dvc.yaml lacks."""
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import pytest
 import yaml
 
+from guided_exploration.config import stage_deps
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "guided_exploration"
 
 
-def _module_file(name: str) -> Path | None:
-    if name != "guided_exploration" and not name.startswith("guided_exploration."):
-        return None
-    parts = name.split(".")[1:]
-    base = PACKAGE.joinpath(*parts)
-    if base.with_suffix(".py").is_file():
-        return base.with_suffix(".py")
-    if (base / "__init__.py").is_file():
-        return base / "__init__.py"
-    return None
-
-
-def _imports(path: Path) -> set[str]:
-    """Absolute names of the package modules ``path`` imports (relative ones resolved)."""
-    tree = ast.parse(path.read_text())
-    if path.is_relative_to(PACKAGE):
-        package = ["guided_exploration", *path.relative_to(PACKAGE).parent.parts]
-    else:
-        package = []
-    names = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package[: len(package) - node.level + 1]
-                module = ".".join(base + ([node.module] if node.module else []))
-            else:
-                module = node.module or ""
-            names.add(module)
-            names.update(f"{module}.{a.name}" for a in node.names)
-    return {n for n in names if _module_file(n) is not None}
-
-
 def code_of(script: Path) -> set[Path]:
-    """Every file of the package a stage script runs, and the script's local helpers."""
-    seen: set[Path] = set()
-    todo = [script]
-    local = {p.stem: p for p in script.parent.glob("*.py")}
-    for node in ast.walk(ast.parse(script.read_text())):
-        if isinstance(node, ast.ImportFrom) and not node.level and node.module in local:
-            todo.append(local[node.module])
-    while todo:
-        path = todo.pop()
-        if path in seen:
-            continue
-        seen.add(path)
-        for name in _imports(path):
-            file = _module_file(name)
-            # A package's __init__ runs when any of its modules is imported.
-            parents = [_module_file(".".join(name.split(".")[:i])) for i in range(1, name.count(".") + 1)]
-            todo.extend(p for p in [file, *parents] if p is not None and p not in seen)
-    return seen
+    return stage_deps.code_of(script, PACKAGE)
 
 
 def _stages() -> list[tuple[str, dict]]:
@@ -99,3 +47,49 @@ def test_the_lock_holds_only_stages_of_dvc_yaml():
             expected.add(name)
     locked = set(yaml.safe_load((ROOT / "dvc.lock").read_text())["stages"])
     assert locked <= expected, f"dvc.lock holds stages dvc.yaml lacks: {sorted(locked - expected)}"
+
+
+def test_dvc_yaml_lists_exactly_the_code_each_stage_imports():
+    assert stage_deps.rewrite((ROOT / "dvc.yaml").read_text(), stage_deps.expected(ROOT)) == (ROOT / "dvc.yaml").read_text(), (
+        "dvc.yaml's code deps are not the stages' imports: run `python -m guided_exploration.config.stage_deps`")
+
+
+def _runs(stage: str) -> set[str]:
+    stage = dict(_stages())[stage]
+    return {str(f.relative_to(PACKAGE)) for f in code_of(ROOT / stage["cmd"].split()[1]) if f.is_relative_to(PACKAGE)}
+
+
+def test_an_edit_to_the_figures_reruns_only_the_reporting_stages():
+    reruns = {name for name, _ in _stages() if "results/figures.py" in _runs(name)}
+    assert reruns and reruns <= {"report", "claims", "track"}, reruns
+
+
+def test_an_edit_to_the_policy_sampler_reruns_neither_contexts_nor_surrogate():
+    reruns = {name for name, _ in _stages() if "method/policies.py" in _runs(name)}
+    assert "policies" in reruns and not reruns & {"contexts", "surrogate", "ingest", "embed", "check"}, reruns
+
+
+# The pipeline's steps in order: a package imports only from its own step and earlier ones.
+LAYERS = ["common", "embedding", "datasets", "method", "results", "beyond", "protocols", "tracking", "config", "cli.py"]
+
+
+def test_imports_point_one_way_along_the_pipeline():
+    backwards = []
+    for path in PACKAGE.rglob("*.py"):
+        top = path.relative_to(PACKAGE).parts[0]
+        if top == "__init__.py":
+            continue
+        for name in stage_deps.imports(PACKAGE, path):
+            parts = name.split(".")
+            target = parts[1] if len(parts) > 1 else None
+            target = "cli.py" if target == "cli" else target
+            if target in LAYERS and LAYERS.index(target) > LAYERS.index(top):
+                backwards.append(f"{path.relative_to(PACKAGE)} imports {name}")
+    assert not backwards, backwards
+
+
+def test_no_module_over_400_lines_and_few_entries_at_the_top():
+    long = {str(p.relative_to(PACKAGE)): n for p in PACKAGE.rglob("*.py") if (n := len(p.read_text().splitlines())) > 400}
+    assert not long, long
+    entries = [p.name for p in PACKAGE.iterdir() if p.name != "__pycache__"]
+    assert len(entries) <= 15, entries

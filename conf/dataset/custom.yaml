@@ -1,5 +1,5 @@
 # @package _global_
-# Your own pre-extracted features in the generic layout (README, "Your own data"), and the
+# Your own pre-extracted features in the generic layout (docs/data.md, "Your own data"), and the
 # budget protocol `custom` on them (reports/custom/):
 #   dvc exp run -S dataset=custom -S dataset.custom.path=/path/to/folder
 defaults:

@@ -104,11 +104,11 @@ protocol:
     # (the authors' error bar: the per-predicate std over repetitions, averaged).
     bands: ci
     # paper: the method as the paper writes it; authors: as the authors' code ran it
-    # (src/guided_exploration/fidelity.py, README "Fidelity modes").
+    # (src/guided_exploration/protocols/fidelity.py, docs/protocols.md, "Fidelity modes").
     fidelity: paper
     # The estimators it runs (null: estimator.names): the paper's, the priors that need no
     # annotators (norms, text, text+lex) and the authors' unpublished estimator ablations
-    # (prior, lex_all), README "Beyond the paper".
+    # (prior, lex_all), docs/beyond.md.
     estimators: [uniform, lex, ba, ba+lex, norms, text, text+lex, prior, lex_all, oracle, oracle_upper, random]
     # Test-time policies beside the fixed one (src/guided_exploration/adaptive.py); best_one
     # (one observation of the behavior worth most per second) is the baseline of the others.
@@ -164,7 +164,7 @@ protocol:
   # paper's four) / sqrt(5) = 0.010-0.027, averaged again over the splits; beside the
   # 0.087-0.157 spread of the paired differences over predicates it widens the detectable
   # effect by at most 8% on one split, about 2.5% at the 3.3 splits a predicate averages
-  # (README "Power: tight budgets and repeated splits").
+  # (docs/results.md, "Power: tight budgets and repeated splits").
   exp2_splits:
     kind: budget
     dataset: ispy32

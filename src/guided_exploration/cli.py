@@ -314,7 +314,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--adaptive", action="store_true",
                    help="also print the seconds per object adaptive test-time exploration spent (stage beyond's measurement)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    e = commands.add_parser("example", help="write an example robot's features in the generic layout (README, \"Your own data\")")
+    e = commands.add_parser("example", help="write an example robot's features in the generic layout (docs/data.md, \"Your own data\")")
     e.add_argument("folder", type=Path, help="a new folder to write")
     u = commands.add_parser("ui", help="start the MLflow UI on the tracked runs, on 127.0.0.1")
     u.add_argument("--port", type=int, default=5000)

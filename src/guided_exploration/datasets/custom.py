@@ -1,4 +1,4 @@
-"""A user's own pre-extracted features in the documented generic layout (README, "Your
+"""A user's own pre-extracted features in the documented generic layout (docs/data.md, "Your
 own data"): ``contexts/<behavior>__<modality>.csv``, ``objects.csv``, ``labels.csv`` and
 optional ``behavior_annotations.csv``, ``behaviors.yaml`` and ``modality_norms.csv``.
 

@@ -1,4 +1,4 @@
-"""An example robot's pre-extracted features in the generic layout (README, "Your own
+"""An example robot's pre-extracted features in the generic layout (docs/data.md, "Your own
 data"): what a user's folder looks like, for the walkthrough
 ``guided-exploration example <folder>``. Twelve objects with a color, a weight and a
 sound; five behaviors, each with one sensor (look: color, press and lift: haptics,

@@ -6,7 +6,7 @@ and :class:`KernelCache`, which computes a context's kernel matrix once and fits
 training subset on its rows (``kernel='precomputed'``): the same SVM at a fraction of the
 cost when thousands of subsets of the same observations are fitted.
 
-Options (``conf/classifier/*.yaml``, README "Classifier options"):
+Options (``conf/classifier/*.yaml``, docs/results.md, "Exp 2 classifier study"):
 
 - ``model``: ``svc`` (default) or ``logreg`` (LogisticRegression, lbfgs, L2).
 - ``kernel``: ``linear`` or ``rbf`` (SVC only); ``gamma``: ``scale``, ``auto`` or a number.
@@ -48,7 +48,7 @@ COMBINES = ("eq1", "power", "threshold", "top")
 
 @dataclass(frozen=True)
 class ClassifierSpec:
-    """Classifier hyperparameters (METHOD.md: SVC, linear for Exp 2, RBF for Exp 1, C = 1,
+    """Classifier hyperparameters (docs/method.md: SVC, linear for Exp 2, RBF for Exp 1, C = 1,
     no scaling) and the combination of context decisions (Eq. 1 by default)."""
 
     kernel: str = "linear"

@@ -1,4 +1,4 @@
-"""The Exp 2 protocol (METHOD.md): leave one predicate out, leave one object out over
+"""The Exp 2 protocol (docs/method.md): leave one predicate out, leave one object out over
 O_U, train G_{q,c} on the other objects with the observations the policy yields,
 re-estimate w_{q,c} by nested leave-one-object-out, decide the held-out object (Eq. 1).
 

@@ -1,6 +1,6 @@
 """Exploration policies (Exp 2): weighted random walks over the behavior state graph
 under a time budget, and the choice of one walk among many ("Choosing an Exploration
-Policy"; METHOD.md).
+Policy"; docs/method.md).
 
 A walk starts in the initial state; at each step it takes an available behavior (one
 whose precondition holds in the current state, used fewer than ``max_uses`` times, whose

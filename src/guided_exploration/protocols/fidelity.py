@@ -1,4 +1,4 @@
-"""Two readings of Exp 2, ``protocol.<exp>.fidelity`` (README "Fidelity modes"):
+"""Two readings of Exp 2, ``protocol.<exp>.fidelity`` (docs/protocols.md, "Fidelity modes"):
 
 - ``paper``, the paper as written: reliability weights are Cohen's kappa (clipped at 0);
   Eq. 5 is A(q,b)/|C_b|; v(b) = w_(q,b) + epsilon (``estimator.value``); w_(q,b) is read
@@ -28,7 +28,7 @@ import pandas as pd
 from guided_exploration.common.errors import DataError
 
 MODES = ("paper", "authors")
-# The authors' behavior times that differ from the dataset's action_costs.txt (METHOD.md).
+# The authors' behavior times that differ from the dataset's action_costs.txt (docs/method.md).
 AUTHORS_SECONDS = {"press": 22.0, "push": 22.0}
 
 

@@ -187,7 +187,7 @@ def _level_table(descriptions: list[dict], kind: str) -> list[str]:
 
 def setting(config: dict, reference: dict) -> tuple[str, str]:
     """(fidelity, classifier) of a protocol: the classifier is 'reference' when it is the
-    reference classifier of its kind (``reference``, METHOD.md), else its label."""
+    reference classifier of its kind (``reference``, docs/method.md), else its label."""
     from guided_exploration.method.classifiers import ClassifierSpec
 
     fidelity = config.get("fidelity") or "paper"

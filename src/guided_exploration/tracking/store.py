@@ -280,7 +280,7 @@ def _artifact_path(path: Path) -> str | None:
 
 def _warn(message: str) -> None:
     # One line on stderr: no source line to show (the cause is the store, not the code).
-    warnings.warn_explicit(f"MLflow tracking: {message}", TrackingWarning, "guided_exploration/tracking.py", 0)
+    warnings.warn_explicit(f"MLflow tracking: {message}", TrackingWarning, "guided_exploration/tracking/store.py", 0)
 
 
 def _quiet_store_logs() -> None:

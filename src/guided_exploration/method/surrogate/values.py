@@ -71,7 +71,7 @@ def surrogate_values(
     value = fidelity.value(value)
     similarity = fidelity.similarity(similarity)
     if heldout is None and any(ESTIMATORS[e].per_object for e in estimators):
-        raise ValueError("the oracle needs the held-out weights (exp2.heldout_weights, contexts/heldout.parquet)")
+        raise ValueError("the oracle needs the held-out weights (protocols.budget.contexts.heldout_weights, contexts/heldout.parquet)")
     context_behavior = setup.context_behavior
     inputs_all = SurrogateInputs.from_tables(
         setup.ds.contexts, annotations, similarity=similarity, known_weights=wide(weights, EXPLORED),
