@@ -8,7 +8,7 @@ export DVC_NO_ANALYTICS := 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: help install install-extras repro test bench bench-scale params dag ui clean
+.PHONY: help install install-extras repro lint test bench bench-scale params dag ui clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-15s %s\n", $$1, $$2}'
@@ -35,7 +35,12 @@ install-extras: $(EXTRAS_STAMP)  ## also install the optional extras the tests e
 repro: $(STAMP)  ## fetch the data and reproduce the whole pipeline (dvc repro)
 	$(BIN)/dvc repro
 
-test: $(EXTRAS_STAMP)  ## run the test suite on the real data (set GUIDED_EXPLORATION_DATA to a mirror)
+lint: $(STAMP)  ## ruff: the lint rules and the format of pyproject.toml, and dvc.yaml's code deps current
+	$(BIN)/ruff check src stages tests benchmarks
+	$(BIN)/ruff format --check src stages tests benchmarks
+	$(BIN)/python -m guided_exploration.config.stage_deps --check
+
+test: $(EXTRAS_STAMP) lint  ## lint, then the test suite on the real data (set GUIDED_EXPLORATION_DATA to a mirror)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator (reports/bench.json)

@@ -38,20 +38,20 @@ from joblib import Parallel, delayed
 from measure import Phases, TreeMemory, machine, warm_up
 
 from guided_exploration import datasets, protocols
+from guided_exploration.common.io import write_json
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.progress import progress
+from guided_exploration.embedding.similarity import read_similarity
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.evaluation import reference_decisions
+from guided_exploration.method.reliability import label_vector
 from guided_exploration.method.surrogate import values as exp2_values
 from guided_exploration.protocols.budget import contexts as exp2_contexts
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
 from guided_exploration.protocols.budget import policies as exp2_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
-from guided_exploration.results import budget_summary as exp2_summary
-from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.method.evaluation import reference_decisions
 from guided_exploration.protocols.fidelity import MODES, Fidelity
-from guided_exploration.common.io import write_json
-from guided_exploration.common.progress import progress
-from guided_exploration.method.reliability import label_vector
-from guided_exploration.embedding.similarity import read_similarity
+from guided_exploration.results import budget_summary as exp2_summary
 
 ROOT = Path(__file__).resolve().parents[1]
 # Issue 13: the full protocol within 60 s on 2 cores (an earlier issue asked for 600 s).
@@ -74,7 +74,10 @@ def reference_subset(setup: exp2_setup.Setup, policies: pd.DataFrame, spec: Clas
         trials.append((key, [as_policy(p) for p in part["policy"]]))
     labels = {q: label_vector(setup.ds, q, setup.unexplored) for q in setup.test}
     metric = setup.fidelity.weight_metric
-    tasks = (delayed(reference_decisions)(cubes, labels[key[2]], context_behavior, pols, spec, metric) for key, pols in trials)
+    tasks = (
+        delayed(reference_decisions)(cubes, labels[key[2]], context_behavior, pols, spec, metric)
+        for key, pols in trials
+    )
     results = Parallel(n_jobs=jobs, return_as="generator")(tasks)
     frames = [
         pd.DataFrame(dict(zip(keys, key)) | {"object": setup.unexplored, "decision": decided})
@@ -83,10 +86,17 @@ def reference_subset(setup: exp2_setup.Setup, policies: pd.DataFrame, spec: Clas
     return pd.concat(frames, ignore_index=True)
 
 
-def full_protocol(args, config, ds, similarity, spec, jobs, memory, fidelity) -> tuple[dict, pd.DataFrame, pd.DataFrame, dict]:
+def full_protocol(
+    args, config, ds, similarity, spec, jobs, memory, fidelity
+) -> tuple[dict, pd.DataFrame, pd.DataFrame, dict]:
     # The exp2 protocol as configured (its estimators, ablation variants and adaptive
     # test-time policies), in this fidelity mode, with --repetitions.
-    protocol = {**config["protocol"]["exp2"], "fidelity": fidelity.mode, "repetitions": args.repetitions, "profiles": {}}
+    protocol = {
+        **config["protocol"]["exp2"],
+        "fidelity": fidelity.mode,
+        "repetitions": args.repetitions,
+        "profiles": {},
+    }
     params = {**config, "profile": "paper", "protocol": {**config["protocol"], "exp2": protocol}}
     phases = Phases(memory)
     start = time.perf_counter()
@@ -98,7 +108,9 @@ def full_protocol(args, config, ds, similarity, spec, jobs, memory, fidelity) ->
     policies = phases.run("sample_policies", engine.policies, surrogate, jobs)
     results = phases.run("evaluate (fixed, variants, adaptive)", engine.evaluate_tables, tables, policies, jobs)
     decided = results["decisions"]
-    metrics = phases.run("scores_summary", lambda d: exp2_summary.summary(exp2_evaluate.per_predicate(exp2_evaluate.scores(d))), decided)
+    metrics = phases.run(
+        "scores_summary", lambda d: exp2_summary.summary(exp2_evaluate.per_predicate(exp2_evaluate.scores(d))), decided
+    )
     seconds = round(time.perf_counter() - start, 3)
     estimator = {"names": engine.estimators}
     report = {
@@ -143,16 +155,30 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
     else:
         weights = exp2_contexts.context_weights(setup, spec, jobs)
         _, values = exp2_values.surrogate_values(
-            setup, weights, similarity, names, estimator["k"], estimator["epsilon"], estimator["value"],
-            args.subset_repetitions, config["seed"], exp2_contexts.heldout_weights(setup, spec, jobs),
+            setup,
+            weights,
+            similarity,
+            names,
+            estimator["k"],
+            estimator["epsilon"],
+            estimator["value"],
+            args.subset_repetitions,
+            config["seed"],
+            exp2_contexts.heldout_weights(setup, spec, jobs),
         )
-        chosen = exp2_policies.sample_policies(setup, values, [budget], args.subset_repetitions, protocol["n_walks"], config["seed"], jobs)
+        chosen = exp2_policies.sample_policies(
+            setup, values, [budget], args.subset_repetitions, protocol["n_walks"], config["seed"], jobs
+        )
         source = "sampled for the subset"
     for column in ("estimator", "predicate", "policy"):
         chosen[column] = chosen[column].astype(str)
     n_trials = chosen.groupby(["estimator", "budget", "predicate", "repetition"]).ngroups
-    print(f"[bench] subset: {len(predicates)} predicates x {len(names)} estimators x budget {budget:g} x "
-          f"{args.subset_repetitions} repetitions = {n_trials} trials ({len(chosen)} decisions)", file=sys.stderr, flush=True)
+    print(
+        f"[bench] subset: {len(predicates)} predicates x {len(names)} estimators x budget {budget:g} x "
+        f"{args.subset_repetitions} repetitions = {n_trials} trials ({len(chosen)} decisions)",
+        file=sys.stderr,
+        flush=True,
+    )
     warm_up(jobs)
     start = time.perf_counter()
     fast = exp2_evaluate.evaluate(setup, chosen, spec, jobs, majority=False)
@@ -176,7 +202,9 @@ def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policie
             "n_decisions": len(chosen),
             "policies": source,
             "workers": jobs,
-            "fast_includes": "exp2_evaluate.evaluate: setup.cubes, fold_tables fits for the subset's predicates, decisions",
+            "fast_includes": (
+                "exp2_evaluate.evaluate: setup.cubes, fold_tables fits for the subset's predicates, decisions"
+            ),
         },
         "subset_reference_seconds": round(reference_seconds, 3),
         "subset_fast_seconds": round(fast_seconds, 3),
@@ -191,28 +219,65 @@ def table(report: dict) -> str:
     for mode, entry in report["fidelity"].items():
         if "full_protocol_seconds" in entry:
             f = entry["full_protocol"]
-            rows.append((f"[{mode}] full protocol", f"{len(f['estimators'])} est x {len(f['budgets'])} budgets x {f['repetitions']} reps x {f['n_test_predicates']} predicates = {f['n_policies']:,} policies"))
+            rows.append(
+                (
+                    f"[{mode}] full protocol",
+                    f"{len(f['estimators'])} est x {len(f['budgets'])} budgets x {f['repetitions']} reps x "
+                    f"{f['n_test_predicates']} predicates = {f['n_policies']:,} policies",
+                )
+            )
             for name, seconds in entry["phase_seconds"].items():
-                rows.append((f"  {name}", f"{seconds:8.1f} s   {entry['phase_cpu_seconds'][name]:8.1f} CPU s   "
-                             f"tree RSS peak {entry['phase_peak_memory_mib'][name]:7.0f} MiB"))
+                rows.append(
+                    (
+                        f"  {name}",
+                        f"{seconds:8.1f} s   {entry['phase_cpu_seconds'][name]:8.1f} CPU s   "
+                        f"tree RSS peak {entry['phase_peak_memory_mib'][name]:7.0f} MiB",
+                    )
+                )
             ok = "ok" if entry["full_protocol_seconds"] < TARGET_SECONDS else "MISSED"
-            rows.append(("  total", f"{entry['full_protocol_seconds']:8.1f} s   {entry['full_protocol_cpu_seconds']:8.1f} CPU s   "
-                         f"(target < {TARGET_SECONDS} s: {ok})"))
+            rows.append(
+                (
+                    "  total",
+                    f"{entry['full_protocol_seconds']:8.1f} s   {entry['full_protocol_cpu_seconds']:8.1f} CPU s   "
+                    f"(target < {TARGET_SECONDS} s: {ok})",
+                )
+            )
             ok = "ok" if entry["peak_memory_mib"] < TARGET_MIB else "MISSED"
-            rows.append(("  peak memory", f"{entry['peak_memory_mib']:8.0f} MiB (sampled tree RSS; target < {TARGET_MIB}: {ok})"))
+            rows.append(
+                (
+                    "  peak memory",
+                    f"{entry['peak_memory_mib']:8.0f} MiB (sampled tree RSS; target < {TARGET_MIB}: {ok})",
+                )
+            )
         if "subset_speedup" in entry:
             s = entry["subset"]
-            rows.append((f"[{mode}] subset", f"{'+'.join(s['predicates'])} x {'+'.join(s['estimators'])} x {s['budget']:g} s x {s['repetitions']} reps = {s['n_trials']} trials"))
+            rows.append(
+                (
+                    f"[{mode}] subset",
+                    f"{'+'.join(s['predicates'])} x {'+'.join(s['estimators'])} x {s['budget']:g} s x "
+                    f"{s['repetitions']} reps = {s['n_trials']} trials",
+                )
+            )
             rows.append(("  reference", f"{entry['subset_reference_seconds']:8.1f} s"))
             rows.append(("  fast", f"{entry['subset_fast_seconds']:8.1f} s"))
             ok = "ok" if entry["subset_speedup"] >= TARGET_SPEEDUP else "MISSED"
             rows.append(("  speedup", f"{entry['subset_speedup']:8.1f} x  (target >= {TARGET_SPEEDUP}: {ok})"))
             rows.append(("  identical", f"{entry['identical_decisions']} ({entry['differing_decisions']} differ)"))
     if "memory" in report:
-        rows.append(("memory bound", f"{report['memory']['upper_bound_mib']:8.0f} MiB (parent max + workers x largest worker max)"))
+        rows.append(
+            (
+                "memory bound",
+                f"{report['memory']['upper_bound_mib']:8.0f} MiB (parent max + workers x largest worker max)",
+            )
+        )
     load = report["machine"]["load_average_1min"]
-    rows.append(("workers", f"{report['workers']} of {report['machine']['cpu_count']} cores; "
-                 f"1-min load average {load['start']:.1f} at start, {load['end']:.1f} at the end"))
+    rows.append(
+        (
+            "workers",
+            f"{report['workers']} of {report['machine']['cpu_count']} cores; "
+            f"1-min load average {load['start']:.1f} at start, {load['end']:.1f} at the end",
+        )
+    )
     width = max(len(r[0]) for r in rows)
     return "\n".join(f"{a:<{width}}  {b}" for a, b in rows)
 
@@ -225,7 +290,9 @@ def main() -> int:
     parser.add_argument("--subset-estimators", nargs="+", default=["ba+lex", "random"])
     parser.add_argument("--subset-budget", type=float, default=212.0)
     parser.add_argument("--subset-repetitions", type=int, default=10)
-    parser.add_argument("--fidelity", nargs="+", choices=MODES, default=list(MODES), help="the fidelity modes to run (default: both)")
+    parser.add_argument(
+        "--fidelity", nargs="+", choices=MODES, default=list(MODES), help="the fidelity modes to run (default: both)"
+    )
     parser.add_argument("--skip-full", action="store_true", help="only the subset check")
     parser.add_argument("--skip-subset", action="store_true", help="only the full protocol")
     parser.add_argument("--sample-seconds", type=float, default=0.05, help="memory sampling interval")
@@ -263,7 +330,9 @@ def main() -> int:
             entry.update(full)
             entry["peak_memory_mib"] = round(max(full["phase_peak_memory_mib"].values()), 1)
             entry["kappa_at_middle_budget"] = {
-                est: {key: cells[sorted(cells, key=float)[len(cells) // 2]][key] for key in ("kappa", "kappa_reference")}
+                est: {
+                    key: cells[sorted(cells, key=float)[len(cells) // 2]][key] for key in ("kappa", "kappa_reference")
+                }
                 for est, cells in metrics.items()
             }
             ok &= full["full_protocol_seconds"] < TARGET_SECONDS and entry["peak_memory_mib"] < TARGET_MIB
@@ -289,7 +358,11 @@ def main() -> int:
         "samples": memory.samples,
     }
     report["machine"]["load_average_1min"]["end"] = round(os.getloadavg()[0], 2)
-    report["targets"] = {"full_protocol_seconds": TARGET_SECONDS, "peak_memory_mib": TARGET_MIB, "subset_speedup": TARGET_SPEEDUP}
+    report["targets"] = {
+        "full_protocol_seconds": TARGET_SECONDS,
+        "peak_memory_mib": TARGET_MIB,
+        "subset_speedup": TARGET_SPEEDUP,
+    }
     write_json(report, Path(args.out))
     print(json.dumps({k: v for k, v in report.items() if not isinstance(v, dict)}, indent=2))
     print()

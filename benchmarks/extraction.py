@@ -23,11 +23,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from guided_exploration.datasets import synthetic
-from guided_exploration.datasets.raw import extractor_params
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets.extractors import EXTRACTORS
 from guided_exploration.common.io import write_json
+from guided_exploration.datasets import synthetic
+from guided_exploration.datasets.extractors import EXTRACTORS
+from guided_exploration.datasets.raw import extractor_params
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE = ROOT / "conf" / "dataset" / "synthetic.yaml"
@@ -120,12 +120,14 @@ def main() -> None:
             print(f"{modality:10} skipped: {row['skipped']}")
         else:
             print(
-                f"{modality:10} {row['files']:6d} {row['dimension']:9d} {row['ms_per_observation']:15.2f} {row['ms_first_call']:14.1f}"
+                f"{modality:10} {row['files']:6d} {row['dimension']:9d} {row['ms_per_observation']:15.2f} "
+                f"{row['ms_first_call']:14.1f}"
             )
     if args.end_to_end:
         result["end_to_end"] = end_to_end()
         print(
-            f"synthetic profile end to end: {result['end_to_end']['seconds']} s ({len(result['end_to_end']['stages'])} stages)"
+            f"synthetic profile end to end: {result['end_to_end']['seconds']} s "
+            f"({len(result['end_to_end']['stages'])} stages)"
         )
     write_json(result, args.out)
 

@@ -95,8 +95,12 @@ class Phases:
         self.cpu_seconds[name] = round(tree_cpu_seconds() - cpu, 3)
         self.memory.sample()
         self.peak_mib[name] = round(self.memory.peak / MIB, 1)
-        print(f"[bench] {name}: {self.seconds[name]:.1f} s ({self.cpu_seconds[name]:.1f} CPU s), "
-              f"tree RSS peak {self.peak_mib[name]:.0f} MiB", file=sys.stderr, flush=True)
+        print(
+            f"[bench] {name}: {self.seconds[name]:.1f} s ({self.cpu_seconds[name]:.1f} CPU s), "
+            f"tree RSS peak {self.peak_mib[name]:.0f} MiB",
+            file=sys.stderr,
+            flush=True,
+        )
         return out
 
 

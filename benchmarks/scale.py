@@ -38,9 +38,9 @@ from scipy.stats import linregress
 from tqdm.auto import tqdm
 
 from guided_exploration import datasets, protocols
-from guided_exploration.datasets import synthetic_features
 from guided_exploration.common.io import write_json, write_parquet
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.datasets import synthetic_features
 from guided_exploration.embedding.similarity import similarity_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,7 +55,9 @@ def points(config: dict) -> list[dict]:
     out: dict[tuple[int, int], dict] = {}
     for axis, spec in config["axes"].items():
         for size in spec["sizes"]:
-            sizes = {"n_objects": spec.get("n_objects"), "n_predicates": spec.get("n_predicates")} | {SIZE[axis]: int(size)}
+            sizes = {"n_objects": spec.get("n_objects"), "n_predicates": spec.get("n_predicates")} | {
+                SIZE[axis]: int(size)
+            }
             out.setdefault((sizes["n_objects"], sizes["n_predicates"]), sizes | {"axes": []})["axes"].append(axis)
     return list(out.values())
 
@@ -69,15 +71,28 @@ def protocol_params(config: dict, params: dict, predicates: list[str] | None) ->
     the config's overrides, on the synthetic dataset."""
     overrides = dict(config["protocol"])
     estimators = overrides.pop("estimators") or params["estimator"]["names"]
-    protocol = {**params["protocol"]["exp2"], **overrides, "dataset": NAME, "estimators": estimators,
-                "predicates": predicates, "profiles": {}}
-    return {"seed": config["seed"], "profile": "paper", "estimator": params["estimator"],
-            "dataset": {NAME: {}}, "protocol": {NAME: protocol}}
+    protocol = {
+        **params["protocol"]["exp2"],
+        **overrides,
+        "dataset": NAME,
+        "estimators": estimators,
+        "predicates": predicates,
+        "profiles": {},
+    }
+    return {
+        "seed": config["seed"],
+        "profile": "paper",
+        "estimator": params["estimator"],
+        "dataset": {NAME: {}},
+        "protocol": {NAME: protocol},
+    }
 
 
 def run_point(config: dict, params: dict, point: dict, backend: str, tables: Path | None) -> dict:
     """One point in this process: generate, write where the stages read, run the protocol."""
-    ds, similarity = synthetic_features.generate(point["n_objects"], point["n_predicates"], config["seed"], name=NAME, **config["generator"])
+    ds, similarity = synthetic_features.generate(
+        point["n_objects"], point["n_predicates"], config["seed"], name=NAME, **config["generator"]
+    )
     test = list(ds.predicates.loc[ds.predicates["test"], "predicate"])
     chosen = test[:: config["evaluate_every"]]
     # On Dask, joblib's n_jobs is the cluster's threads (n_jobs 1 would run in this process).
@@ -87,7 +102,9 @@ def run_point(config: dict, params: dict, point: dict, backend: str, tables: Pat
     with tempfile.TemporaryDirectory(prefix="bench-scale-") as tmp:
         os.chdir(tmp)
         datasets.write(ds, protocols.base.PROCESSED / NAME)
-        write_parquet(similarity_table(similarity), protocols.base.PROCESSED / "embedding" / NAME / "similarity.parquet")
+        write_parquet(
+            similarity_table(similarity), protocols.base.PROCESSED / "embedding" / NAME / "similarity.parquet"
+        )
         engine = protocols.load(NAME, protocol_params(config, params, chosen))
         with backend_of(backend, config["dask"], jobs) as started:
             phases = Phases(memory)
@@ -132,9 +149,14 @@ def backend_of(backend: str, dask: dict, jobs: int):
             import joblib
             from distributed import Client, LocalCluster, get_task_stream
 
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=dask["workers"], threads_per_worker=dask["threads_per_worker"], processes=True, dashboard_address=None,
-            ))
+            cluster = stack.enter_context(
+                LocalCluster(
+                    n_workers=dask["workers"],
+                    threads_per_worker=dask["threads_per_worker"],
+                    processes=True,
+                    dashboard_address=None,
+                )
+            )
             client = stack.enter_context(Client(cluster))
             stack.enter_context(joblib.parallel_config(backend="dask"))
             # The stream gathers its records on exit, before this callback reads them.
@@ -149,8 +171,18 @@ def backend_of(backend: str, dask: dict, jobs: int):
 def in_subprocess(config_path: Path, point: dict, backend: str, tables: Path | None) -> dict:
     """Run one point in a fresh interpreter; its measurements."""
     with tempfile.NamedTemporaryFile(suffix=".json") as result:
-        command = [sys.executable, __file__, "--config", str(config_path), "--point", json.dumps(point),
-                   "--backend", backend, "--result", result.name]
+        command = [
+            sys.executable,
+            __file__,
+            "--config",
+            str(config_path),
+            "--point",
+            json.dumps(point),
+            "--backend",
+            backend,
+            "--result",
+            result.name,
+        ]
         if tables is not None:
             command += ["--tables", str(tables)]
         if subprocess.run(command, cwd=ROOT).returncode != 0:
@@ -164,8 +196,11 @@ def exponents(rows: list[dict], axis: str) -> dict:
     out = {}
     for measure in MEASURES:
         fit = linregress(size, np.log([r[measure] for r in rows]))
-        out[measure] = {"exponent": round(float(fit.slope), 3), "stderr": round(float(fit.stderr), 3),
-                        "intercept": round(float(fit.intercept), 4)}
+        out[measure] = {
+            "exponent": round(float(fit.slope), 3),
+            "stderr": round(float(fit.stderr), 3),
+            "intercept": round(float(fit.intercept), 4),
+        }
     return out
 
 
@@ -195,14 +230,30 @@ def figure(report: dict, path: Path) -> None:
             for measure, marker in zip(measures, "os"):
                 fit = entry["exponents"][measure]
                 ax.plot(size, [r[measure] for r in rows], marker, label=f"{MEASURES[measure]}")
-                ax.plot(size, np.exp(fit["intercept"]) * size ** fit["exponent"], "-", color=ax.lines[-1].get_color(),
-                        label=f"fit: exponent {fit['exponent']:.2f} ± {fit['stderr']:.2f}")
+                ax.plot(
+                    size,
+                    np.exp(fit["intercept"]) * size ** fit["exponent"],
+                    "-",
+                    color=ax.lines[-1].get_color(),
+                    label=f"fit: exponent {fit['exponent']:.2f} ± {fit['stderr']:.2f}",
+                )
             if row == 0:
                 target = report["targets"][axis]["max_exponent"]
                 anchor = rows[0]["cpu_seconds"]
-                ax.plot(size, anchor * (size / size[0]) ** target, ":", color="grey", label=f"target: exponent {target:g} (from the first CPU s)")
+                ax.plot(
+                    size,
+                    anchor * (size / size[0]) ** target,
+                    ":",
+                    color="grey",
+                    label=f"target: exponent {target:g} (from the first CPU s)",
+                )
             else:
-                ax.axhline(report["memory_ceiling_mib"], ls="--", color="red", label=f"ceiling {report['memory_ceiling_mib']} MiB")
+                ax.axhline(
+                    report["memory_ceiling_mib"],
+                    ls="--",
+                    color="red",
+                    label=f"ceiling {report['memory_ceiling_mib']} MiB",
+                )
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.set_xticks(size, [f"{s:g}" for s in size])
@@ -223,16 +274,25 @@ def table(report: dict) -> str:
     lines = [f"{'axis':<11}{'objects':>8}{'preds':>7}{'evald':>7}{'seconds':>10}{'CPU s':>10}{'peak MiB':>10}  ceiling"]
     for axis, entry in report["axes"].items():
         for r in entry["points"]:
-            lines.append(f"{axis:<11}{r['n_objects']:>8}{r['n_predicates']:>7}{r['n_evaluated_predicates']:>7}{r['seconds']:>10.1f}"
-                         f"{r['cpu_seconds']:>10.1f}{r['peak_memory_mib']:>10.0f}  {'ok' if r['within_ceiling'] else 'EXCEEDED'}")
+            lines.append(
+                f"{axis:<11}{r['n_objects']:>8}{r['n_predicates']:>7}{r['n_evaluated_predicates']:>7}{r['seconds']:>10.1f}"
+                f"{r['cpu_seconds']:>10.1f}{r['peak_memory_mib']:>10.0f}  {'ok' if r['within_ceiling'] else 'EXCEEDED'}"
+            )
         target = report["targets"][axis]
-        fits = ", ".join(f"{MEASURES[m]} {f['exponent']:.2f} ± {f['stderr']:.2f}" for m, f in entry["exponents"].items())
-        lines.append(f"  {axis} exponents: {fits}; target <= {target['max_exponent']:g}: "
-                     f"{'met' if target['met'] else 'MISSED'} (wall), {'met' if target['met_cpu'] else 'MISSED'} (CPU)")
+        fits = ", ".join(
+            f"{MEASURES[m]} {f['exponent']:.2f} ± {f['stderr']:.2f}" for m, f in entry["exponents"].items()
+        )
+        lines.append(
+            f"  {axis} exponents: {fits}; target <= {target['max_exponent']:g}: "
+            f"{'met' if target['met'] else 'MISSED'} (wall), {'met' if target['met_cpu'] else 'MISSED'} (CPU)"
+        )
     d = report["dask"]
-    lines.append(f"dask at {d['point']}: {d['dask_seconds']:.1f} s ({d['dask_cpu_seconds']:.1f} CPU s, cluster start "
-                 f"{d['cluster_start_seconds']:.1f} s) vs local {d['local_seconds']:.1f} s ({d['local_cpu_seconds']:.1f} CPU s); "
-                 f"identical: {d['identical']}")
+    lines.append(
+        f"dask at {d['point']}: {d['dask_seconds']:.1f} s ({d['dask_cpu_seconds']:.1f} CPU s, cluster start "
+        f"{d['cluster_start_seconds']:.1f} s) vs local {d['local_seconds']:.1f} s ({d['local_cpu_seconds']:.1f} CPU "
+        "s); "
+        f"identical: {d['identical']}"
+    )
     return "\n".join(lines)
 
 
@@ -251,7 +311,9 @@ def main() -> int:
     config = yaml.safe_load(config_path.read_text())
     params = yaml.safe_load(Path(args.params).read_text())
     if args.point:
-        result = run_point(config, params, json.loads(args.point), args.backend, Path(args.tables) if args.tables else None)
+        result = run_point(
+            config, params, json.loads(args.point), args.backend, Path(args.tables) if args.tables else None
+        )
         Path(args.result).write_text(json.dumps(result))
         return 0
 
@@ -318,11 +380,18 @@ def main() -> int:
     failed = 0
     for row in rows + [on_dask]:
         if not row["within_ceiling"]:
-            print(f"error: {label(row)} ({row['backend']}) peaked at {row['peak_memory_mib']:.0f} MiB, over the ceiling of "
-                  f"{ceiling} MiB (memory_ceiling_mib in {config_path.name})", file=sys.stderr)
+            print(
+                f"error: {label(row)} ({row['backend']}) peaked at {row['peak_memory_mib']:.0f} MiB, over the "
+                "ceiling of "
+                f"{ceiling} MiB (memory_ceiling_mib in {config_path.name})",
+                file=sys.stderr,
+            )
             failed = 1
     if not report["dask"]["identical"]:
-        print(f"error: the Dask run's tables differ from the local run's at {label(largest)}: {identical}", file=sys.stderr)
+        print(
+            f"error: the Dask run's tables differ from the local run's at {label(largest)}: {identical}",
+            file=sys.stderr,
+        )
         failed = 1
     return failed
 

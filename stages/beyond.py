@@ -10,15 +10,15 @@ import argparse
 from pathlib import Path
 
 import pandas as pd
-from _common import params, run
 
 from guided_exploration import protocols
-from guided_exploration.beyond import ablations
+from guided_exploration.beyond import ablations, priors
 from guided_exploration.beyond import report as beyond
-from guided_exploration.beyond import priors
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 
 def main() -> Tracked:
@@ -43,15 +43,23 @@ def main() -> Tracked:
     metrics = {}
 
     if not protocol.rules:
-        raise DataError("params.yaml", f"beyond.{name} needs test-time policies: protocol.{name}.adaptive: [adaptive, adaptive_authors, best_one]")
+        raise DataError(
+            "params.yaml",
+            f"beyond.{name} needs test-time policies: protocol.{name}.adaptive: [adaptive, adaptive_authors, best_one]",
+        )
     tests = beyond.check_tests(config["beyond"][name].get("tests"), f"beyond.{name}")
     rules = pd.read_parquet(results / "adaptive_per_predicate.parquet")
-    summary = beyond.adaptive_summary(fixed, policies, rules, protocol.seed, tests["margin"], len(protocol.setup.unexplored) - 1)
+    summary = beyond.adaptive_summary(
+        fixed, policies, rules, protocol.seed, tests["margin"], len(protocol.setup.unexplored) - 1
+    )
     tested = beyond.rule_tests(fixed, rules, tests)
     write_json(summary, reports / "adaptive.json")
     write_json(tested, reports / "adaptive_tests.json")
-    beyond.kappa_vs_seconds(summary, Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
-                            f"{name}: Cohen's kappa against the seconds spent per test object")
+    beyond.kappa_vs_seconds(
+        summary,
+        Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
+        f"{name}: Cohen's kappa against the seconds spent per test object",
+    )
     text += ["### Adaptive exploration at test time\n", beyond.adaptive_markdown(summary, tested)]
     metrics["adaptive_policies"] = len(summary) - 1
 
@@ -65,7 +73,9 @@ def main() -> Tracked:
         # The priors through the protocol itself, paired with ba (what they stand in for).
         through = [e for e in ("ba", "norms", "text", "text+lex", "lex") if e in protocol.estimators]
         if "ba" in through:
-            versus_ba = ablations.table(fixed[fixed["estimator"].isin(through)].assign(variant="base"), "ba", protocol.seed)
+            versus_ba = ablations.table(
+                fixed[fixed["estimator"].isin(through)].assign(variant="base"), "ba", protocol.seed
+            )
             agreement["exp2_vs_ba"] = versus_ba
             text += [f"#### The priors through {name}, against ba\n", ablations.markdown(versus_ba)]
         write_json(agreement, reports / "priors.json")
@@ -76,10 +86,12 @@ def main() -> Tracked:
     if config_ablations:
         table = ablations.table(
             beyond.ablation_per_predicate(
-                fixed, pd.read_parquet(results / "variants_per_predicate.parquet"),
+                fixed,
+                pd.read_parquet(results / "variants_per_predicate.parquet"),
                 [protocol.reference, *(config_ablations.get("estimator_rows") or []), *protocol.ablation_estimators],
             ),
-            protocol.reference, protocol.seed,
+            protocol.reference,
+            protocol.seed,
         )
         write_json(table, reports / "ablations.json")
         text += ["### Ablations\n", ablations.markdown(table)]
@@ -89,9 +101,18 @@ def main() -> Tracked:
 
     write_text("\n".join(text), reports / "beyond.md")
     # For the claims and track stages downstream (reports/verdicts/ is their dependency).
-    write_json({"adaptive": {policy: {e: {b: {k: c[k] for k in ("kappa", "seconds_per_object")} for b, c in cells.items()}
-                                      for e, cells in by.items()} for policy, by in summary.items()}},
-               Path("reports/verdicts") / f"{name}.beyond.json")
+    write_json(
+        {
+            "adaptive": {
+                policy: {
+                    e: {b: {k: c[k] for k in ("kappa", "seconds_per_object")} for b, c in cells.items()}
+                    for e, cells in by.items()
+                }
+                for policy, by in summary.items()
+            }
+        },
+        Path("reports/verdicts") / f"{name}.beyond.json",
+    )
     print("\n".join(text))
     return Tracked(f"beyond@{name}", protocol.dataset_name, metrics, [reports / "beyond.md"])
 

@@ -6,16 +6,18 @@ same for every valid configuration, so passing it reruns nothing downstream."""
 
 from pathlib import Path
 
-from _common import params, run
-
-from guided_exploration.config.check import check
 from guided_exploration.common.io import write_json
+from guided_exploration.config.check import check
+
+from _common import params, run
 
 
 def main() -> None:
     checked = check(params())
     write_json({"checked": True}, Path("data/processed/checked.json"))
-    print(f"configuration checked: datasets {', '.join(checked['datasets'])}; protocols {', '.join(checked['protocols'])}")
+    print(
+        f"configuration checked: datasets {', '.join(checked['datasets'])}; protocols {', '.join(checked['protocols'])}"
+    )
 
 
 if __name__ == "__main__":

@@ -5,21 +5,23 @@ by its report stage), into reports/claims.json and reports/claims.md (quoted by 
 import json
 from pathlib import Path
 
-from _common import params, run
-
-from guided_exploration.results import claims
-from guided_exploration.results import plan
-from guided_exploration.results import stats
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
+from guided_exploration.results import claims, plan, stats
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 
 def main() -> Tracked:
     config = params()
     analysis = plan.load(config.get("analysis"))
-    results = {"plan": {"alpha": analysis.alpha, "power": analysis.power, "confidence": analysis.confidence},
-               "claims": [], "descriptions": [], "not_applicable": []}
+    results = {
+        "plan": {"alpha": analysis.alpha, "power": analysis.power, "confidence": analysis.confidence},
+        "claims": [],
+        "descriptions": [],
+        "not_applicable": [],
+    }
     skipped = []
     for name in config["protocol"]:
         path = Path("reports/verdicts") / f"{name}.json"
@@ -33,7 +35,10 @@ def main() -> Tracked:
     note = "" if not skipped else f"\nNot reported yet (no reports/verdicts/<protocol>.json): {', '.join(skipped)}.\n"
     table = claims.markdown(results) + note
     write_text(table, Path("reports/claims.md"))
-    write_json({k: [stats.rounded(r) for r in v] if isinstance(v, list) else v for k, v in results.items()}, Path("reports/claims.json"))
+    write_json(
+        {k: [stats.rounded(r) for r in v] if isinstance(v, list) else v for k, v in results.items()},
+        Path("reports/claims.json"),
+    )
     print(table)
     verdicts = [row["verdict"].split(" ")[0] for row in results["claims"]]
     counts = {v: verdicts.count(v) for v in (plan.SUPPORTED, plan.CONTRADICTED, "equivalent", "inconclusive")}

@@ -9,15 +9,15 @@ import argparse
 import time
 from pathlib import Path
 
-from _common import params, run
-
 from guided_exploration import protocols
-from guided_exploration.protocols import classifier_study
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.protocols import classifier_study
 from guided_exploration.protocols.budget.setup import Setup
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 
 def main() -> Tracked:
@@ -40,9 +40,16 @@ def main() -> Tracked:
     figure = Path("reports/figures") / f"{name}_classifiers.png"
     classifier_study.figure(results, figure)
     chosen = next(c for c, r in results.items() if r["chosen"])
-    print(f"{name} classifier study: chosen {chosen} (selection score {results[chosen]['selection_score']:.3f} on O_E, "
-          f"ceiling {results[chosen]['ceiling']:.3f} on O_U) in {seconds:.0f} s")
-    return Tracked(f"classifiers@{name}", ds.name, {"chosen": chosen, "seconds": round(seconds, 1)}, [reports / "classifiers.json", figure])
+    print(
+        f"{name} classifier study: chosen {chosen} (selection score {results[chosen]['selection_score']:.3f} on O_E, "
+        f"ceiling {results[chosen]['ceiling']:.3f} on O_U) in {seconds:.0f} s"
+    )
+    return Tracked(
+        f"classifiers@{name}",
+        ds.name,
+        {"chosen": chosen, "seconds": round(seconds, 1)},
+        [reports / "classifiers.json", figure],
+    )
 
 
 if __name__ == "__main__":

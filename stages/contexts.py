@@ -6,14 +6,14 @@ Figure 1b with its shared structure with the word embedding."""
 
 import argparse
 
-from _common import params, run
-
 from guided_exploration import protocols
+from guided_exploration.common.io import atomic_dir, write_json, write_parquet
 from guided_exploration.embedding.structure import figure1
 from guided_exploration.protocols.budget import contexts as budget
 from guided_exploration.protocols.count import contexts as count
-from guided_exploration.common.io import atomic_dir, write_json, write_parquet
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 
@@ -28,16 +28,29 @@ def main() -> Tracked:
         for name, table in tables.items():
             write_parquet(table, out / f"{name}.parquet")
     title = f"{protocol.dataset_name}: predicates by their context kappas (Euclidean), MDS"
-    shared = figure1(step.known_weights(tables), protocol.similarity(), protocol.sensorimotor_figure, title,
-                     protocol.ds.predicate_types, protocol.seed)
+    shared = figure1(
+        step.known_weights(tables),
+        protocol.similarity(),
+        protocol.sensorimotor_figure,
+        title,
+        protocol.ds.predicate_types,
+        protocol.seed,
+    )
     write_json({"dataset": protocol.dataset_name, "structure": shared}, protocol.reports / "contexts.json")
     if "skipped" in shared:
         print(f"{protocol.name}: Mantel test of embedding vs sensorimotor distances skipped: {shared['skipped']}")
     else:
-        print(f"{protocol.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
-              f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)")
+        print(
+            f"{protocol.name}: embedding vs sensorimotor distances, Spearman {shared['spearman']:.3f} "
+            f"(Mantel p = {shared['mantel_p']:.3f}, {shared['n_predicates']} predicates)"
+        )
     figure = protocol.sensorimotor_figure
-    return Tracked(f"contexts@{protocol.name}", protocol.dataset_name, {"structure": shared}, [protocol.reports / "contexts.json", figure])
+    return Tracked(
+        f"contexts@{protocol.name}",
+        protocol.dataset_name,
+        {"structure": shared},
+        [protocol.reports / "contexts.json", figure],
+    )
 
 
 if __name__ == "__main__":

@@ -8,15 +8,18 @@ import sys
 import time
 from pathlib import Path
 
-from _common import params, run
-
-from guided_exploration.protocols import controls
-from guided_exploration.protocols import controls_report
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.protocols import controls, controls_report
 from guided_exploration.tracking import Tracked
 
-REPORT, TEXT, FIGURE = Path("reports/controls.json"), Path("reports/controls.md"), Path("reports/figures/controls_power.png")
+from _common import params, run
+
+REPORT, TEXT, FIGURE = (
+    Path("reports/controls.json"),
+    Path("reports/controls.md"),
+    Path("reports/figures/controls_power.png"),
+)
 
 
 def main() -> Tracked:
@@ -27,11 +30,16 @@ def main() -> Tracked:
     write_json(report, REPORT)
     controls_report.power_figure(report, FIGURE)
     write_text(controls_report.markdown(report), TEXT)
-    print(f"controls: positive {'passed' if report['positive']['passed'] else 'FAILED'}, null "
-          f"{'passed' if report['null']['passed'] else 'FAILED'}; {report['settings']['datasets']} datasets in "
-          f"{time.perf_counter() - start:.0f} s", file=sys.stderr)
-    metrics = {kind: {c["claim"]: c["estimate"] for c in report[kind]["claims"]} | {"passed": int(report[kind]["passed"])}
-               for kind in controls.KINDS}
+    print(
+        f"controls: positive {'passed' if report['positive']['passed'] else 'FAILED'}, null "
+        f"{'passed' if report['null']['passed'] else 'FAILED'}; {report['settings']['datasets']} datasets in "
+        f"{time.perf_counter() - start:.0f} s",
+        file=sys.stderr,
+    )
+    metrics = {
+        kind: {c["claim"]: c["estimate"] for c in report[kind]["claims"]} | {"passed": int(report[kind]["passed"])}
+        for kind in controls.KINDS
+    }
     return Tracked("controls", metrics=metrics, artifacts=[REPORT, TEXT, FIGURE])
 
 

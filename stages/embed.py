@@ -8,14 +8,13 @@ import argparse
 import logging
 from pathlib import Path
 
-from _common import params, run
-
 from guided_exploration import datasets
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.embedding import projection
-from guided_exploration.embedding import similarity
 from guided_exploration.common.io import atomic_dir, write_json, write_parquet
+from guided_exploration.embedding import projection, similarity
+from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 
 def main() -> Tracked:
@@ -38,8 +37,12 @@ def main() -> Tracked:
     # each word and each description, for the estimators text and text+lex.
     descriptions = (config["dataset"].get(name) or {}).get("descriptions")
     if descriptions is not None:
-        described = embeddings.check_descriptions(descriptions, list(ds.behaviors["behavior"]), f"dataset.{name}.descriptions")
-        cosines = similarity.description_cosines(vectors, predicates, embeddings.description_vectors(config["embedding"], described, kv))
+        described = embeddings.check_descriptions(
+            descriptions, list(ds.behaviors["behavior"]), f"dataset.{name}.descriptions"
+        )
+        cosines = similarity.description_cosines(
+            vectors, predicates, embeddings.description_vectors(config["embedding"], described, kv)
+        )
         metrics["n_described_behaviors"] = int(cosines.notna().any().sum())
     with atomic_dir(Path("data/processed/embedding") / name) as out:
         embeddings.save(vectors, out / "vectors.kv")

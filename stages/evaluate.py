@@ -3,13 +3,13 @@ and per-predicate scores (Cohen's kappa, the authors' formula, accuracy, F1)."""
 
 import argparse
 
-from _common import params, run
-
 from guided_exploration import protocols
+from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.protocols.budget import evaluate as budget
 from guided_exploration.protocols.count import evaluate as count
-from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 
@@ -19,13 +19,17 @@ def main() -> Tracked:
     parser.add_argument("protocol")
     protocol = protocols.load(parser.parse_args().protocol, params())
     tables = protocols.read_tables(protocol.out / "contexts")
-    results = STEP[protocol.kind].run(protocol, tables, protocol.read_policies(protocol.out / "policies.parquet"), protocol.jobs)
+    results = STEP[protocol.kind].run(
+        protocol, tables, protocol.read_policies(protocol.out / "policies.parquet"), protocol.jobs
+    )
     with atomic_dir(protocol.out / "results") as out:
         for name, table in results.items():
             write_parquet(table, out / f"{name}.parquet")
     n_decisions, n_trials = len(results["decisions"]), len(results["scores"])
     print(f"{protocol.name}: {n_decisions} decisions in {n_trials} trials")
-    return Tracked(f"evaluate@{protocol.name}", protocol.dataset_name, {"n_decisions": n_decisions, "n_trials": n_trials})
+    return Tracked(
+        f"evaluate@{protocol.name}", protocol.dataset_name, {"n_decisions": n_decisions, "n_trials": n_trials}
+    )
 
 
 if __name__ == "__main__":

@@ -6,11 +6,11 @@ import argparse
 import os
 from pathlib import Path
 
-from _common import params, run
-
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets.sources import MIRROR_ENV, fetch, sources_from_params
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 
 def main() -> Tracked:
@@ -19,9 +19,13 @@ def main() -> Tracked:
     name = parser.parse_args().source
     sources = {s.name: s for s in sources_from_params(params()["sources"])}
     if name not in sources:
-        raise DataError("params.yaml", f"no sources.{name}; the selected datasets fetch: {', '.join(sources) or 'nothing'}")
+        raise DataError(
+            "params.yaml", f"no sources.{name}; the selected datasets fetch: {', '.join(sources) or 'nothing'}"
+        )
     mirror = os.environ.get(MIRROR_ENV)
-    summary = fetch([sources[name]], manifests=Path("data/manifests"), out=Path("data/raw"), mirror=Path(mirror) if mirror else None)
+    summary = fetch(
+        [sources[name]], manifests=Path("data/manifests"), out=Path("data/raw"), mirror=Path(mirror) if mirror else None
+    )
     origin = f"mirror {mirror}" if mirror else "pinned commit archives"
     counts = summary[name]
     print(f"{name}: {counts['n_files']} files verified from {origin} ({counts['n_skipped']} other files skipped)")

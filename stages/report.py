@@ -5,14 +5,15 @@ import argparse
 from pathlib import Path
 
 import pandas as pd
-from _common import params, run
 
 from guided_exploration import protocols
+from guided_exploration.common.io import atomic_file, write_json, write_text
 from guided_exploration.protocols.budget import report as budget
 from guided_exploration.protocols.count import report as count
 from guided_exploration.results import claims
-from guided_exploration.common.io import atomic_file, write_json, write_text
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 
@@ -26,8 +27,10 @@ def main() -> Tracked:
     write_json(metrics, protocol.reports / "metrics.json")
     write_json({k: v for k, v in extra.items() if isinstance(v, dict | list)}, protocol.reports / "summary.json")
     # The per-predicate table the claims stage tests the analysis plan on (reports/verdicts/).
-    write_json({**extra["setting"], "kind": protocol.config["kind"], **claims.units(per_predicate, protocol.primary)},
-               Path("reports/verdicts") / f"{protocol.name}.json")
+    write_json(
+        {**extra["setting"], "kind": protocol.config["kind"], **claims.units(per_predicate, protocol.primary)},
+        Path("reports/verdicts") / f"{protocol.name}.json",
+    )
     with atomic_file(protocol.reports / "series.csv") as handle:
         extra["series"].to_csv(handle, index=False)
     write_text(summary, protocol.reports / "summary.md")

@@ -3,13 +3,13 @@ w_{q,c} (Eq. 3, 5, 6), behavior weights w_{q,b} and behavior values v(b) (Eq. 4)
 
 import argparse
 
-from _common import params, run
-
 from guided_exploration import protocols
+from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.protocols.budget import surrogate as budget
 from guided_exploration.protocols.count import surrogate as count
-from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 
@@ -26,8 +26,10 @@ def main() -> Tracked:
     per_estimator = values.drop_duplicates(["estimator", "predicate"])
     fallbacks = int(per_estimator["fallback"].sum()) if "fallback" in per_estimator else 0
     skipped = "".join(f"; not run: {name} ({why})" for name, why in protocol.skipped.items())
-    print(f"{protocol.name}: {values['predicate'].nunique()} predicates x {values['estimator'].nunique()} estimators; "
-          f"lexical fallbacks to uniform weights: {fallbacks}{skipped}")
+    print(
+        f"{protocol.name}: {values['predicate'].nunique()} predicates x {values['estimator'].nunique()} estimators; "
+        f"lexical fallbacks to uniform weights: {fallbacks}{skipped}"
+    )
     return Tracked(f"surrogate@{protocol.name}", protocol.dataset_name, {"lexical_fallbacks": fallbacks})
 
 

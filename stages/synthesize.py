@@ -5,11 +5,11 @@ ingest@<dataset>. Runs only when that dataset is selected (`-S dataset=synthetic
 import argparse
 from pathlib import Path
 
-from _common import params, run
-
-from guided_exploration.datasets import synthetic
 from guided_exploration.common.errors import DataError
+from guided_exploration.datasets import synthetic
 from guided_exploration.tracking import Tracked
+
+from _common import params, run
 
 
 def main() -> Tracked:
@@ -20,9 +20,14 @@ def main() -> Tracked:
     target = (config.get("synthesize") or {}).get(name)
     generator = (config["dataset"].get(name) or {}).get("generator")
     if target is None or generator is None:
-        raise DataError("params.yaml", f"synthesize.{name} needs dataset.{name}.generator (select it with `-S dataset={name}`)")
+        raise DataError(
+            "params.yaml", f"synthesize.{name} needs dataset.{name}.generator (select it with `-S dataset={name}`)"
+        )
     objects = synthetic.generate(Path(target["path"]), **generator)
-    print(f"{target['path']}: {len(objects)} objects x {len(synthetic.BEHAVIORS)} behaviors x {generator['trials']} trials")
+    print(
+        f"{target['path']}: {len(objects)} objects x {len(synthetic.BEHAVIORS)} behaviors x {generator['trials']} "
+        "trials"
+    )
     return Tracked(f"synthesize@{name}", name, {"n_objects": len(objects)})
 
 

@@ -8,9 +8,9 @@ import json
 import os
 from pathlib import Path
 
-from _common import params, run
-
 from guided_exploration import protocols, tracking
+
+from _common import params, run
 
 
 def main() -> None:
@@ -25,14 +25,26 @@ def main() -> None:
         protocol = protocols.protocol_config(name, config)
         figures = sorted((Path("reports") / name / "figures").glob("*.png"))
         outcome = tracking.log_results(
-            name, protocol.get("dataset"), metrics, ("estimator", "budget"), protocols.kind_of(name, config).cell_label(),
-            params={"protocol": {name: protocol}, "estimator": config.get("estimator"), "embedding": config.get("embedding"),
-                    "seed": config.get("seed"), "profile": config.get("profile")},
+            name,
+            protocol.get("dataset"),
+            metrics,
+            ("estimator", "budget"),
+            protocols.kind_of(name, config).cell_label(),
+            params={
+                "protocol": {name: protocol},
+                "estimator": config.get("estimator"),
+                "embedding": config.get("embedding"),
+                "seed": config.get("seed"),
+                "profile": config.get("profile"),
+            },
             artifacts=[path, Path("reports") / name / "summary.md", *figures],
         )
         counts[outcome] += 1
         cells = sum(len(v) for v in metrics.values())
-        print(f"{name}: {outcome} ({cells} nested runs){' for experiment ' + os.environ['DVC_EXP_NAME'] if os.environ.get('DVC_EXP_NAME') else ''}")
+        print(
+            f"{name}: {outcome} ({cells} nested "
+            f"runs){' for experiment ' + os.environ['DVC_EXP_NAME'] if os.environ.get('DVC_EXP_NAME') else ''}"
+        )
     # Beyond the paper (stage beyond): the test-time policies as `results@<protocol>.adaptive`,
     # a nested run per policy · estimator x budget.
     for name in config.get("beyond") or {}:
@@ -41,12 +53,25 @@ def main() -> None:
             print(f"{name}: no {path} (run `dvc repro beyond@{name}`)")
             continue
         adaptive = json.loads(path.read_text())
-        metrics = {f"{policy} · {estimator}": cells for policy, by in adaptive.items() for estimator, cells in by.items()}
+        metrics = {
+            f"{policy} · {estimator}": cells for policy, by in adaptive.items() for estimator, cells in by.items()
+        }
         outcome = tracking.log_results(
-            f"{name}.adaptive", protocols.protocol_config(name, config).get("dataset"), metrics, ("estimator", "budget"),
-            protocols.kind_of(name, config).cell_label(), params={"beyond": {name: config["beyond"][name]}, "seed": config.get("seed"),
-                                                                   "profile": config.get("profile")},
-            artifacts=[path, Path("reports") / name / "beyond.md", Path("reports/figures") / f"{name}_kappa_vs_seconds.png"],
+            f"{name}.adaptive",
+            protocols.protocol_config(name, config).get("dataset"),
+            metrics,
+            ("estimator", "budget"),
+            protocols.kind_of(name, config).cell_label(),
+            params={
+                "beyond": {name: config["beyond"][name]},
+                "seed": config.get("seed"),
+                "profile": config.get("profile"),
+            },
+            artifacts=[
+                path,
+                Path("reports") / name / "beyond.md",
+                Path("reports/figures") / f"{name}_kappa_vs_seconds.png",
+            ],
         )
         counts[outcome] += 1
         print(f"{name}.adaptive: {outcome} ({sum(len(v) for v in metrics.values())} nested runs)")

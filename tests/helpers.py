@@ -14,7 +14,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(cmd: list[str], cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", "DVC_NO_ANALYTICS": "1"}
+    env = {
+        **os.environ,
+        "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+        "DVC_NO_ANALYTICS": "1",
+    }
     result = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
     if check and result.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({result.returncode}):\n{result.stdout}\n{result.stderr}")
@@ -23,12 +27,18 @@ def run(cmd: list[str], cwd: Path, check: bool = True) -> subprocess.CompletedPr
 
 def copy_repository(dest: Path, which: list[str]) -> Path:
     """The files `git ls-files <which>` lists, committed in a new git repository at ``dest``."""
-    files = subprocess.run(["git", "ls-files", *which], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    files = subprocess.run(
+        ["git", "ls-files", *which], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
     for rel in files:
         if (ROOT / rel).is_file():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / rel, dest / rel)
-    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"]):
+    for cmd in (
+        ["git", "init", "-q"],
+        ["git", "add", "-A"],
+        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"],
+    ):
         run(cmd, dest)
     return dest
 
@@ -42,9 +52,15 @@ def working_copy(dest: Path) -> Path:
 # A robot of the test's own: 10 objects, 3 behaviors with their times and state graph
 # (behaviors.yaml), no behavior annotations. Each object has a color, a hardness and a sound.
 ROBOT = {
-    "apple": ("red", "hard", "quiet"), "cherry": ("red", "soft", "loud"), "brick": ("red", "hard", "loud"),
-    "tomato": ("red", "soft", "quiet"), "sky_ball": ("blue", "soft", "loud"), "lapis": ("blue", "hard", "quiet"),
-    "jeans": ("blue", "soft", "quiet"), "anvil": ("blue", "hard", "loud"), "plum": ("blue", "soft", "quiet"),
+    "apple": ("red", "hard", "quiet"),
+    "cherry": ("red", "soft", "loud"),
+    "brick": ("red", "hard", "loud"),
+    "tomato": ("red", "soft", "quiet"),
+    "sky_ball": ("blue", "soft", "loud"),
+    "lapis": ("blue", "hard", "quiet"),
+    "jeans": ("blue", "soft", "quiet"),
+    "anvil": ("blue", "hard", "loud"),
+    "plum": ("blue", "soft", "quiet"),
     "stone": ("red", "hard", "loud"),
 }
 ROBOT_WORDS = {"red": 0, "blue": 0, "hard": 1, "soft": 1, "loud": 2, "quiet": 2}

@@ -15,28 +15,33 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from guided_exploration import datasets, protocols
-from guided_exploration.protocols.budget import contexts as budget_contexts
-from guided_exploration.protocols.budget import evaluate as budget_evaluate
-from guided_exploration.protocols.budget import policies as budget_policies
-from guided_exploration.protocols.budget import surrogate as budget_surrogate
-from guided_exploration.beyond import ablations
-from guided_exploration.beyond import adaptive
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.embedding import similarity
-from guided_exploration.results import stats
-from guided_exploration.method.decision import decide
+from guided_exploration.beyond import ablations, adaptive
 from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph
+from guided_exploration.embedding import similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.method.decision import decide
 from guided_exploration.method.evaluation import fold_tables
 from guided_exploration.method.reliability import label_vector
-from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph
+from guided_exploration.protocols.budget import contexts as budget_contexts
+from guided_exploration.protocols.budget import evaluate as budget_evaluate
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
+from guided_exploration.protocols.budget import policies as budget_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
+from guided_exploration.protocols.budget import surrogate as budget_surrogate
+from guided_exploration.results import stats
 from tests.test_policies import AUTHORS_SECONDS
 
 BEHAVIORS = ("look", "press", "push", "grasp", "drop", "lift", "hold", "lower")
 EDGES = (
-    ("look", "table", "table"), ("press", "table", "table"), ("push", "table", "table"), ("grasp", "table", "grasped"),
-    ("drop", "grasped", "table"), ("lift", "grasped", "lifted"), ("hold", "lifted", "lifted"), ("lower", "lifted", "grasped"),
+    ("look", "table", "table"),
+    ("press", "table", "table"),
+    ("push", "table", "table"),
+    ("grasp", "table", "grasped"),
+    ("drop", "grasped", "table"),
+    ("lift", "grasped", "lifted"),
+    ("hold", "lifted", "lifted"),
+    ("lower", "lifted", "grasped"),
 )
 GRAPH = BehaviorGraph(BEHAVIORS, tuple(AUTHORS_SECONDS[b] for b in BEHAVIORS), EDGES, "table", 5)
 # Two contexts per behavior, as the dataset has one to three.
@@ -99,7 +104,9 @@ def test_each_trial_explores_as_it_would_alone(seed, n_trials, zero_share):
     budgets = rng.random(n_trials) * 3 * sum(GRAPH.seconds)
     together = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
     for t in range(n_trials):
-        alone = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights[t : t + 1], predictions[t : t + 1], trained[t : t + 1], budgets[t : t + 1])
+        alone = adaptive.explore(
+            GRAPH, CONTEXT_BEHAVIOR, weights[t : t + 1], predictions[t : t + 1], trained[t : t + 1], budgets[t : t + 1]
+        )
         for rule in adaptive.RULES:
             assert together.decisions[rule][t] == alone.decisions[rule][0]
             assert together.seconds[rule][t].tobytes() == alone.seconds[rule][0].tobytes()
@@ -126,7 +133,9 @@ def test_adaptive_decides_as_reading_every_trained_observation(seed, n_trials):
     budgets = np.full(n_trials, 10 * 5 * sum(GRAPH.seconds))
     explored = adaptive.explore(graph, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
     n = trained[:, CONTEXT_BEHAVIOR]
-    means = np.where(n > 0, (predictions * (np.arange(5)[None, None, :] < n[..., None])).sum(axis=2) / np.maximum(n, 1), 0.0)
+    means = np.where(
+        n > 0, (predictions * (np.arange(5)[None, None, :] < n[..., None])).sum(axis=2) / np.maximum(n, 1), 0.0
+    )
     np.testing.assert_array_equal(explored.decisions["adaptive"], decide(weights, means))
     # Each rule's margin is the vote its decision is the sign of: Eq. 1's at the stop; pos - neg.
     for rule in adaptive.RULES:
@@ -151,13 +160,20 @@ def test_adaptive_stops_early_once_the_vote_is_settled():
     assert explored.decisions["adaptive_authors"][0] == 1
     assert [graph.behaviors[b] for b in explored.history[:3, 0]] == ["a", "a", "a"]
     # The margins at the stop: the vote 0.9 * 3/3 + 0.1 * 0 (b unread); pos - neg = 0.54 - 0.
-    assert explored.margins["adaptive"][0] == pytest.approx(0.9) and explored.margins["adaptive_authors"][0] == pytest.approx(0.54)
+    assert explored.margins["adaptive"][0] == pytest.approx(0.9) and explored.margins["adaptive_authors"][
+        0
+    ] == pytest.approx(0.54)
 
 
 def test_nothing_worth_reading_stops_at_once_and_decides_negative():
     graph = two_behaviors()
     explored = adaptive.explore(
-        graph, np.array([0, 1]), np.zeros((1, 2)), np.ones((1, 2, 5), dtype=np.int8), np.array([[5, 5]]), np.array([100.0])
+        graph,
+        np.array([0, 1]),
+        np.zeros((1, 2)),
+        np.ones((1, 2, 5), dtype=np.int8),
+        np.array([[5, 5]]),
+        np.array([100.0]),
     )
     assert explored.seconds["adaptive"][0] == 0 and explored.decisions["adaptive"][0] == -1
 
@@ -177,8 +193,16 @@ def test_look_ahead_takes_an_enabling_behavior():
 
 def test_reach_seconds_count_the_precondition_moves():
     """From the table: lift needs a grasp first, hold and lower a grasp and a lift."""
-    expected = {"look": 0.8, "press": 22, "push": 22, "grasp": 22, "drop": 22 + 9.8, "lift": 22 + 11.1,
-                "hold": 22 + 11.1 + 5.7, "lower": 22 + 11.1 + 10.6}
+    expected = {
+        "look": 0.8,
+        "press": 22,
+        "push": 22,
+        "grasp": 22,
+        "drop": 22 + 9.8,
+        "lift": 22 + 11.1,
+        "hold": 22 + 11.1 + 5.7,
+        "lower": 22 + 11.1 + 10.6,
+    }
     np.testing.assert_allclose(adaptive.reach_seconds(GRAPH), [expected[b] for b in BEHAVIORS])
     free = ablations.variant_graph(GRAPH, preconditions=False)
     np.testing.assert_allclose(adaptive.reach_seconds(free), GRAPH.seconds)
@@ -208,7 +232,9 @@ def hand_case():
 
 def test_best_one_reads_one_observation_of_the_behavior_worth_most_per_second():
     weights, predictions, trained = hand_case()
-    decisions, seconds, margins, behavior = adaptive.best_one(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 108.0))
+    decisions, seconds, margins, behavior = adaptive.best_one(
+        GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, np.full(4, 108.0)
+    )
     assert [BEHAVIORS[b] if b >= 0 else None for b in behavior] == ["look", "hold", "look", None]
     np.testing.assert_allclose(seconds, [0.8, 22 + 11.1 + 5.7, 0.8, 0.0])
     # One observation read: the vote is the weights of the behavior's contexts times +1.
@@ -235,7 +261,9 @@ def test_ablation_graphs():
     assert uniform.seconds == (1.0,) * 8 and uniform.edges == GRAPH.edges and uniform.max_uses == GRAPH.max_uses
     free = ablations.variant_graph(GRAPH, preconditions=False)
     assert free.seconds == GRAPH.seconds and free.states == (ablations.ANYWHERE,) and free.max_uses == GRAPH.max_uses
-    assert ablations.rescaled([108.0, 216.0], GRAPH, uniform) == pytest.approx([108 * 8 / sum(GRAPH.seconds), 216 * 8 / sum(GRAPH.seconds)])
+    assert ablations.rescaled([108.0, 216.0], GRAPH, uniform) == pytest.approx(
+        [108 * 8 / sum(GRAPH.seconds), 216 * 8 / sum(GRAPH.seconds)]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -245,21 +273,41 @@ def exp2_quick(tmp_path_factory, params, ispy32):
     folder = tmp_path_factory.mktemp("adaptive")
     datasets.write(ispy32, folder / "data" / "processed" / "ispy32")
     predicates = list(ispy32.predicates["predicate"])
-    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
+    vectors, _ = embeddings.predicate_vectors(
+        embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates
+    )
     (folder / "data" / "processed" / "embedding" / "ispy32").mkdir(parents=True)
     similarity.similarity_table(similarity.poscos_matrix(vectors, predicates)).to_parquet(
-        folder / "data" / "processed" / "embedding" / "ispy32" / "similarity.parquet")
+        folder / "data" / "processed" / "embedding" / "ispy32" / "similarity.parquet"
+    )
     import os
 
     here = os.getcwd()
     os.chdir(folder)
     try:
         config = {**params, "profile": "quick"}
-        config["protocol"] = {**params["protocol"], "exp2": {**params["protocol"]["exp2"], "profiles": {"quick": {
-            # The paper's budgets only: the adaptive rules and ablations run there (paper_budgets).
-            "repetitions": 2, "predicates": ["heavy", "red"], "n_walks": 30, "budgets": [108, 212, 316],
-            "estimators": ["uniform", "ba", "random"],
-            "ablations": {**params["protocol"]["exp2"]["ablations"], "reference": "uniform", "estimators": ["uniform", "ba"], "estimator_rows": []}}}}}
+        config["protocol"] = {
+            **params["protocol"],
+            "exp2": {
+                **params["protocol"]["exp2"],
+                "profiles": {
+                    "quick": {
+                        # The paper's budgets only: the adaptive rules and ablations run there (paper_budgets).
+                        "repetitions": 2,
+                        "predicates": ["heavy", "red"],
+                        "n_walks": 30,
+                        "budgets": [108, 212, 316],
+                        "estimators": ["uniform", "ba", "random"],
+                        "ablations": {
+                            **params["protocol"]["exp2"]["ablations"],
+                            "reference": "uniform",
+                            "estimators": ["uniform", "ba"],
+                            "estimator_rows": [],
+                        },
+                    }
+                },
+            },
+        }
         protocol = protocols.load("exp2", config)
         tables = budget_contexts.run(protocol, 2)
         surrogate = budget_surrogate.run(protocol, tables)
@@ -291,7 +339,9 @@ def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick, 
     # The protocol's own policies do not depend on the variants beside them.
     pd.testing.assert_frame_equal(
         base.drop(columns="variant").astype({"estimator": str, "predicate": str, "policy": str}).reset_index(drop=True),
-        alone.drop(columns="variant").astype({"estimator": str, "predicate": str, "policy": str}).reset_index(drop=True),
+        alone.drop(columns="variant")
+        .astype({"estimator": str, "predicate": str, "policy": str})
+        .reset_index(drop=True),
     )
     uniform = policies[policies["variant"] == "uniform_costs"]
     free = policies[policies["variant"] == "no_preconditions"]
@@ -299,7 +349,9 @@ def test_each_ablation_flag_changes_what_it_should_and_nothing_else(exp2_quick, 
     # uniform_costs: a second per behavior, the budgets rescaled (×1, ×2, ×3 of 8 behaviors).
     counts = uniform[[f"n_{b}" for b in protocol.setup.behaviors]].sum(axis=1)
     np.testing.assert_allclose(uniform["seconds"], counts)
-    assert sorted(uniform["budget"].unique()) == pytest.approx(ablations.rescaled(protocol.budgets, protocol.setup.graph, protocol.variants["uniform_costs"][0].graph))
+    assert sorted(uniform["budget"].unique()) == pytest.approx(
+        ablations.rescaled(protocol.budgets, protocol.setup.graph, protocol.variants["uniform_costs"][0].graph)
+    )
     assert (uniform["seconds"] <= uniform["budget"] + 1e-9).all()
     # no_preconditions: the same times and budgets; lift without a grasp first happens.
     assert sorted(free["budget"].unique()) == sorted(protocol.budgets)
@@ -331,7 +383,9 @@ def test_adaptive_keeps_the_fixed_decisions_in_less_time(exp2_quick, exp2_evalua
     assert set(per["policy"]) == set(adaptive.RULES)
     assert len(per) == len(adaptive.RULES) * rows.groupby(["estimator", "budget", "predicate"]).ngroups
     mine = per[per["policy"] == "adaptive"].groupby(["estimator", "budget"])["seconds"].mean()
-    pd.testing.assert_series_equal(mine, ours.groupby(["estimator", "budget"])["seconds"].mean(), check_dtype=False, rtol=1e-6)
+    pd.testing.assert_series_equal(
+        mine, ours.groupby(["estimator", "budget"])["seconds"].mean(), check_dtype=False, rtol=1e-6
+    )
     assert per["kappa"].between(-1, 1).all() and (per["repetitions"] == protocol.config["repetitions"]).all()
     # Each rule's rows carry its own margin (not the fixed policy's), and so its own AUC.
     np.testing.assert_array_equal(rows["margin"].to_numpy() > 0, rows["decision"].to_numpy() > 0)
@@ -353,12 +407,16 @@ def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick,
     mine = rows[rows["policy"] == "best_one"]
     assert len(mine) == len(results["decisions"][results["decisions"]["estimator"] != "majority"])
     assert ((mine["margin"] > 0) == (mine["decision"] == 1)).all()
-    assert ((mine["seconds"] == 0) == mine["unweighted"]).all() and (mine.loc[mine["unweighted"], "decision"] == -1).all()
+    assert ((mine["seconds"] == 0) == mine["unweighted"]).all() and (
+        mine.loc[mine["unweighted"], "decision"] == -1
+    ).all()
     cost = adaptive.reach_seconds(setup.graph)
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
     q = "heavy"
-    tables = fold_tables(setup.cubes(), label_vector(setup.ds, q, setup.unexplored), protocol.spec, setup.fidelity.weight_metric)
+    tables = fold_tables(
+        setup.cubes(), label_vector(setup.ds, q, setup.unexplored), protocol.spec, setup.fidelity.weight_metric
+    )
     part = policies[(policies["predicate"] == q) & (policies["variant"] == exp2_setup.BASE)]
     part = part.sort_values(["estimator", "budget", "repetition"], kind="stable")
     counts = part[[f"n_{b}" for b in behaviors]].to_numpy().reshape(-1, len(setup.unexplored), len(behaviors))
@@ -376,7 +434,9 @@ def test_best_one_on_real_data_reads_the_behavior_a_plain_loop_picks(exp2_quick,
     spent = got["seconds"].to_numpy(float)
     assert (spent > 0).any() and (np.abs(spent[:, None] - np.r_[0.0, cost][None, :]).min(axis=1) < 1e-5).all()
     explored = exp2_evaluate._explore_task(tables, setup.graph, protocol.spec, counts, budgets, context_behavior)
-    backwards = exp2_evaluate._explore_task(tables, setup.graph, protocol.spec, counts[::-1], budgets[::-1], context_behavior)
+    backwards = exp2_evaluate._explore_task(
+        tables, setup.graph, protocol.spec, counts[::-1], budgets[::-1], context_behavior
+    )
     n_o = len(setup.unexplored)
     for rule in adaptive.RULES:
         again = explored.seconds[rule].reshape(-1, n_o)[::-1].ravel()
@@ -398,27 +458,53 @@ def test_adaptive_report_on_a_hand_made_table():
     rng = np.random.default_rng(0)
     predicates = [f"p{i}" for i in range(24)]
     budgets = [108.0, 212.0, 316.0]
-    base = pd.DataFrame([(e, b, p) for e in ("uniform", "ba") for b in budgets for p in predicates], columns=["estimator", "budget", "predicate"])
+    base = pd.DataFrame(
+        [(e, b, p) for e in ("uniform", "ba") for b in budgets for p in predicates],
+        columns=["estimator", "budget", "predicate"],
+    )
     base["kappa"] = rng.uniform(0.0, 0.4, len(base))
     base["repetitions"] = 10
     fixed = base.copy()
     spread = rng.normal(0, 0.02, len(base))
-    rules = pd.concat([
-        base.assign(policy="adaptive", seconds=20.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
-        base.assign(policy="best_one", kappa=base["kappa"] - 0.2 + spread, seconds=10.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
-    ], ignore_index=True)
+    rules = pd.concat(
+        [
+            base.assign(policy="adaptive", seconds=20.0, idle=0.3, unweighted=0.3, idle_unweighted=0.3),
+            base.assign(
+                policy="best_one",
+                kappa=base["kappa"] - 0.2 + spread,
+                seconds=10.0,
+                idle=0.3,
+                unweighted=0.3,
+                idle_unweighted=0.3,
+            ),
+        ],
+        ignore_index=True,
+    )
     rules["auc"] = 0.6
-    policies = pd.DataFrame({"estimator": np.repeat(["uniform", "ba"], 6), "budget": np.tile(np.repeat(budgets, 2), 2),
-                             "seconds": np.tile([100.0, 0.0], 6)})
+    policies = pd.DataFrame(
+        {
+            "estimator": np.repeat(["uniform", "ba"], 6),
+            "budget": np.tile(np.repeat(budgets, 2), 2),
+            "seconds": np.tile([100.0, 0.0], 6),
+        }
+    )
     summary = beyond.adaptive_summary(fixed, policies, rules, 0, 0.05, 15)
     cell = summary["best_one"]["ba"]["212"]
     assert cell["seconds_per_object"] == 10.0 and cell["training_seconds_per_object"] == 50.0 * 15
-    assert cell["total_seconds_per_object"] == 10.0 + 750.0 and cell["idle_share"] == 0.3 and cell["auc"] == pytest.approx(0.6)
+    assert (
+        cell["total_seconds_per_object"] == 10.0 + 750.0
+        and cell["idle_share"] == 0.3
+        and cell["auc"] == pytest.approx(0.6)
+    )
     assert cell["decisions"] == 24 * 10 * 16 and cell["idle_decisions"] == round(0.3 * 24 * 10 * 16)
-    assert summary["fixed"]["ba"]["212"]["idle_share"] == 0.5 and summary["fixed"]["ba"]["212"]["unweighted_share"] == 0.3
+    assert (
+        summary["fixed"]["ba"]["212"]["idle_share"] == 0.5 and summary["fixed"]["ba"]["212"]["unweighted_share"] == 0.3
+    )
     assert cell["vs_fixed"]["estimate"] == pytest.approx(-0.2, abs=0.02) and "verdict" not in cell["vs_fixed"]
     assert summary["adaptive"]["ba"]["212"]["vs_best_one"]["estimate"] == pytest.approx(0.2, abs=0.02)
-    tests = beyond.check_tests({"margin": 0.05, "budgets": [108, 212, 316], "estimators": ["uniform", "ba"]}, "beyond.exp2")
+    tests = beyond.check_tests(
+        {"margin": 0.05, "budgets": [108, 212, 316], "estimators": ["uniform", "ba"]}, "beyond.exp2"
+    )
     tested = beyond.rule_tests(fixed, rules, tests)
     assert tested["vs_fixed"]["adaptive"]["uniform"]["verdict"] == "equivalent within +-0.05"
     assert tested["vs_fixed"]["best_one"]["ba"]["verdict"].startswith("inconclusive")

@@ -10,16 +10,15 @@ import pandas as pd
 import pytest
 from sklearn.metrics import roc_auc_score
 
-from guided_exploration.results import figures
-from guided_exploration.results import scoring
 from guided_exploration.method import surrogate
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import decisions, fold_tables, votes
+from guided_exploration.method.reliability import label_vector
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
 from guided_exploration.protocols.budget import policies as exp2_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.results import budget_summary as exp2_summary
-from guided_exploration.method.reliability import label_vector
+from guided_exploration.results import figures, scoring
 
 PREDICATES = ["heavy", "red"]
 REPETITIONS = 3
@@ -29,20 +28,30 @@ TRIAL = ["estimator", "budget", "predicate", "repetition"]
 def trials(labels: np.ndarray, margins) -> pd.DataFrame:
     """One trial per column of ``margins`` [object, trial], labels the first column."""
     n_objects, n_trials = np.shape(margins)
-    return pd.DataFrame({
-        "estimator": "e", "budget": 1.0, "predicate": "p", "repetition": np.repeat(np.arange(n_trials), n_objects),
-        "object": np.tile(np.arange(n_objects), n_trials), "label": np.tile(labels, n_trials),
-        "margin": np.asarray(margins, dtype=np.float32).T.ravel(),
-        "decision": np.where(np.asarray(margins).T.ravel() > 0, 1, -1),
-    })
+    return pd.DataFrame(
+        {
+            "estimator": "e",
+            "budget": 1.0,
+            "predicate": "p",
+            "repetition": np.repeat(np.arange(n_trials), n_objects),
+            "object": np.tile(np.arange(n_objects), n_trials),
+            "label": np.tile(labels, n_trials),
+            "margin": np.asarray(margins, dtype=np.float32).T.ravel(),
+            "decision": np.where(np.asarray(margins).T.ravel() > 0, 1, -1),
+        }
+    )
 
 
 def test_auc_by_hand_with_ties():
     labels = np.array([1, 1, -1, -1])
     # Pairs (positive, negative): 0.5 > 0 and > -0.2; 0 = 0 (half); 0 > -0.2: 3.5 of 4.
-    table = scoring.scores(trials(labels, np.array([[0.5, 0.0, 0.0, -0.2], [0.3] * 4, [-1.0, -2.0, 3.0, 4.0]]).T), TRIAL)
+    table = scoring.scores(
+        trials(labels, np.array([[0.5, 0.0, 0.0, -0.2], [0.3] * 4, [-1.0, -2.0, 3.0, 4.0]]).T), TRIAL
+    )
     np.testing.assert_allclose(table["auc"], [0.875, 0.5, 0.0])
-    assert table["auc"].tolist() == [roc_auc_score(labels > 0, m) for m in ([0.5, 0.0, 0.0, -0.2], [0.3] * 4, [-1.0, -2.0, 3.0, 4.0])]
+    assert table["auc"].tolist() == [
+        roc_auc_score(labels > 0, m) for m in ([0.5, 0.0, 0.0, -0.2], [0.3] * 4, [-1.0, -2.0, 3.0, 4.0])
+    ]
     # A missing margin or a single class: no AUC.
     missing = scoring.scores(trials(labels, np.array([[0.5, np.nan, 0.0, -0.2]]).T), TRIAL)
     single = scoring.scores(trials(np.ones(4, dtype=int), np.array([[0.5, 0.1, 0.0, -0.2]]).T), TRIAL)
@@ -77,14 +86,22 @@ def real(ispy32):
     for q in PREDICATES:
         for budget, most in ((20.0, 1), (316.0, 5)):
             rows = REPETITIONS * n_objects
-            frame = pd.DataFrame({"estimator": "uniform", "budget": budget, "predicate": q,
-                                  "repetition": np.repeat(np.arange(REPETITIONS), n_objects).astype(np.int16),
-                                  "object": np.tile(setup.unexplored, REPETITIONS).astype(np.int16)})
+            frame = pd.DataFrame(
+                {
+                    "estimator": "uniform",
+                    "budget": budget,
+                    "predicate": q,
+                    "repetition": np.repeat(np.arange(REPETITIONS), n_objects).astype(np.int16),
+                    "object": np.tile(setup.unexplored, REPETITIONS).astype(np.int16),
+                }
+            )
             counts = rng.integers(0, most + 1, size=(rows, len(behaviors))) * (rng.random((rows, len(behaviors))) < 0.5)
             for i, b in enumerate(behaviors):
                 frame[f"n_{b}"] = counts[:, i]
             frames.append(frame)
-    policies = exp2_policies.categorical(pd.concat(frames, ignore_index=True).assign(policy="", seconds=0.0, variant=exp2_setup.BASE))
+    policies = exp2_policies.categorical(
+        pd.concat(frames, ignore_index=True).assign(policy="", seconds=0.0, variant=exp2_setup.BASE)
+    )
     spec = ClassifierSpec()
     return setup, policies, spec, exp2_evaluate.evaluate(setup, policies, spec, jobs=2)
 
@@ -111,7 +128,9 @@ def test_margin_is_the_vote_each_decision_is_the_sign_of(real):
                 expected[row] += tables.nested_kappa[c, n, o[row]] * tables.outer_mean[c, n, o[row]]
         np.testing.assert_allclose(mine["margin"].to_numpy(), expected.astype(np.float32), rtol=1e-6, atol=1e-7)
         shaped = counts.reshape(-1, len(setup.unexplored), len(behaviors))
-        np.testing.assert_array_equal(decisions(tables, shaped, context_behavior), np.where(votes(tables, shaped, context_behavior) > 0, 1, -1))
+        np.testing.assert_array_equal(
+            decisions(tables, shaped, context_behavior), np.where(votes(tables, shaped, context_behavior) > 0, 1, -1)
+        )
 
 
 def test_auc_of_real_trials_is_roc_auc_score_and_the_majority_has_none(real):
@@ -133,7 +152,10 @@ def test_auc_of_real_trials_is_roc_auc_score_and_the_majority_has_none(real):
     text = exp2_summary.summary_markdown(metrics, "paper")
     assert "| majority | - | - |" in text and f"{cell['auc']:.3f} [" in text
     rows = exp2_summary.plot_rows(metrics)
-    assert rows.loc[rows["estimator"] == "uniform", "auc"].notna().all() and rows.loc[rows["estimator"] == "majority", "auc"].isna().all()
+    assert (
+        rows.loc[rows["estimator"] == "uniform", "auc"].notna().all()
+        and rows.loc[rows["estimator"] == "majority", "auc"].isna().all()
+    )
 
 
 def test_one_colour_per_estimator_the_same_in_every_figure():
@@ -142,7 +164,12 @@ def test_one_colour_per_estimator_the_same_in_every_figure():
     assert len({figures.color(n) for n in names}) == len(names)
     assert not set(figures.SPARE_COLORS) & set(figures.COLORS.values())
     # Fixed, not drawn from a colour cycle: the paper's four, and a name without a colour of its own.
-    assert [figures.color(n) for n in ("uniform", "lex", "ba", "ba+lex")] == ["#000000", "#1f77b4", "#2ca02c", "#d62728"]
+    assert [figures.color(n) for n in ("uniform", "lex", "ba", "ba+lex")] == [
+        "#000000",
+        "#1f77b4",
+        "#2ca02c",
+        "#d62728",
+    ]
     assert figures.color("lex[glove50]") == figures.color("lex[glove50]") in figures.SPARE_COLORS
     assert set(figures.FIGURE8) <= set(figures.COLORS)
 
@@ -153,10 +180,25 @@ def test_budget_figures_over_a_sweep(tmp_path):
     rng = np.random.default_rng(1)
     budgets = [5.0, 20.0, 60.0, 108.0, 212.0, 316.0]
     names = ["uniform", "lex", "ba", "random", "oracle_upper", "norms"]
-    rows = [{"estimator": e, "budget": b, "predicate": f"p{i}", "kappa": float(np.clip(rng.normal(0.1, 0.2), -1, 1)),
-             "kappa_std": 0.1, "kappa_reference": 0.5, "kappa_reference_std": 0.1, "accuracy": 0.7, "f1": 0.4,
-             "auc": float(rng.uniform(0.3, 0.9)), "auc_std": 0.05, "repetitions": 2}
-            for e in names for b in budgets for i in range(12)]
+    rows = [
+        {
+            "estimator": e,
+            "budget": b,
+            "predicate": f"p{i}",
+            "kappa": float(np.clip(rng.normal(0.1, 0.2), -1, 1)),
+            "kappa_std": 0.1,
+            "kappa_reference": 0.5,
+            "kappa_reference_std": 0.1,
+            "accuracy": 0.7,
+            "f1": 0.4,
+            "auc": float(rng.uniform(0.3, 0.9)),
+            "auc_std": 0.05,
+            "repetitions": 2,
+        }
+        for e in names
+        for b in budgets
+        for i in range(12)
+    ]
     per_predicate = pd.DataFrame(rows)
     metrics = exp2_summary.summary(per_predicate, seed=0)
     folder = tmp_path / "figures"
@@ -165,7 +207,15 @@ def test_budget_figures_over_a_sweep(tmp_path):
         assert (folder / f"{name}.png").stat().st_size > 10_000, name
     # Figure 8 at the paper's three budgets only: a different picture, the others unchanged.
     paper = tmp_path / "paper"
-    figures.budget_figures(exp2_summary.plot_rows(metrics), per_predicate, paper, "sweep", "kappa", "Cohen's kappa", figure8_budgets=[108, 212, 316])
+    figures.budget_figures(
+        exp2_summary.plot_rows(metrics),
+        per_predicate,
+        paper,
+        "sweep",
+        "kappa",
+        "Cohen's kappa",
+        figure8_budgets=[108, 212, 316],
+    )
     assert (paper / "kappa_by_budget.png").read_bytes() != (folder / "kappa_by_budget.png").read_bytes()
     assert (paper / "differences_vs_uniform.png").read_bytes() == (folder / "differences_vs_uniform.png").read_bytes()
     for value, key in (("kappa", "vs_uniform"), ("auc", "auc_vs_uniform")):
@@ -174,6 +224,9 @@ def test_budget_figures_over_a_sweep(tmp_path):
         assert list(series) == ["ba"] and [p[0] for p in series["ba"]] == budgets
         for budget, diff, low, high in series["ba"]:
             cell = metrics["ba"][f"{budget:g}"][key]
-            assert (diff, low, high) == (pytest.approx(cell["diff"], abs=1e-6), pytest.approx(cell["ci_low"], abs=1e-6),
-                                         pytest.approx(cell["ci_high"], abs=1e-6))
+            assert (diff, low, high) == (
+                pytest.approx(cell["diff"], abs=1e-6),
+                pytest.approx(cell["ci_low"], abs=1e-6),
+                pytest.approx(cell["ci_high"], abs=1e-6),
+            )
     assert "auc_vs_uniform" not in metrics["uniform"]["5"] and metrics["uniform"]["5"]["auc_vs_random"]["n"] == 12

@@ -12,8 +12,8 @@ import pytest
 import yaml
 
 from guided_exploration import datasets
-from guided_exploration.datasets import icra2014, ispy32
 from guided_exploration.common.errors import DataError
+from guided_exploration.datasets import icra2014, ispy32
 from guided_exploration.datasets.sources import Source, fetch
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,15 +77,55 @@ def _edit(path: Path, old: str, new: str) -> None:
 
 
 CASES = {
-    "wrong number of columns": ("contexts/look__color.csv", "can,1,1.0,1.5,2.0", "can,1,1.0,1.5", r"look__color\.csv, row 4: expected 5 columns, got 4"),
-    "non-numeric value": ("contexts/look__color.csv", "box,2,2.0,2.5,3.0", "box,2,2.0,abc,3.0", r"row 7: column 4: non-numeric value 'abc'"),
-    "nan value": ("contexts/lift__haptics.csv", "ball,1,1.0,1.5", "ball,1,nan,1.5", r"lift__haptics\.csv, row 8: column 3: 'nan' is not a finite number"),
-    "duplicated trial": ("contexts/lift__haptics.csv", "mug,2,", "mug,1,", r"lift__haptics\.csv, row 3: duplicated trial 1 \(first at row 2\)"),
+    "wrong number of columns": (
+        "contexts/look__color.csv",
+        "can,1,1.0,1.5,2.0",
+        "can,1,1.0,1.5",
+        r"look__color\.csv, row 4: expected 5 columns, got 4",
+    ),
+    "non-numeric value": (
+        "contexts/look__color.csv",
+        "box,2,2.0,2.5,3.0",
+        "box,2,2.0,abc,3.0",
+        r"row 7: column 4: non-numeric value 'abc'",
+    ),
+    "nan value": (
+        "contexts/lift__haptics.csv",
+        "ball,1,1.0,1.5",
+        "ball,1,nan,1.5",
+        r"lift__haptics\.csv, row 8: column 3: 'nan' is not a finite number",
+    ),
+    "duplicated trial": (
+        "contexts/lift__haptics.csv",
+        "mug,2,",
+        "mug,1,",
+        r"lift__haptics\.csv, row 3: duplicated trial 1 \(first at row 2\)",
+    ),
     "missing trial": ("contexts/lift__haptics.csv", "can,2,2.0,2.5\n", "", r"lift__haptics\.csv: missing trial 2"),
-    "unknown object in features": ("contexts/look__color.csv", "ball,2,", "bal,2,", r"look__color\.csv, row 9: unknown object name 'bal'"),
-    "unknown object in labels": ("labels.csv", "red,can,0", "red,cup,0", r"labels\.csv, row 3: unknown object name 'cup'"),
-    "unknown predicate in annotations": ("behavior_annotations.csv", "b,red,look", "b,blue,look", r"behavior_annotations\.csv, row 3: unknown predicate 'blue'"),
-    "unknown behavior in annotations": ("behavior_annotations.csv", "a,heavy,lift", "a,heavy,shake", r"row 4: unknown behavior 'shake'"),
+    "unknown object in features": (
+        "contexts/look__color.csv",
+        "ball,2,",
+        "bal,2,",
+        r"look__color\.csv, row 9: unknown object name 'bal'",
+    ),
+    "unknown object in labels": (
+        "labels.csv",
+        "red,can,0",
+        "red,cup,0",
+        r"labels\.csv, row 3: unknown object name 'cup'",
+    ),
+    "unknown predicate in annotations": (
+        "behavior_annotations.csv",
+        "b,red,look",
+        "b,blue,look",
+        r"behavior_annotations\.csv, row 3: unknown predicate 'blue'",
+    ),
+    "unknown behavior in annotations": (
+        "behavior_annotations.csv",
+        "a,heavy,lift",
+        "a,heavy,shake",
+        r"row 4: unknown behavior 'shake'",
+    ),
     "bad label": ("labels.csv", "red,box,1", "red,box,yes", r"labels\.csv, row 4: label must be 0 or 1"),
     "bad split": ("objects.csv", "box,unexplored", "box,test", r"objects\.csv, row 4: split must be"),
 }
@@ -194,7 +234,11 @@ def test_ingest_stage_exits_non_zero_and_writes_nothing(tmp_path):
     (work / "params.yaml").write_text(yaml.safe_dump(params))
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
     result = subprocess.run(
-        [sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"], cwd=work, env=env, capture_output=True, text=True
+        [sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
     )
     assert result.returncode == 2
     assert "look__color.csv, row 7: column 4: non-numeric value ''" in result.stderr
@@ -209,15 +253,23 @@ def _stage(tmp_path: Path, script: str, params: dict, *args: str) -> subprocess.
     (work / "params.yaml").write_text(yaml.safe_dump(params))
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
     env["GUIDED_EXPLORATION_TRACKING"] = "0"
-    return subprocess.run([sys.executable, str(ROOT / "stages" / script), *args], cwd=work, env=env, capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, str(ROOT / "stages" / script), *args], cwd=work, env=env, capture_output=True, text=True
+    )
 
 
 @pytest.mark.parametrize(
     "estimator, message",
     [
-        ({"names": ["uniform", "magic"], "k": 3, "epsilon": 0.001, "value": "paper"}, "estimator.names: unknown estimator 'magic'"),
+        (
+            {"names": ["uniform", "magic"], "k": 3, "epsilon": 0.001, "value": "paper"},
+            "estimator.names: unknown estimator 'magic'",
+        ),
         ({"names": ["lex"], "k": 0, "epsilon": 0.001, "value": "paper"}, "estimator.k must be an integer >= 1, got 0"),
-        ({"names": ["lex"], "k": 3, "epsilon": 0.001, "value": "hourly"}, "estimator.value must be one of paper, per_second"),
+        (
+            {"names": ["lex"], "k": 3, "epsilon": 0.001, "value": "hourly"},
+            "estimator.value must be one of paper, per_second",
+        ),
     ],
 )
 def test_bad_estimator_config(tmp_path, params, estimator, message):
@@ -244,13 +296,21 @@ def test_configuration_names_what_is_missing_and_the_command(tmp_path):
     from guided_exploration.config.check import check
     from guided_exploration.config.params import compose
 
-    custom = yaml.safe_load(compose(ROOT, ["dataset=custom", f"dataset.custom.path={tmp_path / 'nowhere'}"], output=tmp_path / "p.yaml").read_text())
-    with pytest.raises(DataError, match=r"dataset\.custom\.path: .*nowhere does not exist.*-S dataset\.custom\.path=<folder>"):
+    custom = yaml.safe_load(
+        compose(
+            ROOT, ["dataset=custom", f"dataset.custom.path={tmp_path / 'nowhere'}"], output=tmp_path / "p.yaml"
+        ).read_text()
+    )
+    with pytest.raises(
+        DataError, match=r"dataset\.custom\.path: .*nowhere does not exist.*-S dataset\.custom\.path=<folder>"
+    ):
         check(custom, root=tmp_path)
     make_custom(tmp_path / "nowhere")
     assert check(custom, root=tmp_path) == {"datasets": ["custom"], "protocols": ["custom"]}
     elsewhere = {**custom, "protocol": {"custom": {**custom["protocol"]["custom"], "dataset": "ispy32"}}}
-    with pytest.raises(DataError, match=r"protocol\.custom\.dataset: 'ispy32' is not a selected dataset .*dataset=\[custom,ispy32\]"):
+    with pytest.raises(
+        DataError, match=r"protocol\.custom\.dataset: 'ispy32' is not a selected dataset .*dataset=\[custom,ispy32\]"
+    ):
         check(elsewhere, root=tmp_path)
     with pytest.raises(DataError, match=r"protocol is 'quick', not a table of protocols.*-S profile=quick"):
         check({**custom, "protocol": "quick"}, root=tmp_path)
@@ -261,26 +321,78 @@ def test_configuration_names_what_is_missing_and_the_command(tmp_path):
 # behaviors.yaml: every field checked at ingest, each error with its line ------------------
 # The valid file (make_custom): row 1 initial_state, row 2 behaviors, row 3 look, row 4 lift.
 BEHAVIOR_CASES = {
-    "nan seconds": ("seconds: 0.8", "seconds: .nan", r"row 3: behavior 'look': seconds must be a finite number > 0, got nan"),
-    "infinite seconds": ("seconds: 11.1", "seconds: .inf", r"row 4: behavior 'lift': seconds must be a finite number > 0, got inf"),
-    "boolean seconds": ("seconds: 0.8", "seconds: true", r"row 3: behavior 'look': seconds must be a finite number > 0, got True"),
-    "text seconds": ("seconds: 0.8", "seconds: '0.8'", r"row 3: behavior 'look': seconds must be a finite number > 0, got '0.8'"),
-    "negative seconds": ("seconds: 0.8", "seconds: -0.8", r"row 3: behavior 'look': seconds must be a finite number > 0, got -0.8"),
-    "zero seconds": ("seconds: 11.1", "seconds: 0", r"row 4: behavior 'lift': seconds must be a finite number > 0, got 0"),
+    "nan seconds": (
+        "seconds: 0.8",
+        "seconds: .nan",
+        r"row 3: behavior 'look': seconds must be a finite number > 0, got nan",
+    ),
+    "infinite seconds": (
+        "seconds: 11.1",
+        "seconds: .inf",
+        r"row 4: behavior 'lift': seconds must be a finite number > 0, got inf",
+    ),
+    "boolean seconds": (
+        "seconds: 0.8",
+        "seconds: true",
+        r"row 3: behavior 'look': seconds must be a finite number > 0, got True",
+    ),
+    "text seconds": (
+        "seconds: 0.8",
+        "seconds: '0.8'",
+        r"row 3: behavior 'look': seconds must be a finite number > 0, got '0.8'",
+    ),
+    "negative seconds": (
+        "seconds: 0.8",
+        "seconds: -0.8",
+        r"row 3: behavior 'look': seconds must be a finite number > 0, got -0.8",
+    ),
+    "zero seconds": (
+        "seconds: 11.1",
+        "seconds: 0",
+        r"row 4: behavior 'lift': seconds must be a finite number > 0, got 0",
+    ),
     "no seconds": ("seconds: 0.8, ", "", r"row 3: behavior 'look': seconds must be a finite number > 0, got None"),
-    "unknown initial state": ("initial_state: table", "initial_state: shelf", r"row 1: initial_state 'shelf' is not a state of any behavior \(states: table\)"),
-    "unreachable behavior": ("seconds: 11.1, from: table", "seconds: 11.1, from: grasped",
-                             r"row 4: behavior 'lift' can never run: no state it starts from is reachable from the initial state 'table'"),
-    "unknown behavior key": ("from: table, to: table}\n  lift", "from: table, to: table, speed: 2}\n  lift",
-                             r"row 3: behavior 'look': unknown key 'speed' \(the keys are seconds, from, to, paper_name\)"),
-    "unknown top-level key": ("initial_state: table\n", "initial_state: table\nmax_speed: 3\n", r"row 2: unknown key 'max_speed'"),
-    "behavior given twice": ("  lift:", "  look: {seconds: 2.0}\n  lift:", r"row 4: behaviors\.look given twice \(first at row 3\)"),
-    "state that is a number": ("from: table, to: table}\n  lift", "from: 1, to: table}\n  lift",
-                               r"row 3: behavior 'look': from must be a state or a list of states, got 1"),
-    "behaviors as a list": ("behaviors:\n  look: {seconds: 0.8, from: table, to: table}\n  lift: {seconds: 11.1, from: table, to: table}\n",
-                            "behaviors: [look, lift]\n", r"behaviors\.yaml, row 2: expected a mapping with a 'behaviors' mapping"),
+    "unknown initial state": (
+        "initial_state: table",
+        "initial_state: shelf",
+        r"row 1: initial_state 'shelf' is not a state of any behavior \(states: table\)",
+    ),
+    "unreachable behavior": (
+        "seconds: 11.1, from: table",
+        "seconds: 11.1, from: grasped",
+        r"row 4: behavior 'lift' can never run: no state it starts from is reachable from the initial state 'table'",
+    ),
+    "unknown behavior key": (
+        "from: table, to: table}\n  lift",
+        "from: table, to: table, speed: 2}\n  lift",
+        r"row 3: behavior 'look': unknown key 'speed' \(the keys are seconds, from, to, paper_name\)",
+    ),
+    "unknown top-level key": (
+        "initial_state: table\n",
+        "initial_state: table\nmax_speed: 3\n",
+        r"row 2: unknown key 'max_speed'",
+    ),
+    "behavior given twice": (
+        "  lift:",
+        "  look: {seconds: 2.0}\n  lift:",
+        r"row 4: behaviors\.look given twice \(first at row 3\)",
+    ),
+    "state that is a number": (
+        "from: table, to: table}\n  lift",
+        "from: 1, to: table}\n  lift",
+        r"row 3: behavior 'look': from must be a state or a list of states, got 1",
+    ),
+    "behaviors as a list": (
+        "behaviors:\n  look: {seconds: 0.8, from: table, to: table}\n  lift: {seconds: 11.1, from: table, to: table}\n",
+        "behaviors: [look, lift]\n",
+        r"behaviors\.yaml, row 2: expected a mapping with a 'behaviors' mapping",
+    ),
     "not YAML": ("to: table}\n  lift", "to: table\n  lift", r"row 4: not valid YAML: while parsing a flow mapping"),
-    "a Python tag": ("seconds: 0.8", "seconds: !!python/object/apply:os.system [echo]", r"row 3: not valid YAML: .*could not determine a constructor"),
+    "a Python tag": (
+        "seconds: 0.8",
+        "seconds: !!python/object/apply:os.system [echo]",
+        r"row 3: not valid YAML: .*could not determine a constructor",
+    ),
 }
 
 
@@ -299,27 +411,63 @@ def test_behaviors_yaml_state_graph_with_lists_and_any_state(tmp_path):
     another: every behavior reachable, so it is accepted as the graph it describes."""
     root = make_custom(tmp_path / "mine")
     (root / "behaviors.yaml").write_text(
-        "initial_state: table\nbehaviors:\n  look: {seconds: 0.8}\n  lift: {seconds: 11.1, from: [held, table], to: held}\n"
+        "initial_state: table\nbehaviors:\n  look: {seconds: 0.8}\n  lift: "
+        "{seconds: 11.1, from: [held, table], to: held}\n"
     )
     ds = read_custom(root)
     edges = sorted(ds.transitions.itertuples(index=False, name=None))
-    assert edges == [("lift", "held", "held"), ("lift", "table", "held"), ("look", "held", "held"), ("look", "table", "table")]
+    assert edges == [
+        ("lift", "held", "held"),
+        ("lift", "table", "held"),
+        ("look", "held", "held"),
+        ("look", "table", "table"),
+    ]
 
 
 # CSV headers: a column named twice, unnamed or unknown ------------------------------------
 HEADER_CASES = {
-    "label named twice": ("labels.csv", "predicate,object,label\n", "predicate,object,label,label\n",
-                          r"labels\.csv, row 1: column 'label' named twice in the header \(columns 3 and 4\)"),
-    "object named twice": ("objects.csv", "object,split\n", "object,object,split\n", r"objects\.csv, row 1: column 'object' named twice"),
-    "feature named twice": ("contexts/lift__haptics.csv", "object,trial,f0,f1\n", "object,trial,f0,f0\n",
-                            r"lift__haptics\.csv, row 1: column 'f0' named twice in the header \(columns 3 and 4\)"),
-    "unknown column in objects": ("objects.csv", "object,split\n", "object,split,colour\n",
-                                  r"objects\.csv, row 1: unknown column 'colour' \(the columns are object, split\)"),
-    "unknown column in labels": ("labels.csv", "predicate,object,label\n", "predicate,object,label,who\n", r"labels\.csv, row 1: unknown column 'who'"),
-    "unknown column in annotations": ("behavior_annotations.csv", "annotator,predicate,behavior\n", "annotator,predicate,behavior,when\n",
-                                      r"behavior_annotations\.csv, row 1: unknown column 'when'"),
-    "unnamed column": ("contexts/look__color.csv", "object,trial,f0,f1,f2\n", "object,trial,f0,,f2\n",
-                       r"look__color\.csv, row 1: column 4 of the header has no name"),
+    "label named twice": (
+        "labels.csv",
+        "predicate,object,label\n",
+        "predicate,object,label,label\n",
+        r"labels\.csv, row 1: column 'label' named twice in the header \(columns 3 and 4\)",
+    ),
+    "object named twice": (
+        "objects.csv",
+        "object,split\n",
+        "object,object,split\n",
+        r"objects\.csv, row 1: column 'object' named twice",
+    ),
+    "feature named twice": (
+        "contexts/lift__haptics.csv",
+        "object,trial,f0,f1\n",
+        "object,trial,f0,f0\n",
+        r"lift__haptics\.csv, row 1: column 'f0' named twice in the header \(columns 3 and 4\)",
+    ),
+    "unknown column in objects": (
+        "objects.csv",
+        "object,split\n",
+        "object,split,colour\n",
+        r"objects\.csv, row 1: unknown column 'colour' \(the columns are object, split\)",
+    ),
+    "unknown column in labels": (
+        "labels.csv",
+        "predicate,object,label\n",
+        "predicate,object,label,who\n",
+        r"labels\.csv, row 1: unknown column 'who'",
+    ),
+    "unknown column in annotations": (
+        "behavior_annotations.csv",
+        "annotator,predicate,behavior\n",
+        "annotator,predicate,behavior,when\n",
+        r"behavior_annotations\.csv, row 1: unknown column 'when'",
+    ),
+    "unnamed column": (
+        "contexts/look__color.csv",
+        "object,trial,f0,f1,f2\n",
+        "object,trial,f0,,f2\n",
+        r"look__color\.csv, row 1: column 4 of the header has no name",
+    ),
 }
 
 
@@ -342,9 +490,13 @@ def test_file_over_the_size_limit(tmp_path):
     root = make_custom(tmp_path / "mine")
     config = {"format": "custom", "path": str(root), "max_file_mib": 100 / 2**20}  # 100 bytes
     size = (root / "contexts" / "lift__haptics.csv").stat().st_size
-    with pytest.raises(DataError, match=rf"lift__haptics\.csv: file is {size:,} bytes, over the limit of 9.5\d*e-05 MiB"):
+    with pytest.raises(
+        DataError, match=rf"lift__haptics\.csv: file is {size:,} bytes, over the limit of 9.5\d*e-05 MiB"
+    ):
         datasets.read("custom", config)
-    with pytest.raises(DataError, match=r"params\.yaml: dataset\.custom\.max_file_mib must be a number of MiB > 0, got 'big'"):
+    with pytest.raises(
+        DataError, match=r"params\.yaml: dataset\.custom\.max_file_mib must be a number of MiB > 0, got 'big'"
+    ):
         datasets.read("custom", {**config, "max_file_mib": "big"})
 
 
@@ -358,7 +510,10 @@ def test_cell_over_the_csv_field_limit(tmp_path):
 @pytest.mark.parametrize(
     "encode, pattern",
     [
-        (lambda text: text.replace("mug", "mügg").encode("latin-1"), r"objects\.csv, row 2: not UTF-8 text \(byte 0xfc at position 2\)"),
+        (
+            lambda text: text.replace("mug", "mügg").encode("latin-1"),
+            r"objects\.csv, row 2: not UTF-8 text \(byte 0xfc at position 2\)",
+        ),
         (lambda text: text.encode("utf-16"), r"objects\.csv, row 1: text is UTF-16: save the file as UTF-8"),
     ],
     ids=["latin-1", "utf-16"],
@@ -391,14 +546,20 @@ def test_context_file_streamed_in_chunks(tmp_path):
     assert obs.features[n + 4].tolist() == [5.0, -5.0, 1.0] and obs.objects[n + 4] == 1
     lines[3 * n] = lines[3 * n].rsplit(",", 1)[0] + ",1e999"
     (root / "contexts" / "look__color.csv").write_text("\n".join(lines) + "\n")
-    with pytest.raises(DataError, match=rf"look__color\.csv, row {3 * n + 1}: column 5: '1e999' is not a finite number"):
+    with pytest.raises(
+        DataError, match=rf"look__color\.csv, row {3 * n + 1}: column 5: '1e999' is not a finite number"
+    ):
         read_custom(root)
 
 
 def test_dataset_config_values_are_checked(tmp_path):
     root = make_custom(tmp_path / "mine")
-    for key, value, message in [("max_uses", 0, "an integer >= 1, got 0"), ("max_uses", True, "an integer >= 1, got True"),
-                                ("min_examples", 2.5, "an integer >= 1, got 2.5"), ("min_annotator_kappa", 3, "a number in \\[-1, 1\\], got 3")]:
+    for key, value, message in [
+        ("max_uses", 0, "an integer >= 1, got 0"),
+        ("max_uses", True, "an integer >= 1, got True"),
+        ("min_examples", 2.5, "an integer >= 1, got 2.5"),
+        ("min_annotator_kappa", 3, "a number in \\[-1, 1\\], got 3"),
+    ]:
         with pytest.raises(DataError, match=rf"params\.yaml: dataset\.custom\.{key} must be {message}"):
             datasets.read("custom", {"format": "custom", "path": str(root), key: value})
 
@@ -406,8 +567,18 @@ def test_dataset_config_values_are_checked(tmp_path):
 @pytest.mark.parametrize(
     "file, old, new, message",
     [
-        ("behaviors.yaml", "seconds: 0.8", "seconds: .nan", "behaviors.yaml, row 3: behavior 'look': seconds must be a finite number > 0, got nan"),
-        ("labels.csv", "predicate,object,label\n", "predicate,object,label,label\n", "labels.csv, row 1: column 'label' named twice"),
+        (
+            "behaviors.yaml",
+            "seconds: 0.8",
+            "seconds: .nan",
+            "behaviors.yaml, row 3: behavior 'look': seconds must be a finite number > 0, got nan",
+        ),
+        (
+            "labels.csv",
+            "predicate,object,label\n",
+            "predicate,object,label,label\n",
+            "labels.csv, row 1: column 'label' named twice",
+        ),
     ],
 )
 def test_ingest_stage_stops_at_the_door(tmp_path, file, old, new, message):

@@ -15,9 +15,8 @@ import pytest
 import yaml
 from scipy.stats import linregress
 
-from guided_exploration.datasets import synthetic_features
+from guided_exploration.datasets import EXPLORED, synthetic_features
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
-from guided_exploration.datasets import EXPLORED
 from guided_exploration.method.reliability import label_vector, loo_kappa
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,8 +28,15 @@ TINY = {
     },
     "evaluate_every": 2,
     "generator": {"trials": 1, "dimension": 4, "n_factors": 4},
-    "protocol": {"repetitions": 1, "n_walks": 10, "budgets": [12, 40], "paper_budgets": None, "estimators": None, "adaptive": [],
-                 "ablations": None},
+    "protocol": {
+        "repetitions": 1,
+        "n_walks": 10,
+        "budgets": [12, 40],
+        "paper_budgets": None,
+        "estimators": None,
+        "adaptive": [],
+        "ablations": None,
+    },
     "dask": {"workers": 2, "threads_per_worker": 1},
     # Below any process's footprint: every point exceeds it and the run must fail saying so.
     "memory_ceiling_mib": 1,
@@ -61,7 +67,11 @@ def test_generator_is_deterministic_and_learnable():
     explored = ds.objects.loc[ds.objects["split"] == EXPLORED, "object"].to_numpy()
     for q in ds.predicates["predicate"][:4]:
         best = max(
-            loo_kappa(KernelCache(spec, (cube := obs.cube(explored)).reshape(-1, cube.shape[2])), label_vector(ds, q, explored), cube.shape[1])
+            loo_kappa(
+                KernelCache(spec, (cube := obs.cube(explored)).reshape(-1, cube.shape[2])),
+                label_vector(ds, q, explored),
+                cube.shape[1],
+            )
             for obs in ds.observations.values()
         )
         assert best > 0.5, q
@@ -79,7 +89,10 @@ def tiny_run(tmp_path_factory):
     out, figure = folder / "bench_scale.json", folder / "bench_scale.png"
     run = subprocess.run(
         [sys.executable, "benchmarks/scale.py", "--config", str(config), "--out", str(out), "--figure", str(figure)],
-        cwd=ROOT, capture_output=True, text=True, env={**os.environ, "GUIDED_EXPLORATION_JOBS": "1"},
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "GUIDED_EXPLORATION_JOBS": "1"},
     )
     return run, json.loads(out.read_text()), figure
 

@@ -12,10 +12,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from guided_exploration.results import claims
-from guided_exploration.results import plan
-from guided_exploration.results import stats
 from guided_exploration.common.errors import DataError
+from guided_exploration.results import claims, plan, stats
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_BUDGETS = (108.0, 212.0, 316.0)
@@ -27,7 +25,9 @@ def analysis() -> plan.Plan:
     return plan.load(yaml.safe_load((ROOT / "params.yaml").read_text())["analysis"])
 
 
-def _table(shifts: dict[str, float], n: int = 48, budgets=PAPER_BUDGETS, noise: float = 0.01, seed: int = 0) -> pd.DataFrame:
+def _table(
+    shifts: dict[str, float], n: int = 48, budgets=PAPER_BUDGETS, noise: float = 0.01, seed: int = 0
+) -> pd.DataFrame:
     """A per-predicate table: uniform's kappas, each other estimator shifted by its value plus noise."""
     rng = np.random.default_rng(seed)
     base = rng.uniform(0.0, 0.3, (n, len(budgets)))
@@ -35,8 +35,16 @@ def _table(shifts: dict[str, float], n: int = 48, budgets=PAPER_BUDGETS, noise: 
     for estimator, shift in shifts.items():
         values = base + (shift + rng.normal(0, noise, base.shape) if estimator != "uniform" else 0.0)
         for j, budget in enumerate(budgets):
-            rows.append(pd.DataFrame({"estimator": estimator, "budget": budget, "predicate": [f"p{i:02d}" for i in range(n)],
-                                      "kappa": values[:, j]}))
+            rows.append(
+                pd.DataFrame(
+                    {
+                        "estimator": estimator,
+                        "budget": budget,
+                        "predicate": [f"p{i:02d}" for i in range(n)],
+                        "kappa": values[:, j],
+                    }
+                )
+            )
     return pd.concat(rows, ignore_index=True)
 
 
@@ -46,7 +54,14 @@ def _record(per_predicate: pd.DataFrame, kind: str = "budget") -> dict:
 
 def test_the_plan_declares_the_papers_claims(analysis):
     by_id = {c.id: c for c in analysis.claims}
-    assert set(by_id) == {"ba_vs_uniform", "ba+lex_vs_uniform", "ba+lex_vs_ba", "ba+lex_vs_lex", "lex_vs_uniform", "lex_vs_random"}
+    assert set(by_id) == {
+        "ba_vs_uniform",
+        "ba+lex_vs_uniform",
+        "ba+lex_vs_ba",
+        "ba+lex_vs_lex",
+        "lex_vs_uniform",
+        "lex_vs_random",
+    }
     assert by_id["lex_vs_uniform"].direction == "equivalent"
     assert all(by_id[c].levels == PAPER_BUDGETS and by_id[c].kind == "budget" for c in by_id if c != "lex_vs_random")
     assert by_id["lex_vs_random"].levels == tuple(float(n) for n in range(1, 11))
@@ -55,14 +70,17 @@ def test_the_plan_declares_the_papers_claims(analysis):
     assert all(c.margin == 0.05 for c in analysis.claims)
 
 
-@pytest.mark.parametrize(("change", "message"), [
-    ({"direction": "better"}, r"claims\[0\] \(ba_vs_uniform\)\.direction"),
-    ({"margin": 0}, "margin must be a positive"),
-    ({"levels": []}, "levels must be a non-empty list"),
-    ({"b": "ba"}, "a and b are both"),
-    ({"kind": "sweep"}, "kind must be one of"),
-    ({"colour": "red"}, "unknown keys colour"),
-])
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"direction": "better"}, r"claims\[0\] \(ba_vs_uniform\)\.direction"),
+        ({"margin": 0}, "margin must be a positive"),
+        ({"levels": []}, "levels must be a non-empty list"),
+        ({"b": "ba"}, "a and b are both"),
+        ({"kind": "sweep"}, "kind must be one of"),
+        ({"colour": "red"}, "unknown keys colour"),
+    ],
+)
 def test_a_bad_plan_names_the_claim_and_key(change, message):
     config = yaml.safe_load((ROOT / "params.yaml").read_text())["analysis"]
     config["claims"][0].update(change)
@@ -92,7 +110,9 @@ def test_verdict_rules_on_a_hand_made_table(analysis):
 
 
 def test_noisy_small_samples_are_inconclusive_with_their_detectable_effect(analysis):
-    found = claims.protocol(analysis, "toy", _record(_table({"uniform": 0.0, "lex": 0.0, "ba": 0.02, "ba+lex": 0.02}, n=6, noise=0.3)))
+    found = claims.protocol(
+        analysis, "toy", _record(_table({"uniform": 0.0, "lex": 0.0, "ba": 0.02, "ba+lex": 0.02}, n=6, noise=0.3))
+    )
     for row in found["claims"]:
         assert row["verdict"] == f"inconclusive (detectable: {row['mde']:.3f})"
         assert row["mde"] == pytest.approx(stats.detectable(row["sd"], 6)) and row["mde"] > 0.1
@@ -100,13 +120,18 @@ def test_noisy_small_samples_are_inconclusive_with_their_detectable_effect(analy
 
 
 def test_the_holm_family_is_exactly_the_plans_claims(analysis):
-    found = claims.protocol(analysis, "toy", _record(_table({"uniform": 0.0, "lex": 0.01, "ba": 0.03, "ba+lex": 0.02, "random": 0.0}, noise=0.1)))
+    found = claims.protocol(
+        analysis,
+        "toy",
+        _record(_table({"uniform": 0.0, "lex": 0.01, "ba": 0.03, "ba+lex": 0.02, "random": 0.0}, noise=0.1)),
+    )
     declared = [c.id for c in analysis.claims if c.kind == "budget"]
     assert [r["claim"] for r in found["claims"]] == declared
     assert {r["family_size"] for r in found["claims"]} == {len(declared)}
     assert [r["p_holm"] for r in found["claims"]] == pytest.approx(list(stats.holm([r["p"] for r in found["claims"]])))
     assert [r["p_equivalence_holm"] for r in found["claims"]] == pytest.approx(
-        list(stats.holm([r["p_equivalence"] for r in found["claims"]])))
+        list(stats.holm([r["p_equivalence"] for r in found["claims"]]))
+    )
     # random, a baseline, is in the table but in no claim; the count claim is not of this kind.
     assert not found["not_applicable"]
     # Without ba, the claims on ba drop out of the family, named with their reason.
@@ -136,15 +161,33 @@ def test_a_sweep_gets_the_claims_at_the_papers_budgets_and_describes_every_budge
 
 def test_exp1_claim_is_tested_over_words_and_types_are_described(analysis):
     rng = np.random.default_rng(1)
-    words = {"red": "color", "blue": "color", "green": "color", "yellow": "color", "heavy": "weight", "light": "weight",
-             "medium": "weight", "rice": "contents", "beans": "contents", "screws": "contents"}
+    words = {
+        "red": "color",
+        "blue": "color",
+        "green": "color",
+        "yellow": "color",
+        "heavy": "weight",
+        "light": "weight",
+        "medium": "weight",
+        "rice": "contents",
+        "beans": "contents",
+        "screws": "contents",
+    }
     rows = []
     for n in range(1, 12):
         for word, t in words.items():
             base = rng.uniform(0.3, 0.9)
             gain = 0.1 if n < 11 else 0.0
-            rows += [{"estimator": "random", "budget": n, "predicate": word, "kappa": base, "type": t},
-                     {"estimator": "lex", "budget": n, "predicate": word, "kappa": base + gain + rng.normal(0, 0.01), "type": t}]
+            rows += [
+                {"estimator": "random", "budget": n, "predicate": word, "kappa": base, "type": t},
+                {
+                    "estimator": "lex",
+                    "budget": n,
+                    "predicate": word,
+                    "kappa": base + gain + rng.normal(0, 0.01),
+                    "type": t,
+                },
+            ]
     found = claims.protocol(analysis, "exp1", _record(pd.DataFrame(rows), "count"))
     (claim,) = found["claims"]
     assert claim["claim"] == "lex_vs_random" and claim["family_size"] == 1 and claim["n"] == 10
@@ -166,15 +209,19 @@ def test_the_committed_claims_are_the_plan_on_the_committed_tables(analysis):
     committed = json.loads((ROOT / "reports" / "claims.json").read_text())
     rows = committed["claims"]
     assert rows and all(EIGHT <= set(r) for r in rows)
-    assert all(r["verdict"] in (plan.SUPPORTED, plan.CONTRADICTED) or r["verdict"].startswith(("equivalent within +-", "inconclusive (detectable: "))
-               for r in rows)
+    assert all(
+        r["verdict"] in (plan.SUPPORTED, plan.CONTRADICTED)
+        or r["verdict"].startswith(("equivalent within +-", "inconclusive (detectable: "))
+        for r in rows
+    )
     assert any(r["claim"] == "lex_vs_random" and r["protocol"] == "exp1" for r in rows)
     for name in {r["protocol"] for r in rows}:
         record = json.loads((ROOT / "reports" / "verdicts" / f"{name}.json").read_text())
         again = [stats.rounded(r) for r in claims.protocol(analysis, name, record)["claims"]]
         mine = [r for r in rows if r["protocol"] == name]
-        assert [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in again] == \
-            [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in mine]
+        assert [(r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in again] == [
+            (r["claim"], r["verdict"], r["p_holm"], r["estimate"]) for r in mine
+        ]
         assert {r["family_size"] for r in mine} == {len(mine)}
 
 
@@ -192,7 +239,7 @@ def test_the_readme_summary_of_the_claims_is_what_claims_json_says():
     """The README's "In short" paragraph after the claims table (the claims block stays in the
     README) states verdicts; each statement is checked against reports/claims.json."""
     readme = (ROOT / "README.md").read_text()
-    summary = " ".join(readme[readme.index("In short: under the declared plan"):].split("\n\n")[0].split())
+    summary = " ".join(readme[readme.index("In short: under the declared plan") :].split("\n\n")[0].split())
     rows = json.loads((ROOT / "reports" / "claims.json").read_text())["claims"]
     count = {r["protocol"]: r["verdict"] for r in rows if r["kind"] == "count"}
     budget = [r for r in rows if r["kind"] == "budget"]
@@ -201,4 +248,5 @@ def test_the_readme_summary_of_the_claims_is_what_claims_json_says():
     assert "each of them comes out equivalent within +-0.05" in summary
     assert {r["verdict"] for r in budget} == {"equivalent within +-0.05"}
     assert {(r["fidelity"], r["classifier"] == "reference") for r in budget} == {
-        (f, c) for f in ("paper", "authors") for c in (True, False)}
+        (f, c) for f in ("paper", "authors") for c in (True, False)
+    }

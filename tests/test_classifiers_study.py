@@ -15,14 +15,14 @@ import pandas as pd
 import pytest
 import yaml
 
+from guided_exploration.common.errors import DataError
+from guided_exploration.datasets import UNEXPLORED
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
+from guided_exploration.method.evaluation import reference_decisions
+from guided_exploration.method.reliability import label_vector, observation_rows
 from guided_exploration.protocols import classifier_study
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
 from guided_exploration.protocols.budget import setup as exp2_setup
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
-from guided_exploration.datasets import UNEXPLORED
-from guided_exploration.common.errors import DataError
-from guided_exploration.method.evaluation import reference_decisions
-from guided_exploration.method.reliability import label_vector, observation_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 REPORT = ROOT / "reports" / "exp2" / "classifiers.json"
@@ -80,10 +80,23 @@ def test_fast_evaluator_decides_as_the_reference_under_the_chosen_option(ispy32,
         for o in setup.unexplored:
             counts = rng.integers(0, 3, len(behaviors))
             policy = ",".join(b for b, c in zip(behaviors, counts) for _ in range(c))
-            rows.append({"estimator": "random", "budget": 0.0, "predicate": "heavy", "repetition": r, "object": o, "policy": policy,
-                         **{f"n_{b}": c for b, c in zip(behaviors, counts)}})
+            rows.append(
+                {
+                    "estimator": "random",
+                    "budget": 0.0,
+                    "predicate": "heavy",
+                    "repetition": r,
+                    "object": o,
+                    "policy": policy,
+                    **{f"n_{b}": c for b, c in zip(behaviors, counts)},
+                }
+            )
     policies = pd.DataFrame(rows)
-    fast = exp2_evaluate.evaluate(setup, policies, spec, jobs=1, majority=False).set_index(["repetition", "object"])["decision"].sort_index()
+    fast = (
+        exp2_evaluate.evaluate(setup, policies, spec, jobs=1, majority=False)
+        .set_index(["repetition", "object"])["decision"]
+        .sort_index()
+    )
     labels = label_vector(ispy32, "heavy", setup.unexplored)
     expected = []
     for r, part in policies.groupby("repetition"):
@@ -121,7 +134,9 @@ def test_the_choice_never_reads_the_unexplored_objects(ispy32, params):
     assert scrambled.known[:3] == original.known[:3]
     again, _ = classifier_study.run_study(scrambled_ds, scrambled, config, jobs=2)
     assert {n: r["selection_score"] for n, r in results.items()} == {n: r["selection_score"] for n, r in again.items()}
-    assert {n: r["known_context_kappa_median"] for n, r in results.items()} == {n: r["known_context_kappa_median"] for n, r in again.items()}
+    assert {n: r["known_context_kappa_median"] for n, r in results.items()} == {
+        n: r["known_context_kappa_median"] for n, r in again.items()
+    }
     assert [n for n, r in results.items() if r["chosen"]] == [n for n, r in again.items() if r["chosen"]]
     # The ceiling does read O_U: scrambling it changes the ceilings.
     assert {n: r["ceiling"] for n, r in results.items()} != {n: r["ceiling"] for n, r in again.items()}
@@ -167,7 +182,9 @@ def test_classifiers_json_schema(params):
     assert results[chosen[0]]["selection_score"] == max(r["selection_score"] for r in scored.values())
     for name, r in results.items():
         assert isinstance(r["chosen"], bool)
-        assert -1 <= r["known_context_kappa_q1"] <= r["known_context_kappa_median"] <= r["known_context_kappa_q3"] <= 1, name
+        assert (
+            -1 <= r["known_context_kappa_q1"] <= r["known_context_kappa_median"] <= r["known_context_kappa_q3"] <= 1
+        ), name
         if r["classifier"] in context_only:
             assert r["ceiling"] is None and r["selection_score"] is None
         else:

@@ -11,10 +11,9 @@ import numpy as np
 import pytest
 import yaml
 
-from guided_exploration.protocols import controls
-from guided_exploration.protocols import controls_report
-from guided_exploration.results import plan
 from guided_exploration.common.errors import DataError
+from guided_exploration.protocols import controls, controls_report
+from guided_exploration.results import plan
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = yaml.safe_load((ROOT / "params.yaml").read_text())
@@ -77,7 +76,9 @@ def test_positive_control_is_detected(reduced):
     positive = reduced["positive"]
     assert positive["n_words"] == 2 * SMALL.words
     verdicts = {c["contrast"]: c["verdict"] for c in positive["claims"]}
-    assert verdicts == {"ba - uniform": "supported", "ba+lex - uniform": "supported", "lex - uniform": "supported"}, verdicts
+    assert verdicts == {"ba - uniform": "supported", "ba+lex - uniform": "supported", "lex - uniform": "supported"}, (
+        verdicts
+    )
     assert controls.passed(positive, "positive")
     for c in positive["claims"]:
         assert c["estimate"] > 0.1 and c["ci_low"] > 0 and c["p_holm"] <= 0.05
@@ -99,16 +100,30 @@ def test_null_control_is_not_detected(reduced):
 def test_report_files(reduced, tmp_path):
     curve = [
         {"strength": x, "seed": s, "claims": reduced["positive" if x else "null"]["claims"]}
-        for x in (0.0, 4.0) for s in (0, 1)
+        for x in (0.0, 4.0)
+        for s in (0, 1)
     ]
     report = {
-        kind: {**reduced[kind], "strength": SMALL.strength, "datasets": [0, 1], "expected": controls.EXPECTED[kind],
-               "passed": controls.passed(reduced[kind], kind)}
+        kind: {
+            **reduced[kind],
+            "strength": SMALL.strength,
+            "datasets": [0, 1],
+            "expected": controls.EXPECTED[kind],
+            "passed": controls.passed(reduced[kind], kind),
+        }
         for kind in controls.KINDS
     }
     report["curve"] = {"points": curve, "summary": controls.curve_summary(curve, 0.95)}
-    report["settings"] = {"budgets": [22.0, 44.0], "words_per_dataset": 8, "objects": 32, "trials": 1, "repetitions": 1,
-                          "alpha": 0.05, "margins": {"ba": 0.05, "ba+lex": 0.05, "lex": 0.05}, "datasets": 4}
+    report["settings"] = {
+        "budgets": [22.0, 44.0],
+        "words_per_dataset": 8,
+        "objects": 32,
+        "trials": 1,
+        "repetitions": 1,
+        "alpha": 0.05,
+        "margins": {"ba": 0.05, "ba+lex": 0.05, "lex": 0.05},
+        "datasets": 4,
+    }
     summary = {(r["strength"], r["contrast"]): r for r in report["curve"]["summary"]}
     assert summary[(4.0, "ba - uniform")]["share_supported"] == 1.0
     assert summary[(0.0, "ba - uniform")]["share_supported"] == 0.0

@@ -58,7 +58,8 @@ def test_the_anchor_rule_on_known_headings():
     assert github_anchor("The paper's claims, checked") == "the-papers-claims-checked"
     assert github_anchor("What `make repro` produces, and where") == "what-make-repro-produces-and-where"
     assert github_anchor("Exp 2 classifier study: classifiers that learn (stage `classifiers`)") == (
-        "exp-2-classifier-study-classifiers-that-learn-stage-classifiers")
+        "exp-2-classifier-study-classifiers-that-learn-stage-classifiers"
+    )
     assert github_anchor("Parquet schemas (`data/processed/<dataset>/`)") == "parquet-schemas-dataprocesseddataset"
 
 

@@ -19,11 +19,10 @@ import yaml
 from gensim.models import KeyedVectors
 
 from guided_exploration import datasets
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.embedding import projection
-from guided_exploration.embedding import similarity
 from guided_exploration.common.errors import DataError
 from guided_exploration.config.params import compose
+from guided_exploration.embedding import projection, similarity
+from guided_exploration.embedding import vectors as embeddings
 
 ROOT = Path(__file__).resolve().parents[1]
 ICRA2014_TYPES = {

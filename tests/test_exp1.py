@@ -5,19 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-
 from sklearn.metrics import roc_auc_score
 
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.results import scoring
 from guided_exploration.embedding import similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.surrogate import values as exp1_values
+from guided_exploration.protocols.base import TRIAL
 from guided_exploration.protocols.count import contexts as exp1_contexts
 from guided_exploration.protocols.count import evaluate as exp1_evaluate
 from guided_exploration.protocols.count import policies as exp1_policies
 from guided_exploration.protocols.count import setup as exp1_setup
-from guided_exploration.protocols.base import TRIAL
-from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.results import scoring
 
 # The count kind runs the estimators of estimator.names its dataset supports (icra2014
 # has no behavior annotations: no ba, no ba+lex).
@@ -35,7 +34,9 @@ COLORS = ["brown", "green", "blue"]
 @pytest.fixture(scope="module")
 def poscos(icra2014) -> pd.DataFrame:
     predicates = list(icra2014.predicates["predicate"])
-    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
+    vectors, _ = embeddings.predicate_vectors(
+        embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates
+    )
     return similarity.poscos_matrix(vectors, predicates)
 
 
@@ -97,7 +98,11 @@ def test_oracle_is_never_below_random_on_average(protocol):
     per_predicate = protocol[4]
     mean = per_predicate.groupby("estimator")["kappa"].mean()
     assert mean["oracle"] >= mean["random"]
-    at_all = per_predicate[(per_predicate["budget"] == 11) & (per_predicate["estimator"] != "majority")].groupby("estimator")["kappa"].mean()
+    at_all = (
+        per_predicate[(per_predicate["budget"] == 11) & (per_predicate["estimator"] != "majority")]
+        .groupby("estimator")["kappa"]
+        .mean()
+    )
     assert at_all.max() - at_all.min() < 1e-12  # with every behavior, every method is the same classifier
 
 
@@ -120,17 +125,27 @@ def test_margins_are_the_votes_and_the_auc_stands_beside_kappa(protocol):
     assert decided.loc[decided["estimator"] == "majority", "margin"].isna().all()
     policy = policies[(policies["estimator"] == "lex") & (policies["budget"] == 3)].iloc[0]
     run, q = int(policy["repetition"]), policy["predicate"]
-    w = weights[(weights["objects"] == "explored") & (weights["repetition"] == run) & (weights["predicate"] == q)].set_index("context")["weight"]
+    w = weights[
+        (weights["objects"] == "explored") & (weights["repetition"] == run) & (weights["predicate"] == q)
+    ].set_index("context")["weight"]
     chosen = [c for c, b in setup.context_behavior.items() if b in policy["behaviors"].split(",")]
-    g = means[(means["repetition"] == run) & (means["predicate"] == q)].pivot(index="object", columns="context", values="mean")
-    trial = ours[(ours["estimator"] == "lex") & (ours["budget"] == 3) & (ours["repetition"] == run) & (ours["predicate"] == q)]
+    g = means[(means["repetition"] == run) & (means["predicate"] == q)].pivot(
+        index="object", columns="context", values="mean"
+    )
+    trial = ours[
+        (ours["estimator"] == "lex") & (ours["budget"] == 3) & (ours["repetition"] == run) & (ours["predicate"] == q)
+    ]
     expected = sum(w[c] * g[c] for c in chosen).loc[trial["object"]]
     assert len(trial) == 24 and len(chosen) >= 3
     np.testing.assert_allclose(trial["margin"].to_numpy(), expected.to_numpy(), rtol=1e-6, atol=1e-7)
     assert roc_auc_score(trial["label"] > 0, trial["margin"]) == pytest.approx(
-        scoring.scores(trial, TRIAL)["auc"].iloc[0], abs=1e-12)
+        scoring.scores(trial, TRIAL)["auc"].iloc[0], abs=1e-12
+    )
     methods = per_predicate[per_predicate["estimator"] != "majority"]
-    assert methods["auc"].between(0, 1).all() and per_predicate.loc[per_predicate["estimator"] == "majority", "auc"].isna().all()
+    assert (
+        methods["auc"].between(0, 1).all()
+        and per_predicate.loc[per_predicate["estimator"] == "majority", "auc"].isna().all()
+    )
     at_all = methods[methods["budget"] == 11].groupby("estimator")["auc"].mean()
     assert at_all.max() - at_all.min() < 1e-12 and at_all.min() > 0.5
 

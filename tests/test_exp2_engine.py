@@ -14,19 +14,19 @@ import pandas as pd
 import pytest
 from joblib import Parallel, delayed
 
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.embedding import similarity
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.datasets import UNEXPLORED
+from guided_exploration.embedding import similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.evaluation import fold_tables, reference_decisions, reference_votes
+from guided_exploration.method.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 from guided_exploration.method.surrogate import values as exp2_values
 from guided_exploration.protocols.budget import contexts as exp2_contexts
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
 from guided_exploration.protocols.budget import policies as exp2_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
-from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.datasets import UNEXPLORED
-from guided_exploration.method.evaluation import fold_tables, reference_decisions, reference_votes
 from guided_exploration.protocols.fidelity import Fidelity
-from guided_exploration.method.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 
 PREDICATES = ["heavy", "red"]
 ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
@@ -39,8 +39,14 @@ TRIAL = ["estimator", "budget", "predicate", "repetition"]
 def config(params) -> dict:
     protocol = params["protocol"]["exp2"]
     classifier = protocol.get("classifier") or params["classifier"]
-    return {"spec": ClassifierSpec.from_params(classifier), "seed": int(params["seed"]), "n_walks": int(protocol["n_walks"]),
-            "k": params["estimator"]["k"], "epsilon": params["estimator"]["epsilon"], "value": params["estimator"]["value"]}
+    return {
+        "spec": ClassifierSpec.from_params(classifier),
+        "seed": int(params["seed"]),
+        "n_walks": int(protocol["n_walks"]),
+        "k": params["estimator"]["k"],
+        "epsilon": params["estimator"]["epsilon"],
+        "value": params["estimator"]["value"],
+    }
 
 
 @pytest.fixture(scope="module")
@@ -62,21 +68,34 @@ def heldout(setup, config) -> pd.DataFrame:
 @pytest.fixture(scope="module")
 def poscos(ispy32) -> pd.DataFrame:
     predicates = list(ispy32.predicates["predicate"])
-    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
+    vectors, _ = embeddings.predicate_vectors(
+        embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates
+    )
     return similarity.poscos_matrix(vectors, predicates)
 
 
 @pytest.fixture(scope="module")
 def values(setup, weights, heldout, poscos, config) -> pd.DataFrame:
     _, behavior_values = exp2_values.surrogate_values(
-        setup, weights, poscos, ESTIMATORS, config["k"], config["epsilon"], config["value"], REPETITIONS, config["seed"], heldout
+        setup,
+        weights,
+        poscos,
+        ESTIMATORS,
+        config["k"],
+        config["epsilon"],
+        config["value"],
+        REPETITIONS,
+        config["seed"],
+        heldout,
     )
     return behavior_values
 
 
 def run_profile(setup, values, config, jobs: int) -> pd.DataFrame:
     """Policies, decisions and per-repetition scores of the tiny profile."""
-    policies = exp2_policies.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], jobs)
+    policies = exp2_policies.sample_policies(
+        setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], jobs
+    )
     return exp2_evaluate.scores(exp2_evaluate.evaluate(setup, policies, config["spec"], jobs, majority=False))
 
 
@@ -94,12 +113,18 @@ def reference(setup: exp2_setup.Setup, policies: pd.DataFrame, spec: ClassifierS
         part = part.set_index("object").loc[setup.unexplored]
         trials.append((key, [tuple(p.split(",")) if p else () for p in part["policy"]]))
     votes = Parallel(n_jobs=jobs)(
-        delayed(reference_votes)(cubes, label_vector(setup.ds, key[2], setup.unexplored), context_behavior, chosen, spec)
+        delayed(reference_votes)(
+            cubes, label_vector(setup.ds, key[2], setup.unexplored), context_behavior, chosen, spec
+        )
         for key, chosen in trials
     )
     return pd.concat(
-        [pd.DataFrame(dict(zip(TRIAL, key)) | {"object": setup.unexplored, "decision": np.where(v > 0, 1, -1), "margin": v})
-         for (key, _), v in zip(trials, votes)],
+        [
+            pd.DataFrame(
+                dict(zip(TRIAL, key)) | {"object": setup.unexplored, "decision": np.where(v > 0, 1, -1), "margin": v}
+            )
+            for (key, _), v in zip(trials, votes)
+        ],
         ignore_index=True,
     )
 
@@ -112,7 +137,9 @@ def decisions_by_trial(decided: pd.DataFrame, column: str = "decision") -> pd.Se
 def test_fast_evaluator_decides_as_the_reference(ispy32, values, config):
     one = exp2_setup.Setup.of(ispy32, ["heavy"])
     chosen = values[(values["estimator"] == "random") & (values["predicate"] == "heavy")]
-    policies = exp2_policies.sample_policies(one, chosen, [108.0], REPETITIONS, config["n_walks"], config["seed"], jobs=2)
+    policies = exp2_policies.sample_policies(
+        one, chosen, [108.0], REPETITIONS, config["n_walks"], config["seed"], jobs=2
+    )
     assert (policies["seconds"] > 0).all()
     fast_rows = exp2_evaluate.evaluate(one, policies, config["spec"], jobs=1, majority=False)
     slow_rows = reference(one, policies, config["spec"], jobs=2)
@@ -138,7 +165,9 @@ def test_budget_below_the_cheapest_behavior_gives_empty_policies(ispy32, values,
     one = exp2_setup.Setup.of(ispy32, ["heavy"])
     budget = min(one.graph.seconds) / 2
     chosen = values[values["predicate"] == "heavy"]
-    policies = exp2_policies.sample_policies(one, chosen, [budget], REPETITIONS, config["n_walks"], config["seed"], jobs=1)
+    policies = exp2_policies.sample_policies(
+        one, chosen, [budget], REPETITIONS, config["n_walks"], config["seed"], jobs=1
+    )
     assert len(policies) == len(ESTIMATORS) * REPETITIONS * len(one.unexplored)
     assert (policies["policy"].astype(str) == "").all() and (policies["seconds"] == 0).all()
     assert (exp2_evaluate.policy_counts(policies, one.behaviors) == 0).all()
@@ -150,8 +179,13 @@ def test_budget_below_the_cheapest_behavior_gives_empty_policies(ispy32, values,
     assert (scores["tp"] == 0).all() and (scores["fp"] == 0).all() and (scores["kappa"] == 0).all()
     # Nothing explored, every vote 0: the AUC ranks nothing (ties count half).
     assert (decided["margin"] == 0).all() and (scores["auc"] == 0.5).all()
-    empty = reference_decisions(one.cubes(), label_vector(ispy32, "heavy", one.unexplored), dict(one.context_behavior),
-                                [()] * len(one.unexplored), config["spec"])
+    empty = reference_decisions(
+        one.cubes(),
+        label_vector(ispy32, "heavy", one.unexplored),
+        dict(one.context_behavior),
+        [()] * len(one.unexplored),
+        config["spec"],
+    )
     assert (empty == -1).all()
 
 
@@ -174,7 +208,9 @@ def test_dask_backend_gives_the_same_scores(setup, values, weights, config, defa
 def test_oracle_weights_are_the_nested_ones_with_full_exploration(setup, heldout, values, config):
     tables = fold_tables(setup.cubes(), label_vector(setup.ds, "heavy", setup.unexplored), config["spec"])
     mine = heldout[heldout["predicate"] == "heavy"].pivot(index="context", columns="object", values="weight")
-    np.testing.assert_allclose(mine.loc[list(tables.contexts), setup.unexplored].to_numpy(), tables.nested_kappa[:, tables.n_trials, :])
+    np.testing.assert_allclose(
+        mine.loc[list(tables.contexts), setup.unexplored].to_numpy(), tables.nested_kappa[:, tables.n_trials, :]
+    )
     oracle = values[(values["estimator"] == "oracle") & (values["predicate"] == "heavy")]
     assert sorted(oracle["object"].unique()) == sorted(setup.unexplored)
     assert (values.loc[values["estimator"] != "oracle", "object"] == -1).all()
@@ -187,7 +223,9 @@ def test_paper_mode_behavior_weights_are_normalised_behavior_kappas(setup, weigh
     """Paper mode: oracle_upper's w_(q,b) = q's behavior-level kappas on O_U, normalised."""
     mine = weights[(weights["objects"] == UNEXPLORED) & (weights["predicate"] == "heavy")]
     kappas = behavior_kappas(mine, setup.context_behavior, ["predicate"]).loc["heavy"]
-    upper = values[(values["estimator"] == "oracle_upper") & (values["predicate"] == "heavy")].set_index("behavior")["weight"]
+    upper = values[(values["estimator"] == "oracle_upper") & (values["predicate"] == "heavy")].set_index("behavior")[
+        "weight"
+    ]
     assert kappas.sum() > 0
     np.testing.assert_allclose(upper[kappas.index].to_numpy(), (kappas / kappas.sum()).to_numpy())
 
@@ -199,7 +237,15 @@ def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, h
     metric = authors.fidelity.weight_metric
     reweighted = with_weights(weights.drop(columns="weight"), metric)
     _, chosen = exp2_values.surrogate_values(
-        authors, reweighted, poscos, ["ba+lex", "oracle"], config["k"], config["epsilon"], config["value"], 1, config["seed"],
+        authors,
+        reweighted,
+        poscos,
+        ["ba+lex", "oracle"],
+        config["k"],
+        config["epsilon"],
+        config["value"],
+        1,
+        config["seed"],
         with_weights(heldout[heldout["predicate"] == "heavy"].drop(columns="weight"), metric),
     )
     ba = chosen[chosen["estimator"] == "ba+lex"].set_index("behavior")["value"]
@@ -210,6 +256,12 @@ def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, h
     cubes, context_behavior = authors.cubes(), dict(authors.context_behavior)
     labels = label_vector(ispy32, "heavy", authors.unexplored)
     for name, part in fast.groupby("estimator", observed=True):
-        trial = policies[policies["estimator"] == name].set_index("object").loc[authors.unexplored, "policy"].astype(str)
-        reference = reference_decisions(cubes, labels, context_behavior, [tuple(p.split(",")) if p else () for p in trial], config["spec"], metric)
-        np.testing.assert_array_equal(part.set_index("object").loc[authors.unexplored, "decision"].to_numpy(), reference)
+        trial = (
+            policies[policies["estimator"] == name].set_index("object").loc[authors.unexplored, "policy"].astype(str)
+        )
+        reference = reference_decisions(
+            cubes, labels, context_behavior, [tuple(p.split(",")) if p else () for p in trial], config["spec"], metric
+        )
+        np.testing.assert_array_equal(
+            part.set_index("object").loc[authors.unexplored, "decision"].to_numpy(), reference
+        )

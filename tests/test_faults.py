@@ -29,8 +29,12 @@ UNEDITED, EDITED = '"n_objects": int(len(ds.objects)),', '"n_objects": int(len(d
 
 def environment(**extra: str) -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if k not in DVC_ENV}
-    return env | {"PATH": f"{Path(sys.executable).parent}{os.pathsep}{env['PATH']}", "DVC_NO_ANALYTICS": "1",
-                  "MPLBACKEND": "Agg", **extra}
+    return env | {
+        "PATH": f"{Path(sys.executable).parent}{os.pathsep}{env['PATH']}",
+        "DVC_NO_ANALYTICS": "1",
+        "MPLBACKEND": "Agg",
+        **extra,
+    }
 
 
 def run(cmd: list[str], cwd: Path, env: dict[str, str], **kwargs) -> subprocess.CompletedProcess:
@@ -48,8 +52,15 @@ def stage_folder(work: Path, robot: Path) -> Path:
 
 
 def ingest(work: Path, env: dict[str, str], **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"], cwd=work, env=env,
-                          capture_output=True, text=True, timeout=300, **kwargs)
+    return subprocess.run(
+        [sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kwargs,
+    )
 
 
 @pytest.mark.parametrize("umask,file_mode,dir_mode", [(0o022, 0o644, 0o755), (0o077, 0o600, 0o700)])
@@ -57,8 +68,12 @@ def test_outputs_honour_the_umask(tmp_path, umask, file_mode, dir_mode):
     work = stage_folder(tmp_path / "work", make_robot(tmp_path / "robot"))
     result = ingest(work, environment(GUIDED_EXPLORATION_TRACKING="0"), umask=umask)
     assert result.returncode == 0, result.stderr
-    written = [work / "data" / "processed" / "custom", *(work / "data" / "processed" / "custom").rglob("*"),
-               work / "reports" / "data" / "custom.json", work / "reports" / "data" / "custom.md"]
+    written = [
+        work / "data" / "processed" / "custom",
+        *(work / "data" / "processed" / "custom").rglob("*"),
+        work / "reports" / "data" / "custom.json",
+        work / "reports" / "data" / "custom.md",
+    ]
     assert len(written) > 10
     modes = {str(p.relative_to(work)): p.stat().st_mode & 0o777 for p in written}
     assert modes == {name: dir_mode if (work / name).is_dir() else file_mode for name in modes}
@@ -83,8 +98,14 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
     repo = working_copy(tmp_path / "repo")
     env = environment(GUIDED_EXPLORATION_TRACKING="0")
     processed = repo / "data" / "processed"
-    killed = subprocess.Popen(["dvc", "repro", "ingest@ispy32"], cwd=repo, env=env, start_new_session=True,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    killed = subprocess.Popen(
+        ["dvc", "repro", "ingest@ispy32"],
+        cwd=repo,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + 300
     # Mid-write: the temporary folder holds a first table, the observations are to come.
     while not any(processed.glob(".ispy32.*.tmp/objects.parquet")):
@@ -115,8 +136,13 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
 def experiment_metrics(repo: Path, env: dict[str, str], name: str, metrics: str) -> dict:
     """The metrics file ``metrics`` of the experiment ``name`` as `dvc exp show` reports it."""
     shown = json.loads(run(["dvc", "exp", "show", "--json"], repo, env).stdout)
-    found = [rev["data"]["metrics"][metrics]["data"] for baseline in shown for exp in baseline.get("experiments") or []
-             if exp.get("name") == name for rev in exp["revs"]]
+    found = [
+        rev["data"]["metrics"][metrics]["data"]
+        for baseline in shown
+        for exp in baseline.get("experiments") or []
+        if exp.get("name") == name
+        for rev in exp["revs"]
+    ]
     assert len(found) == 1, json.dumps(shown)[:2000]
     return found[0]
 
@@ -146,5 +172,7 @@ def test_queued_and_temporary_experiments_run_their_own_code(tmp_path):
     run(["dvc", "exp", "run", "--run-all"], repo, workspace)
     assert experiment_metrics(repo, workspace, "queued", data_report)["n_objects"] == 10
     # What the environment alone imports is the edited workspace (as the editable install would).
-    imported = run([sys.executable, "-c", "from guided_exploration import report; print(report.__file__)"], tmp_path, workspace)
+    imported = run(
+        [sys.executable, "-c", "from guided_exploration import report; print(report.__file__)"], tmp_path, workspace
+    )
     assert Path(imported.stdout.strip()) == repo / REPORT and EDITED in (repo / REPORT).read_text()

@@ -8,14 +8,20 @@ import pandas as pd
 import pytest
 from sklearn.metrics import confusion_matrix
 
-from guided_exploration.protocols.budget import setup as exp2_setup
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.common.errors import DataError
-from guided_exploration.method.evaluation import heldout_counts
-from guided_exploration.protocols.fidelity import Fidelity
 from guided_exploration.common.kappa import weight_counts
 from guided_exploration.config.params import compose
-from guided_exploration.method.reliability import behavior_kappas, label_vector, loo_counts, loo_counts_many, with_weights
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
+from guided_exploration.method.evaluation import heldout_counts
+from guided_exploration.method.reliability import (
+    behavior_kappas,
+    label_vector,
+    loo_counts,
+    loo_counts_many,
+    with_weights,
+)
+from guided_exploration.protocols.budget import setup as exp2_setup
+from guided_exploration.protocols.fidelity import Fidelity
 
 from .conftest import ROOT
 
@@ -23,7 +29,9 @@ from .conftest import ROOT
 # the weight formula ---------------------------------------------------------------------
 def test_authors_weights_are_their_formula_on_a_hand_case():
     # 16 observations: 1 true positive, 3 missed, 12 true negatives: accuracy 13/16.
-    counts = pd.DataFrame({"predicate": ["p", "p"], "context": ["a__x", "b__x"], "tp": [1, 0], "fp": [0, 8], "fn": [3, 8], "tn": [12, 0]})
+    counts = pd.DataFrame(
+        {"predicate": ["p", "p"], "context": ["a__x", "b__x"], "tp": [1, 0], "fp": [0, 8], "fn": [3, 8], "tn": [12, 0]}
+    )
     authors = with_weights(counts, Fidelity("authors").weight_metric)["weight"].tolist()
     # (13/16 - 1/16) / (1 - 1/16) = 12/15; all wrong: (0 - 1/16)/(15/16) < 0, clipped to 0.
     assert authors == pytest.approx([12 / 15, 0.0])
@@ -39,7 +47,10 @@ def test_behavior_kappa_is_cohen_of_the_weighted_confusion_matrices():
             "predicate": ["p"] * 4,
             "context": ["a__x", "a__y", "b__x", "b__y"],
             "weight": [0.5, 0.25, 0.0, 0.0],
-            "tp": [4, 2, 5, 1], "fp": [1, 0, 0, 1], "fn": [1, 3, 0, 1], "tn": [4, 5, 5, 1],
+            "tp": [4, 2, 5, 1],
+            "fp": [1, 0, 0, 1],
+            "fn": [1, 3, 0, 1],
+            "tn": [4, 5, 5, 1],
         }
     )
     context_behavior = pd.Series({"a__x": "a", "a__y": "a", "b__x": "b", "b__y": "b"})
@@ -91,9 +102,17 @@ def test_oracle_weights_ignore_the_held_out_objects_features(ispy32):
         cube[o] = cube[other]  # o now looks like an object of the other class
     before, after = heldout_counts(cubes, labels, spec), heldout_counts(changed, labels, spec)
     np.testing.assert_array_equal(before[:, :, o], after[:, :, o])  # oracle: fold o unchanged
+
     # oracle_upper reads o's own predictions: its counts may change (here they do).
     def upper(observations):
-        return [loo_counts(KernelCache(spec, observations[c].reshape(-1, observations[c].shape[2])), labels, observations[c].shape[1]) for c in contexts]
+        return [
+            loo_counts(
+                KernelCache(spec, observations[c].reshape(-1, observations[c].shape[2])),
+                labels,
+                observations[c].shape[1],
+            )
+            for c in contexts
+        ]
 
     assert upper(cubes) != upper(changed)
 
@@ -115,7 +134,10 @@ def test_one_fold_per_held_out_object_serves_every_predicate(ispy32, kernel):
         rows = np.arange(len(objects) * n_trials).reshape(len(objects), n_trials)
         together = loo_counts_many(cache, labels, n_trials)
         for p, y in enumerate(labels):
-            predicted = [cache.fit_predict(np.delete(rows, o, axis=0).ravel(), np.repeat(np.delete(y, o), n_trials), rows[o]) for o in range(len(objects))]
+            predicted = [
+                cache.fit_predict(np.delete(rows, o, axis=0).ravel(), np.repeat(np.delete(y, o), n_trials), rows[o])
+                for o in range(len(objects))
+            ]
             tn, fp, fn, tp = confusion_matrix(np.repeat(y, n_trials), np.concatenate(predicted), labels=[-1, 1]).ravel()
             expected = [int(tp), int(fp), int(fn), int(tn)]
             assert together[p].tolist() == expected

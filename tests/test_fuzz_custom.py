@@ -28,19 +28,69 @@ from guided_exploration.datasets.report import data_report, markdown
 
 from .test_bad_input import _stage, make_custom
 
-CSV_FILES = ["objects.csv", "labels.csv", "behavior_annotations.csv", "modality_norms.csv", "contexts/look__color.csv", "contexts/lift__haptics.csv"]
+CSV_FILES = [
+    "objects.csv",
+    "labels.csv",
+    "behavior_annotations.csv",
+    "modality_norms.csv",
+    "contexts/look__color.csv",
+    "contexts/lift__haptics.csv",
+]
 FILES = [*CSV_FILES, "behaviors.yaml"]
 CELLS = st.one_of(
-    st.sampled_from(["", " ", "nan", "NaN", "inf", "-inf", "1e999", "-1", "0", "1", "2", "3", "1.5", "1_0", "abc", "mug", "box", "red",
-                     "look", "lift", "explored", "unexplored", "object", "trial", "9" * 400, "1" * 200_000, '"', '"a,b"', "\x00", "é",
-                     "\u2028", "\r", "\x85"]),
+    st.sampled_from(
+        [
+            "",
+            " ",
+            "nan",
+            "NaN",
+            "inf",
+            "-inf",
+            "1e999",
+            "-1",
+            "0",
+            "1",
+            "2",
+            "3",
+            "1.5",
+            "1_0",
+            "abc",
+            "mug",
+            "box",
+            "red",
+            "look",
+            "lift",
+            "explored",
+            "unexplored",
+            "object",
+            "trial",
+            "9" * 400,
+            "1" * 200_000,
+            '"',
+            '"a,b"',
+            "\x00",
+            "é",
+            "\u2028",
+            "\r",
+            "\x85",
+        ]
+    ),
     st.text(max_size=6),
 )
 YAML_VALUES = st.one_of(
-    st.none(), st.booleans(), st.integers(-3, 10**6), st.sampled_from([10**400, -(10**400)]), st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from(["table", "grasped", "look", "lift", "", " ", "0.8"]), st.text(max_size=6),
+    st.none(),
+    st.booleans(),
+    st.integers(-3, 10**6),
+    st.sampled_from([10**400, -(10**400)]),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from(["table", "grasped", "look", "lift", "", " ", "0.8"]),
+    st.text(max_size=6),
     st.lists(st.sampled_from(["table", "grasped", "table", 1, None]), max_size=3),
-    st.dictionaries(st.sampled_from(["seconds", "from", "to", "speed"]), st.sampled_from([1.0, "table", None, float("nan")]), max_size=3),
+    st.dictionaries(
+        st.sampled_from(["seconds", "from", "to", "speed"]),
+        st.sampled_from([1.0, "table", None, float("nan")]),
+        max_size=3,
+    ),
 )
 
 
@@ -61,8 +111,24 @@ def _bytes(text: str) -> bytes:
 def corrupt_csv(draw, data: bytes) -> bytes:
     """One change to a CSV file's cells, header or rows."""
     lines = [line.split(",") for line in _text(data).splitlines()] or [[""]]
-    kind = draw(st.sampled_from(["cell", "header_twice", "header_drop", "header_rename", "header_extra", "column_extra",
-                                 "row_drop", "row_twice", "row_truncate", "row_extend", "row_blank", "rows_swap"]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "cell",
+                "header_twice",
+                "header_drop",
+                "header_rename",
+                "header_extra",
+                "column_extra",
+                "row_drop",
+                "row_twice",
+                "row_truncate",
+                "row_extend",
+                "row_blank",
+                "rows_swap",
+            ]
+        )
+    )
     row = 0 if kind.startswith("header") else draw(st.integers(0, len(lines) - 1))
     lines[row] = lines[row] or [""]
     column = draw(st.integers(0, len(lines[row]) - 1))
@@ -73,7 +139,9 @@ def corrupt_csv(draw, data: bytes) -> bytes:
     elif kind == "header_drop":
         del lines[0][column]
     elif kind == "header_rename":
-        lines[0][column] = draw(st.sampled_from(["", "f0", "Object", "split", "label", "color", "x"]) | st.text(max_size=4))
+        lines[0][column] = draw(
+            st.sampled_from(["", "f0", "Object", "split", "label", "color", "x"]) | st.text(max_size=4)
+        )
     elif kind == "header_extra":
         lines[0].append(draw(st.sampled_from(["extra", "object", "f0", ""])))
     elif kind == "column_extra":
@@ -103,7 +171,22 @@ def corrupt_yaml(draw, data: bytes) -> bytes:
     if not isinstance(spec, dict) or not isinstance(spec.get("behaviors"), dict) or not spec["behaviors"]:
         return data + _bytes(draw(st.sampled_from(["\n  x: [", "\n: :", "\n\tlook: 1", "\nbehaviors: 3", "\n- a"])))
     behavior = draw(st.sampled_from(sorted(spec["behaviors"])))
-    where = draw(st.sampled_from(["initial_state", "behaviors", "behavior", "seconds", "from", "to", "paper_name", "unknown", "rename", "drop"]))
+    where = draw(
+        st.sampled_from(
+            [
+                "initial_state",
+                "behaviors",
+                "behavior",
+                "seconds",
+                "from",
+                "to",
+                "paper_name",
+                "unknown",
+                "rename",
+                "drop",
+            ]
+        )
+    )
     value = draw(YAML_VALUES)
     entry = spec["behaviors"][behavior]
     if where in ("initial_state", "behaviors"):
@@ -148,7 +231,9 @@ def corruptions(draw) -> dict[str, bytes | None]:
         files: dict[str, bytes | None] = {name: (root / name).read_bytes() for name in FILES}
     for _ in range(draw(st.integers(1, 3))):
         name = draw(st.sampled_from(FILES))
-        kind = draw(st.sampled_from(["content", "content", "content", "encoding", "delete", "empty", "garbage", "truncate"]))
+        kind = draw(
+            st.sampled_from(["content", "content", "content", "encoding", "delete", "empty", "garbage", "truncate"])
+        )
         data = files[name]
         if kind == "delete":
             files[name] = None
@@ -186,7 +271,9 @@ def check_valid(ds: datasets.Dataset, work: Path) -> None:
         assert np.isfinite(obs.features).all() and obs.features.shape[0] == len(obs.objects) == len(obs.trials)
         n_trials = int(obs.trials.max())
         pairs = set(zip(obs.objects.tolist(), obs.trials.tolist()))
-        assert pairs == {(o, t) for o in range(n_objects) for t in range(1, n_trials + 1)} and len(pairs) == len(obs.trials)
+        assert pairs == {(o, t) for o in range(n_objects) for t in range(1, n_trials + 1)} and len(pairs) == len(
+            obs.trials
+        )
     assert set(ds.behaviors["behavior"]) == {obs.behavior for obs in ds.observations.values()}
     assert all(math.isfinite(s) and s > 0 for s in ds.behaviors["seconds"])
     assert BehaviorGraph.from_tables(ds.behaviors, ds.transitions, ds.initial_state, ds.max_uses).unreachable() == []
@@ -200,7 +287,9 @@ def written(work: Path) -> list[str]:
     return sorted(str(p.relative_to(work)) for p in work.rglob("*"))
 
 
-@settings(max_examples=250, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=250, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(files=corruptions())
 def test_corrupted_custom_folder_ingests_or_names_the_file(files):
     with tempfile.TemporaryDirectory() as tmp:
@@ -225,8 +314,16 @@ def test_corrupted_custom_folder_ingests_or_names_the_file(files):
 
 # Through the real stage script: exit status 2, the message, nothing written.
 STAGE_CASES = {
-    "binary labels": ("labels.csv", b"\x89PNG\r\n\x1a\n\x00\x00", "labels.csv, row 1: not UTF-8 text (byte 0x89 at position 1)"),
-    "NUL in behaviors.yaml": ("behaviors.yaml", b"initial_state: table\x00\n", "behaviors.yaml: not valid YAML: unacceptable character #x0000"),
+    "binary labels": (
+        "labels.csv",
+        b"\x89PNG\r\n\x1a\n\x00\x00",
+        "labels.csv, row 1: not UTF-8 text (byte 0x89 at position 1)",
+    ),
+    "NUL in behaviors.yaml": (
+        "behaviors.yaml",
+        b"initial_state: table\x00\n",
+        "behaviors.yaml: not valid YAML: unacceptable character #x0000",
+    ),
 }
 
 

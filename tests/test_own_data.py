@@ -38,14 +38,25 @@ def test_own_data_through_the_whole_method(repo, tmp_path):
     metrics = json.loads((repo / "reports" / "custom" / "metrics.json").read_text())
     assert {"uniform", "lex", "random", "oracle"} <= set(metrics) and not {"ba", "ba+lex"} & set(metrics)
     # No budgets configured: each behavior once, twice, three times (1.5 + 4 + 2.5 = 8 s).
-    assert all(sorted(cells, key=float) == ["8", "16", "24"] for cells in metrics.values()), {m: list(c) for m, c in metrics.items()}
+    assert all(sorted(cells, key=float) == ["8", "16", "24"] for cells in metrics.values()), {
+        m: list(c) for m, c in metrics.items()
+    }
     assert all(cell["n_predicates"] == 6 for cells in metrics.values() for cell in cells.values())
     summary = (repo / "reports" / "custom" / "summary.md").read_text()
-    assert "Not run: `ba` (custom has no behavior annotations); `ba+lex` (custom has no behavior annotations)." in summary
+    assert (
+        "Not run: `ba` (custom has no behavior annotations); `ba+lex` (custom has no behavior annotations)." in summary
+    )
     assert "results@custom" in result.stdout or "custom: logged (" in result.stdout
-    plan = run([str(Path(sys.executable).with_name("guided-exploration")), "plan", "soft", "--dataset", "custom", "--json"], repo)
+    plan = run(
+        [str(Path(sys.executable).with_name("guided-exploration")), "plan", "soft", "--dataset", "custom", "--json"],
+        repo,
+    )
     answer = json.loads(plan.stdout)
-    assert answer["dataset"] == "custom" and answer["budget"] == 8.0 and set(answer["sequence"]) <= {"look", "squeeze", "tap"}
+    assert (
+        answer["dataset"] == "custom"
+        and answer["budget"] == 8.0
+        and set(answer["sequence"]) <= {"look", "squeeze", "tap"}
+    )
 
 
 def test_small_dataset_skips_the_mantel_test(tmp_path, monkeypatch):
@@ -59,12 +70,23 @@ def test_small_dataset_skips_the_mantel_test(tmp_path, monkeypatch):
     compose(ROOT, ["dataset=custom", f"dataset.custom.path={root}", "profile=quick"], output=work / "params.yaml")
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages"), "GUIDED_EXPLORATION_TRACKING": "0"}
     for stage in ("ingest", "embed", "contexts"):
-        result = subprocess.run([sys.executable, str(ROOT / "stages" / f"{stage}.py"), "custom"], cwd=work, env=env, capture_output=True, text=True)
+        result = subprocess.run(
+            [sys.executable, str(ROOT / "stages" / f"{stage}.py"), "custom"],
+            cwd=work,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
         assert result.returncode == 0 and "Traceback" not in result.stderr, result.stderr
     reason = "a Mantel test needs at least 4 known predicates with a word vector, this dataset has 3"
     assert f"custom: Mantel test of embedding vs sensorimotor distances skipped: {reason}" in result.stdout
-    assert json.loads((work / "reports" / "custom" / "contexts.json").read_text())["structure"] == {"skipped": reason, "n_predicates": 3}
-    assert (work / "reports" / "custom" / "sensorimotor_mds.png").stat().st_size > 10_000  # the MDS of 3 points is drawn
+    assert json.loads((work / "reports" / "custom" / "contexts.json").read_text())["structure"] == {
+        "skipped": reason,
+        "n_predicates": 3,
+    }
+    assert (
+        work / "reports" / "custom" / "sensorimotor_mds.png"
+    ).stat().st_size > 10_000  # the MDS of 3 points is drawn
     monkeypatch.chdir(work)
     protocol = protocols.load("custom", yaml.safe_load((work / "params.yaml").read_text()))
     assert f"Skipped: the Mantel test of Figure 1b against the embedding ({reason})." in protocol.skipped_markdown()

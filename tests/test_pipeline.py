@@ -35,10 +35,16 @@ def test_custom_dataset_override_composes(tmp_path):
 
 def test_repro_twice_reruns_nothing(repo):
     first = run(["dvc", "repro", "ingest"], repo)
-    assert "Running stage 'fetch@perception_classifiers'" in first.stdout and "Running stage 'ingest@ispy32'" in first.stdout
+    assert (
+        "Running stage 'fetch@perception_classifiers'" in first.stdout
+        and "Running stage 'ingest@ispy32'" in first.stdout
+    )
     report = json.loads((repo / "reports" / "data" / "ispy32.json").read_text())
     assert report["n_test_predicates"] == 48
-    assert all((repo / "data" / "raw" / s / "manifest.json").is_file() for s in ("perception_classifiers", "object_exploration", "perception_pomdp"))
+    assert all(
+        (repo / "data" / "raw" / s / "manifest.json").is_file()
+        for s in ("perception_classifiers", "object_exploration", "perception_pomdp")
+    )
     second = run(["dvc", "repro", "ingest"], repo)
     assert "Running stage" not in second.stdout
     assert "didn't change" in second.stdout
@@ -50,11 +56,21 @@ def test_repro_twice_reruns_nothing(repo):
 # test_exp2_engine.py), with the classifier study on a few known predicates and two of its
 # candidates.
 DROPPED = ["exp2_authors", "exp2_balanced", "exp2_authors_balanced", "exp2_splits", "exp1_random"]
-CANDIDATES = ["linear_std", "linear_std_balanced", "linear_std_balanced_C0p1", "rbf_std_balanced", "rbf_std_balanced_C10",
-              "logreg_std_balanced"]
+CANDIDATES = [
+    "linear_std",
+    "linear_std_balanced",
+    "linear_std_balanced_C0p1",
+    "rbf_std_balanced",
+    "rbf_std_balanced_C10",
+    "logreg_std_balanced",
+]
 QUICK = [
-    "-S", "profile=quick", "-S", "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]",
-    "-S", "classifier_study.exp2.context_only=[]",
+    "-S",
+    "profile=quick",
+    "-S",
+    "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]",
+    "-S",
+    "classifier_study.exp2.context_only=[]",
     *(arg for name in DROPPED for arg in ("-S", f"~protocol.{name}")),
     *(arg for c in CANDIDATES for arg in ("-S", f"~classifier_study.exp2.candidates.{c}")),
 ]
@@ -79,16 +95,35 @@ def test_quick_profile_through_dvc_exp_run(repo):
         # The sweep's tight budgets beside the paper's (paper_budgets: 108, 212, 316).
         assert sorted(cells, key=float) == ["5", "10", "20", "40", "60", "108", "212", "316"]
         for cell in cells.values():
-            assert {"kappa", "kappa_spread", "kappa_reference", "accuracy", "f1", "n_predicates", "repetitions",
-                    "ci_low", "ci_high"} <= set(cell)
-            assert set(cell["vs_random" if name != "random" else "vs_uniform"]) == {"diff", "ci_low", "ci_high", "p", "wins", "ties", "losses"}
+            assert {
+                "kappa",
+                "kappa_spread",
+                "kappa_reference",
+                "accuracy",
+                "f1",
+                "n_predicates",
+                "repetitions",
+                "ci_low",
+                "ci_high",
+            } <= set(cell)
+            assert set(cell["vs_random" if name != "random" else "vs_uniform"]) == {
+                "diff",
+                "ci_low",
+                "ci_high",
+                "p",
+                "wins",
+                "ties",
+                "losses",
+            }
             assert cell["n_predicates"] == 4 and cell["repetitions"] == (1 if name == "majority" else 3)
             assert -1 <= cell["ci_low"] <= cell[cell["primary"]] <= cell["ci_high"] <= 1
             assert cell["kappa_reference"] >= cell["kappa"] - 1e-9
             # The AUC of the Eq. 1 vote beside kappa; the majority casts no vote.
             assert (cell["auc"] is None) == (name == "majority")
             if cell["auc"] is not None:
-                assert 0 <= cell["auc_ci_low"] <= cell["auc"] <= cell["auc_ci_high"] <= 1 and cell["auc_n_predicates"] == 4
+                assert (
+                    0 <= cell["auc_ci_low"] <= cell["auc"] <= cell["auc_ci_high"] <= 1 and cell["auc_n_predicates"] == 4
+                )
     assert all(abs(c["kappa"]) < 1e-9 for c in metrics["majority"].values())
     exp1 = json.loads((repo / "reports" / "exp1" / "metrics.json").read_text())
     # icra2014 has no behavior annotations: every estimator but ba and ba+lex, and the majority.
@@ -99,19 +134,31 @@ def test_quick_profile_through_dvc_exp_run(repo):
     summary = json.loads((repo / "reports" / "exp1" / "summary.json").read_text())
     reach = summary["reach"]
     assert reach["threshold"] == 0.95 and set(reach["smallest_n"]) == set(exp1)
-    assert summary["sampling"]["explored_sampling"] == "stratified" and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
+    assert (
+        summary["sampling"]["explored_sampling"] == "stratified"
+        and summary["sampling"]["runs_with_a_word_below_2_2"] == 0
+    )
     claimed = json.loads((repo / "reports" / "claims.json").read_text())["claims"]
     assert {(r["protocol"], r["claim"]) for r in claimed} >= {("exp1", "lex_vs_random"), ("exp2", "ba_vs_uniform")}
     assert "| guided exploration (lex) beats random behaviors | exp1 |" in (repo / "reports" / "claims.md").read_text()
-    for figure in ("exp2/figures/kappa_by_budget", "exp2/figures/kappa_by_budget_others", "exp2/figures/differences_vs_uniform",
-                   "exp1/figures/kappa_by_behaviors",
-                   "exp1/figures/kappa_n1", "exp2/sensorimotor_mds", "exp1/sensorimotor_mds", "figures/exp2_classifiers"):
+    for figure in (
+        "exp2/figures/kappa_by_budget",
+        "exp2/figures/kappa_by_budget_others",
+        "exp2/figures/differences_vs_uniform",
+        "exp1/figures/kappa_by_behaviors",
+        "exp1/figures/kappa_n1",
+        "exp2/sensorimotor_mds",
+        "exp1/sensorimotor_mds",
+        "figures/exp2_classifiers",
+    ):
         assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure
     # Every file the pipeline wrote under reports/ and data/processed/ lies in a declared output.
     lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]
     outs = [repo / o["path"] for stage in lock.values() for o in stage.get("outs", [])]
     written = [f for top in ("reports", "data/processed") for f in (repo / top).rglob("*") if f.is_file()]
-    undeclared = sorted(str(f.relative_to(repo)) for f in written if not any(f == o or f.is_relative_to(o) for o in outs))
+    undeclared = sorted(
+        str(f.relative_to(repo)) for f in written if not any(f == o or f.is_relative_to(o) for o in outs)
+    )
     committed = set(run(["git", "ls-files", "reports"], repo).stdout.split())
     # What `make bench` and `make bench-scale` write (committed; no DVC stage makes them).
     benchmarks = {"reports/bench.json", "reports/bench_scale.json", "reports/figures/bench_scale.png"}
@@ -122,15 +169,22 @@ def test_quick_profile_through_dvc_exp_run(repo):
     adaptive = json.loads((repo / "reports" / "exp2" / "adaptive.json").read_text())
     assert sorted(adaptive) == ["adaptive", "adaptive_authors", "best_one", "fixed"]
     for policy, by in adaptive.items():
-        assert sorted(by) == sorted(e for e in metrics if e != "majority") and all(sorted(cells, key=float) == ["108", "212", "316"] for cells in by.values())
+        assert sorted(by) == sorted(e for e in metrics if e != "majority") and all(
+            sorted(cells, key=float) == ["108", "212", "316"] for cells in by.values()
+        )
         for estimator, cells in by.items():
             for budget, cell in cells.items():
                 assert -1 <= cell["ci_low"] <= cell["kappa"] <= cell["ci_high"] <= 1 and cell["n_predicates"] == 4
                 assert 0 <= cell["seconds_per_object"] <= float(budget)
-                assert cell["training_seconds_per_object"] == adaptive["fixed"][estimator][budget]["training_seconds_per_object"]
+                assert (
+                    cell["training_seconds_per_object"]
+                    == adaptive["fixed"][estimator][budget]["training_seconds_per_object"]
+                )
                 assert 0 <= cell["idle_unweighted_share"] <= cell["idle_share"] <= 1
                 if policy != "fixed":
-                    assert cell["seconds_per_object"] <= adaptive["fixed"][estimator][budget]["seconds_per_object"] + 1e-6
+                    assert (
+                        cell["seconds_per_object"] <= adaptive["fixed"][estimator][budget]["seconds_per_object"] + 1e-6
+                    )
                     assert {"estimate", "ci_low", "ci_high", "p", "p_equivalence", "mde"} <= set(cell["vs_fixed"])
     tested = json.loads((repo / "reports" / "exp2" / "adaptive_tests.json").read_text())
     assert sorted(tested["vs_fixed"]) == ["adaptive", "adaptive_authors", "best_one"]
@@ -142,7 +196,9 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert (repo / "reports" / "figures" / "exp2_kappa_vs_seconds.png").stat().st_size > 10_000
     again = run(["dvc", "exp", "run", *QUICK], repo)
     # Only the tracking stage runs again (always), and it logs nothing twice.
-    assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == ["Running stage 'track':"]
+    assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == [
+        "Running stage 'track':"
+    ]
     shown = run(["dvc", "metrics", "show", "--json"], repo).stdout
     assert "kappa_reference" in shown
 
@@ -155,8 +211,15 @@ def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
 
     def changed_deps() -> set[str]:
         status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
-        return {stage for stage, entries in status.items()
-                if any("changed deps" in e and "src/guided_exploration" in e["changed deps"] for e in entries if isinstance(e, dict))}
+        return {
+            stage
+            for stage, entries in status.items()
+            if any(
+                "changed deps" in e and "src/guided_exploration" in e["changed deps"]
+                for e in entries
+                if isinstance(e, dict)
+            )
+        }
 
     assert changed_deps() == set()
     with (dest / "src" / "guided_exploration" / "policies.py").open("a") as handle:

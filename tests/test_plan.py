@@ -14,10 +14,10 @@ from pathlib import Path
 import pytest
 
 from guided_exploration import cli, datasets
-from guided_exploration.protocols.budget import setup as exp2_setup
-from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.common.io import write_parquet
+from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.reliability import reliability_weights
+from guided_exploration.protocols.budget import setup as exp2_setup
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,15 +29,29 @@ def workspace(tmp_path_factory, ispy32, params) -> Path:
     shutil.copy(ROOT / "params.yaml", root / "params.yaml")
     datasets.write(ispy32, root / "data" / "processed" / "ispy32")
     setup = exp2_setup.Setup.of(ispy32)
-    wide = reliability_weights(ispy32, setup.known, setup.explored, ClassifierSpec.from_params(params["protocol"]["exp2"]["classifier"]), n_jobs=2)
-    long = wide.reset_index().melt(id_vars="predicate", var_name="context", value_name="weight").assign(objects=datasets.EXPLORED)
+    wide = reliability_weights(
+        ispy32,
+        setup.known,
+        setup.explored,
+        ClassifierSpec.from_params(params["protocol"]["exp2"]["classifier"]),
+        n_jobs=2,
+    )
+    long = (
+        wide.reset_index()
+        .melt(id_vars="predicate", var_name="context", value_name="weight")
+        .assign(objects=datasets.EXPLORED)
+    )
     write_parquet(long, root / "data" / "processed" / "protocols" / "exp2" / "contexts" / "reliability.parquet")
     return root
 
 
 def plan(cwd: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "guided_exploration.cli", "plan", *args], cwd=cwd, capture_output=True, text=True, timeout=120
+        [sys.executable, "-m", "guided_exploration.cli", "plan", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
 
 
@@ -125,7 +139,9 @@ def test_plan_with_the_estimators_that_need_no_annotator(workspace, monkeypatch,
 def test_a_budget_below_every_behavior_gives_an_empty_sequence(workspace):
     result = plan(workspace, "heavy", "--budget", "0.5")
     assert result.returncode == 0, result.stderr
-    assert "(empty)" in result.stdout and "below every behavior" in result.stdout and "look, takes 0.8 s" in result.stdout
+    assert (
+        "(empty)" in result.stdout and "below every behavior" in result.stdout and "look, takes 0.8 s" in result.stdout
+    )
 
 
 @pytest.mark.parametrize(
@@ -163,7 +179,13 @@ def test_the_console_script_runs_the_same_command(workspace):
     script = Path(sys.executable).with_name("guided-exploration")
     if not script.is_file():
         pytest.skip("the package is not installed with its console script (pip install -e .)")
-    result = subprocess.run([str(script), "plan", "heavy", "--annotation", "look,fly"], cwd=workspace, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [str(script), "plan", "heavy", "--annotation", "look,fly"],
+        cwd=workspace,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 2 and "unknown behavior 'fly'" in result.stderr
 
 
@@ -174,8 +196,10 @@ def test_adaptive_expectation_reads_stage_beyonds_measurement(tmp_path, monkeypa
     with pytest.raises(cli.UsageError, match=r"run `dvc repro beyond@exp2`"):
         cli.adaptive_expectation("exp2", "lex", 108.0)
     cell = {"kappa": 0.1, "ci_low": 0.0, "ci_high": 0.2}
-    measured = {"fixed": {"lex": {"108": {**cell, "seconds_per_object": 101.0}, "212": {**cell, "seconds_per_object": 205.0}}},
-                "adaptive": {"lex": {"108": {**cell, "seconds_per_object": 14.0}, "212": {**cell, "seconds_per_object": 33.0}}}}
+    measured = {
+        "fixed": {"lex": {"108": {**cell, "seconds_per_object": 101.0}, "212": {**cell, "seconds_per_object": 205.0}}},
+        "adaptive": {"lex": {"108": {**cell, "seconds_per_object": 14.0}, "212": {**cell, "seconds_per_object": 33.0}}},
+    }
     (tmp_path / "reports" / "exp2").mkdir(parents=True)
     (tmp_path / "reports" / "exp2" / "adaptive.json").write_text(json.dumps(measured))
     found = cli.adaptive_expectation("exp2", "lex", 200.0)

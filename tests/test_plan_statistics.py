@@ -9,8 +9,7 @@ import pytest
 from scipy import stats as scipy_stats
 from statsmodels.stats.power import TTestPower
 
-from guided_exploration.results import plan
-from guided_exploration.results import stats
+from guided_exploration.results import plan, stats
 
 
 def test_hodges_lehmann_shift_and_interval_by_hand():
@@ -68,8 +67,10 @@ def test_equivalence_p_is_two_one_sided_scipy_tests():
     rng = np.random.default_rng(5)
     d = rng.normal(0.01, 0.08, 48)
     for margin in (0.02, 0.05, 0.1):
-        expected = max(scipy_stats.wilcoxon(d + margin, alternative="greater").pvalue,
-                       scipy_stats.wilcoxon(d - margin, alternative="less").pvalue)
+        expected = max(
+            scipy_stats.wilcoxon(d + margin, alternative="greater").pvalue,
+            scipy_stats.wilcoxon(d - margin, alternative="less").pvalue,
+        )
         assert stats.equivalence_p(d, margin) == pytest.approx(expected)
     # By hand: 1..8 within +-10: every d + 10 > 0 and every d - 10 < 0, each one-sided p 1/2^8.
     assert stats.equivalence_p(np.arange(1.0, 9.0), 10.0) == pytest.approx(1 / 256)
@@ -81,12 +82,20 @@ def test_equivalence_p_is_two_one_sided_scipy_tests():
         stats.equivalence_p(d, 0.0)
 
 
-@pytest.mark.parametrize(("sd", "n", "alpha", "sides"), [
-    (0.1, 48, 0.05, 2), (0.2, 10, 0.05, 2), (0.157, 48, 0.05 / 5, 2), (0.1, 20, 0.05, 1), (0.05, 300, 0.01, 2),
-])
+@pytest.mark.parametrize(
+    ("sd", "n", "alpha", "sides"),
+    [
+        (0.1, 48, 0.05, 2),
+        (0.2, 10, 0.05, 2),
+        (0.157, 48, 0.05 / 5, 2),
+        (0.1, 20, 0.05, 1),
+        (0.05, 300, 0.01, 2),
+    ],
+)
 def test_detectable_effect_is_statsmodels_ttest_power(sd, n, alpha, sides):
-    effect = TTestPower().solve_power(effect_size=None, nobs=n, alpha=alpha, power=0.8,
-                                      alternative="two-sided" if sides == 2 else "larger")
+    effect = TTestPower().solve_power(
+        effect_size=None, nobs=n, alpha=alpha, power=0.8, alternative="two-sided" if sides == 2 else "larger"
+    )
     assert stats.detectable(sd, n, alpha, 0.8, sides) == pytest.approx(effect * sd, rel=1e-4)
 
 
@@ -127,7 +136,20 @@ def test_verdicts_of_a_directional_claim():
     assert noisy["verdict"] == f"inconclusive (detectable: {noisy['mde']:.3f})"
     assert noisy["mde"] == pytest.approx(stats.detectable(noisy["sd"], 6))
     assert noisy["mde"] > 0.2
-    assert set(noisy) == {"estimate", "ci_low", "ci_high", "p", "n", "wins", "ties", "losses", "sd", "p_equivalence", "mde", "verdict"}
+    assert set(noisy) == {
+        "estimate",
+        "ci_low",
+        "ci_high",
+        "p",
+        "n",
+        "wins",
+        "ties",
+        "losses",
+        "sd",
+        "p_equivalence",
+        "mde",
+        "verdict",
+    }
 
 
 def test_verdicts_come_from_the_adjusted_p_when_given():
@@ -135,7 +157,9 @@ def test_verdicts_come_from_the_adjusted_p_when_given():
     assert plan.assess(clear, "greater", 0.05, p_adjusted=0.2)["verdict"].startswith("inconclusive")
     small = 0.01 + _noise(48, 2)
     assert plan.assess(small, "greater", 0.05)["verdict"] in (plan.SUPPORTED, "equivalent within +-0.05")
-    assert plan.assess(small, "greater", 0.05, p_adjusted=1.0, p_equivalence_adjusted=1.0)["verdict"].startswith("inconclusive")
+    assert plan.assess(small, "greater", 0.05, p_adjusted=1.0, p_equivalence_adjusted=1.0)["verdict"].startswith(
+        "inconclusive"
+    )
 
 
 def test_verdicts_of_an_equivalence_claim():

@@ -15,15 +15,22 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from guided_exploration.common.seeding import task_rng
 from guided_exploration.datasets.dataset import behaviors_from_config
 from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph
 from guided_exploration.method.policies import choose_policies, choose_policy, sample_walk, sample_walks
-from guided_exploration.common.seeding import task_rng
 
 ROOT = Path(__file__).resolve().parents[1]
 # The authors' code's times (METHOD.md); the graph itself comes from the dataset config.
 AUTHORS_SECONDS = {
-    "look": 0.8, "grasp": 22, "lift": 11.1, "hold": 5.7, "lower": 10.6, "drop": 9.8, "press": 22, "push": 22
+    "look": 0.8,
+    "grasp": 22,
+    "lift": 11.1,
+    "hold": 5.7,
+    "lower": 10.6,
+    "drop": 9.8,
+    "press": 22,
+    "push": 22,
 }
 
 

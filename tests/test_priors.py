@@ -12,16 +12,16 @@ import pandas as pd
 import pytest
 
 from guided_exploration import datasets
-from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.beyond import priors
-from guided_exploration.embedding import similarity
-from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.report import data_report
+from guided_exploration.embedding import similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.surrogate import SurrogateInputs, behavior_weights, make_estimator
 from guided_exploration.method.surrogate import values as exp2_values
 from guided_exploration.protocols.budget import contexts as exp2_contexts
 from guided_exploration.protocols.budget import setup as exp2_setup
-from guided_exploration.datasets.report import data_report
-from guided_exploration.method.surrogate import SurrogateInputs, behavior_weights, make_estimator
 
 from .test_bad_input import make_custom, read_custom
 
@@ -31,9 +31,15 @@ KNOWN = pd.DataFrame(
     index=["p1", "p2", "p3"],
 )
 POSCOS = pd.DataFrame(
-    [[1.0, 0.5, 0.5, 0.9, np.nan], [0.5, 1.0, 0.5, 0.6, np.nan], [0.5, 0.5, 1.0, 0.3, np.nan],
-     [0.9, 0.6, 0.3, 1.0, np.nan], [np.nan] * 5],
-    index=["p1", "p2", "p3", "q", "oov"], columns=["p1", "p2", "p3", "q", "oov"],
+    [
+        [1.0, 0.5, 0.5, 0.9, np.nan],
+        [0.5, 1.0, 0.5, 0.6, np.nan],
+        [0.5, 0.5, 1.0, 0.3, np.nan],
+        [0.9, 0.6, 0.3, 1.0, np.nan],
+        [np.nan] * 5,
+    ],
+    index=["p1", "p2", "p3", "q", "oov"],
+    columns=["p1", "p2", "p3", "q", "oov"],
 )
 
 
@@ -70,7 +76,9 @@ NORMS = pd.DataFrame({"x": [0.7, 0.0], "y": [0.3, 0.0], "w": [0.0, 1.0]}, index=
 def test_norms_weights_are_the_modality_strengths_normalised_over_contexts():
     estimator = make_estimator("norms").fit(tiny(context_modality=MODALITY, norms=NORMS))
     # x twice (0.7 each), y once (0.3), z has no norm (0): sum 1.7.
-    assert estimator.context_weights("Q").to_dict() == pytest.approx({"a__x": 0.7 / 1.7, "a__y": 0.3 / 1.7, "b__x": 0.7 / 1.7, "c__x": 0.0})
+    assert estimator.context_weights("Q").to_dict() == pytest.approx(
+        {"a__x": 0.7 / 1.7, "a__y": 0.3 / 1.7, "b__x": 0.7 / 1.7, "c__x": 0.0}
+    )
     assert not estimator.falls_back("q")
     # A word only of a modality without contexts, or not in the norms: uniform.
     for word in ("elsewhere", "absent"):
@@ -82,19 +90,25 @@ def test_norms_needs_the_norms():
         make_estimator("norms").fit(tiny(context_modality=MODALITY))
 
 
-SIMILAR = pd.DataFrame({"a": [0.6, -0.2, np.nan], "b": [0.2, -0.1, np.nan], "c": [-0.3, -0.4, np.nan]}, index=["q", "far", "oov"])
+SIMILAR = pd.DataFrame(
+    {"a": [0.6, -0.2, np.nan], "b": [0.2, -0.1, np.nan], "c": [-0.3, -0.4, np.nan]}, index=["q", "far", "oov"]
+)
 
 
 def test_text_is_eq5_with_the_clipped_description_cosine():
     estimator = make_estimator("text").fit(tiny(behavior_similarity=SIMILAR))
-    assert estimator.context_weights("q").to_dict() == pytest.approx({"a__x": 0.3, "a__y": 0.3, "b__x": 0.2, "c__x": 0.0})
+    assert estimator.context_weights("q").to_dict() == pytest.approx(
+        {"a__x": 0.3, "a__y": 0.3, "b__x": 0.2, "c__x": 0.0}
+    )
     for word in ("far", "oov", "absent"):
         assert estimator.falls_back(word) and estimator.context_weights(word).tolist() == [0.25] * 4
 
 
 def test_text_lex_is_the_product_of_text_and_lex():
     inputs = tiny(behavior_similarity=SIMILAR)
-    product = make_estimator("text").fit(inputs).context_weights("q") * make_estimator("lex", k=2).fit(inputs).context_weights("q")
+    product = make_estimator("text").fit(inputs).context_weights("q") * make_estimator("lex", k=2).fit(
+        inputs
+    ).context_weights("q")
     estimator = make_estimator("text+lex", k=2).fit(inputs)
     assert estimator.context_weights("q").to_numpy() == pytest.approx(product.to_numpy())
     assert not estimator.falls_back("q") and estimator.falls_back("far")
@@ -102,21 +116,36 @@ def test_text_lex_is_the_product_of_text_and_lex():
 
 # the agreement on hand cases ----------------------------------------------------------
 def long_weights(rows: dict[str, dict[str, dict[str, float]]], fallback: set[str] = frozenset()) -> pd.DataFrame:
-    return pd.DataFrame([
-        {"estimator": e, "predicate": p, "repetition": -1, "object": -1, "behavior": b, "weight": w, "value": w + 0.001, "fallback": p in fallback}
-        for e, by_predicate in rows.items() for p, weights in by_predicate.items() for b, w in weights.items()
-    ])
+    return pd.DataFrame(
+        [
+            {
+                "estimator": e,
+                "predicate": p,
+                "repetition": -1,
+                "object": -1,
+                "behavior": b,
+                "weight": w,
+                "value": w + 0.001,
+                "fallback": p in fallback,
+            }
+            for e, by_predicate in rows.items()
+            for p, weights in by_predicate.items()
+            for b, w in weights.items()
+        ]
+    )
 
 
 A = pd.DataFrame({"look": [1.0, 0.0], "lift": [0.5, 0.0], "drop": [0.0, 0.0]}, index=["red", "none"])
 
 
 def test_agreement_perfect_ranking_constant_weights_and_ties():
-    values = long_weights({
-        "good": {"red": {"look": 0.6, "lift": 0.3, "drop": 0.1}},
-        "uniform": {"red": {"look": 1 / 3, "lift": 1 / 3, "drop": 1 / 3}},
-        "lex": {"red": {"look": 0.1, "lift": 0.3, "drop": 0.6}},
-    })
+    values = long_weights(
+        {
+            "good": {"red": {"look": 0.6, "lift": 0.3, "drop": 0.1}},
+            "uniform": {"red": {"look": 1 / 3, "lift": 1 / 3, "drop": 1 / 3}},
+            "lex": {"red": {"look": 0.1, "lift": 0.3, "drop": 0.6}},
+        }
+    )
     result = priors.agreement(values, A, ["good", "uniform", "lex", "random"], seed=0)
     good = result["good"]
     assert good["per_predicate"]["red"] == {"spearman": pytest.approx(1.0), "top_behavior": "look", "top_marked": 1.0}
@@ -126,14 +155,21 @@ def test_agreement_perfect_ranking_constant_weights_and_ties():
     uniform = result["uniform"]
     assert uniform["per_predicate"]["red"]["spearman"] is None and uniform["n_undefined"] == 1
     assert uniform["spearman_mean"] is None and uniform["top_marked_rate"] == pytest.approx(2 / 3)
-    assert result["lex"]["per_predicate"]["red"] == {"spearman": pytest.approx(-1.0), "top_behavior": "drop", "top_marked": 0.0}
+    assert result["lex"]["per_predicate"]["red"] == {
+        "spearman": pytest.approx(-1.0),
+        "top_behavior": "drop",
+        "top_marked": 0.0,
+    }
     assert result["good"]["vs_lex"]["spearman"]["diff"] == pytest.approx(2.0)
     assert "random" in result["skipped"]
     assert "| good | 1.000 [1.000, 1.000] | 1.000" in priors.markdown(result)
 
 
 def test_agreement_counts_undefined_annotations_and_fallbacks():
-    values = long_weights({"norms": {"none": {"look": 0.5, "lift": 0.3, "drop": 0.2}, "red": {"look": 0.4, "lift": 0.4, "drop": 0.2}}}, {"red"})
+    values = long_weights(
+        {"norms": {"none": {"look": 0.5, "lift": 0.3, "drop": 0.2}, "red": {"look": 0.4, "lift": 0.4, "drop": 0.2}}},
+        {"red"},
+    )
     result = priors.agreement(values, A, ["norms"])["norms"]
     assert result["per_predicate"]["none"]["spearman"] is None  # no annotator marked anything
     assert result["per_predicate"]["red"]["top_behavior"] == "look,lift"
@@ -156,7 +192,11 @@ def test_ispy32_carries_the_modality_norms(ispy32):
     in_norms = set(ispy32.predicates["predicate"]) & set(norms.index)
     assert len(in_norms) == 42  # as datasets/README.md says
     report = data_report(ispy32)
-    assert (report["n_norm_words"], report["n_predicates_in_norms"], report["n_test_predicates_in_norms"]) == (1001, 42, 28)
+    assert (report["n_norm_words"], report["n_predicates_in_norms"], report["n_test_predicates_in_norms"]) == (
+        1001,
+        42,
+        28,
+    )
 
 
 def test_norms_send_heavy_to_the_haptic_contexts_and_rattles_falls_back(ispy32):
@@ -177,10 +217,14 @@ def test_norms_send_heavy_to_the_haptic_contexts_and_rattles_falls_back(ispy32):
 
 def test_text_with_minilm_ranks_lift_above_look_for_heavy(ispy32, params):
     config = {"backend": "minilm", "device": "cpu"}
-    descriptions = embeddings.check_descriptions(params["dataset"]["ispy32"]["descriptions"], list(ispy32.behaviors["behavior"]), "descriptions")
+    descriptions = embeddings.check_descriptions(
+        params["dataset"]["ispy32"]["descriptions"], list(ispy32.behaviors["behavior"]), "descriptions"
+    )
     kv = embeddings.load_backend(config, words=["heavy"])
     vectors, _ = embeddings.predicate_vectors(kv, ["heavy"])
-    cosines = similarity.description_cosines(vectors, ["heavy"], embeddings.description_vectors(config, descriptions, kv))
+    cosines = similarity.description_cosines(
+        vectors, ["heavy"], embeddings.description_vectors(config, descriptions, kv)
+    )
     inputs = SurrogateInputs.from_tables(ispy32.contexts, behavior_similarity=cosines)
     wb = behavior_weights(make_estimator("text").fit(inputs).context_weights("heavy"), inputs.context_behavior)
     assert wb["lift"] > wb["look"]
@@ -190,7 +234,9 @@ def test_descriptions_must_cover_every_behavior():
     with pytest.raises(DataError, match=r"dataset.x.descriptions: behavior 'lift' has no description"):
         embeddings.check_descriptions({"look": "Look at it."}, ["look", "lift"], "dataset.x.descriptions")
     with pytest.raises(DataError, match="'shake' is not a behavior"):
-        embeddings.check_descriptions({"look": "a", "lift": "b", "shake": "c"}, ["look", "lift"], "dataset.x.descriptions")
+        embeddings.check_descriptions(
+            {"look": "a", "lift": "b", "shake": "c"}, ["look", "lift"], "dataset.x.descriptions"
+        )
 
 
 @pytest.fixture(scope="module")
@@ -203,8 +249,12 @@ def real(ispy32, params):
     predicates = list(ispy32.predicates["predicate"])
     kv = embeddings.load_backend({"backend": "glove50"})
     vectors, _ = embeddings.predicate_vectors(kv, predicates)
-    descriptions = embeddings.check_descriptions(params["dataset"]["ispy32"]["descriptions"], setup.behaviors, "descriptions")
-    cosines = similarity.description_cosines(vectors, predicates, embeddings.description_vectors({"backend": "glove50"}, descriptions, kv))
+    descriptions = embeddings.check_descriptions(
+        params["dataset"]["ispy32"]["descriptions"], setup.behaviors, "descriptions"
+    )
+    cosines = similarity.description_cosines(
+        vectors, predicates, embeddings.description_vectors({"backend": "glove50"}, descriptions, kv)
+    )
     names = ["uniform", "lex", "ba", "prior", "lex_all", "norms", "text", "text+lex"]
     poscos = similarity.poscos_matrix(vectors, predicates)
     _, values = exp2_values.surrogate_values(setup, weights, poscos, names, 3, 0.001, "paper", 2, 0, None, cosines)
@@ -214,7 +264,9 @@ def real(ispy32, params):
 def test_agreement_on_the_real_test_predicates(ispy32, real):
     setup, names, values, _, _ = real
     result = priors.agreement(values, ispy32.behavior_annotations, names, seed=0)
-    annotated = ispy32.behavior_annotations.pivot(index="predicate", columns="behavior", values="score").reindex(setup.test)
+    annotated = ispy32.behavior_annotations.pivot(index="predicate", columns="behavior", values="score").reindex(
+        setup.test
+    )
     n_annotated = int(annotated.notna().any(axis=1).sum())
     assert n_annotated == len(setup.test) == 48
     for name in names:
@@ -222,7 +274,10 @@ def test_agreement_on_the_real_test_predicates(ispy32, real):
         assert cell["n_predicates"] == n_annotated
         assert math.isfinite(cell["top_marked_rate"]) and 0 <= cell["top_marked_rate"] <= 1
         if name != "uniform":
-            assert math.isfinite(cell["spearman_mean"]) and cell["spearman_ci_low"] <= cell["spearman_mean"] <= cell["spearman_ci_high"]
+            assert (
+                math.isfinite(cell["spearman_mean"])
+                and cell["spearman_ci_low"] <= cell["spearman_mean"] <= cell["spearman_ci_high"]
+            )
     assert result["ba"]["spearman_mean"] == pytest.approx(1.0)  # ba's weights are A itself
     assert result["uniform"]["n_undefined"] == n_annotated
     # 28 of the 48 test predicates are in the norms: the others fall back and are counted.
@@ -242,8 +297,10 @@ def test_the_paper_estimators_do_not_depend_on_the_new_ones(ispy32, real):
     _, alone = exp2_values.surrogate_values(small, weights, poscos, paper, 3, 0.001, "paper", 2, 0)
     beside = values[values["estimator"].isin(paper) & values["predicate"].isin(["heavy", "red"])]
     key = ["estimator", "predicate", "behavior"]
-    pd.testing.assert_frame_equal(alone.sort_values(key).reset_index(drop=True)[key + ["weight", "value"]],
-                                  beside.sort_values(key).reset_index(drop=True)[key + ["weight", "value"]])
+    pd.testing.assert_frame_equal(
+        alone.sort_values(key).reset_index(drop=True)[key + ["weight", "value"]],
+        beside.sort_values(key).reset_index(drop=True)[key + ["weight", "value"]],
+    )
 
 
 # custom layout: modality_norms.csv ----------------------------------------------------
@@ -256,13 +313,16 @@ def test_custom_modality_norms(tmp_path):
     assert read_custom(make_custom(tmp_path / "none")).modality_norms is None
 
 
-@pytest.mark.parametrize("text,pattern", [
-    ("word,color,sound\nred,1,1\n", r"row 1: column 'sound' is not a modality"),
-    ("word,color\nred,x\n", r"row 2: column 'color': 'x' is not a number"),
-    ("word,color\nred,1\nred,2\n", r"row 3: word 'red' listed twice \(first at row 2\)"),
-    ("word,color\nred,-1\n", r"row 2: modality strengths of 'red' must be numbers >= 0"),
-    ("word,color\nred,0\n", r"row 2: the modality strengths of 'red' sum to 0"),
-])
+@pytest.mark.parametrize(
+    "text,pattern",
+    [
+        ("word,color,sound\nred,1,1\n", r"row 1: column 'sound' is not a modality"),
+        ("word,color\nred,x\n", r"row 2: column 'color': 'x' is not a number"),
+        ("word,color\nred,1\nred,2\n", r"row 3: word 'red' listed twice \(first at row 2\)"),
+        ("word,color\nred,-1\n", r"row 2: modality strengths of 'red' must be numbers >= 0"),
+        ("word,color\nred,0\n", r"row 2: the modality strengths of 'red' sum to 0"),
+    ],
+)
 def test_bad_custom_modality_norms(tmp_path, text, pattern):
     root = make_custom(tmp_path / "mine")
     (root / "modality_norms.csv").write_text(text)
@@ -276,22 +336,37 @@ def test_exp1_runs_prior_and_lex_all_and_skips_norms_and_text(tmp_path, monkeypa
     from guided_exploration import protocols
     from guided_exploration.method.surrogate import values as count_values
     from guided_exploration.protocols.count import setup as count_setup
+
     monkeypatch.chdir(tmp_path)
     datasets.write(icra2014, tmp_path / "data" / "processed" / "icra2014")
     names = ["uniform", "lex", "prior", "lex_all", "norms", "text", "text+lex"]
     exp1 = protocols.load("exp1", {**params, "estimator": {**params["estimator"], "names": names}})
     assert exp1.estimators == ["uniform", "lex", "prior", "lex_all"]
-    assert exp1.skipped == {"norms": "icra2014 has no modality norms", "text": "icra2014 has no behavior descriptions",
-                            "text+lex": "icra2014 has no behavior descriptions"}
+    assert exp1.skipped == {
+        "norms": "icra2014 has no modality norms",
+        "text": "icra2014 has no behavior descriptions",
+        "text+lex": "icra2014 has no behavior descriptions",
+    }
     setup = count_setup.Setup.of(icra2014, 1, 12, 0)
     rng = np.random.default_rng(0)
     contexts = list(setup.context_behavior.index)
-    weights = pd.DataFrame([{"repetition": 0, "objects": o, "predicate": p, "context": c, "weight": float(rng.random())}
-                            for o in ("explored", "test") for p in setup.predicates for c in contexts])
+    weights = pd.DataFrame(
+        [
+            {"repetition": 0, "objects": o, "predicate": p, "context": c, "weight": float(rng.random())}
+            for o in ("explored", "test")
+            for p in setup.predicates
+            for c in contexts
+        ]
+    )
     predicates = setup.predicates
     vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}), predicates)
-    values = count_values.behavior_value_table(setup, weights, {"glove50": similarity.poscos_matrix(vectors, predicates)}, exp1.estimators,
-                                        {**params["estimator"], "ties": "exact"})
+    values = count_values.behavior_value_table(
+        setup,
+        weights,
+        {"glove50": similarity.poscos_matrix(vectors, predicates)},
+        exp1.estimators,
+        {**params["estimator"], "ties": "exact"},
+    )
     assert set(values["estimator"]) == set(exp1.estimators)
     sums = values.groupby(["estimator", "predicate"])["weight"].sum()
     assert np.allclose(sums, 1.0)

@@ -7,8 +7,8 @@ from __future__ import annotations
 import pytest
 
 from guided_exploration import datasets, protocols
-from guided_exploration.method import surrogate
 from guided_exploration.common.errors import DataError
+from guided_exploration.method import surrogate
 from guided_exploration.protocols.base import PROTOCOLS, TRIAL
 
 
@@ -32,7 +32,11 @@ def test_estimators_describe_themselves():
 def test_quick_profile_overrides_a_protocol(params):
     assert protocols.protocol_config("exp2", params)["repetitions"] == 100
     quick = protocols.protocol_config("exp2", {**params, "profile": "quick"})
-    assert quick["repetitions"] == 3 and quick["predicates"] == ["heavy", "red", "empty", "tall"] and "profiles" not in quick
+    assert (
+        quick["repetitions"] == 3
+        and quick["predicates"] == ["heavy", "red", "empty", "tall"]
+        and "profiles" not in quick
+    )
     assert protocols.protocol_config("exp1", {**params, "profile": "quick"})["repetitions"] == 3
 
 
@@ -44,7 +48,10 @@ def test_a_dataset_without_annotations_skips_ba_and_says_so(tmp_path, monkeypatc
     exp1 = protocols.load("exp1", params)
     assert exp1.kind == "count" and exp1.out == PROTOCOLS / "exp1"
     assert exp1.estimators == ["uniform", "lex", "oracle", "oracle_upper", "random"]
-    assert exp1.skipped == {"ba": "icra2014 has no behavior annotations", "ba+lex": "icra2014 has no behavior annotations"}
+    assert exp1.skipped == {
+        "ba": "icra2014 has no behavior annotations",
+        "ba+lex": "icra2014 has no behavior annotations",
+    }
     assert "Not run: `ba` (icra2014 has no behavior annotations)" in exp1.skipped_markdown()
     with pytest.raises(DataError, match=r"no protocol 'exp9'"):
         protocols.load("exp9", params)

@@ -18,10 +18,10 @@ from PIL import Image
 from scipy.io import wavfile
 
 from guided_exploration import datasets
-from guided_exploration.datasets import synthetic
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets.extractors import EXTRACTORS, FILES, audio, color, deep, haptic, shape
 from guided_exploration.config.params import compose
+from guided_exploration.datasets import synthetic
+from guided_exploration.datasets.extractors import EXTRACTORS, FILES, audio, color, deep, haptic, shape
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ["audio", "haptics", "color"]
@@ -348,7 +348,8 @@ def test_a_missing_extra_is_an_error_naming_the_file_and_the_extra(tmp_path, syn
     monkeypatch.setitem(sys.modules, "open3d", None)  # as if the shape extra were not installed
     with pytest.raises(
         DataError,
-        match=r"look/trial_1/cloud\.pcd: needs the optional extra 'shape' \(open3d does not import.*requirements-shape\.lock",
+        match=r"look/trial_1/cloud\.pcd: needs the optional extra 'shape' \(open3d does not "
+        r"import.*requirements-shape\.lock",
     ):
         read_raw(synthetic_root, modalities=["fpfh"])
 
@@ -382,9 +383,14 @@ def test_ingest_stage_exits_2_and_writes_nothing(tmp_path, synthetic_root):
 def test_synthesize_and_ingest_stages(tmp_path):
     work = tmp_path / "work"
     work.mkdir()
-    config = {**yaml.safe_load((ROOT / "conf" / "dataset" / "synthetic.yaml").read_text())["dataset"]["synthetic"], "modalities": CORE}
+    config = {
+        **yaml.safe_load((ROOT / "conf" / "dataset" / "synthetic.yaml").read_text())["dataset"]["synthetic"],
+        "modalities": CORE,
+    }
     config["generator"] = {**config["generator"], **SMALL}
-    (work / "params.yaml").write_text(yaml.safe_dump({"dataset": {"synthetic": config}, "synthesize": {"synthetic": {"path": "data/synthetic"}}}))
+    (work / "params.yaml").write_text(
+        yaml.safe_dump({"dataset": {"synthetic": config}, "synthesize": {"synthetic": {"path": "data/synthetic"}}})
+    )
     env = {**os.environ, "PYTHONPATH": str(ROOT / "stages")}
     for cmd in (["synthesize.py", "synthetic"], ["ingest.py", "synthetic"]):
         result = subprocess.run(
@@ -397,9 +403,7 @@ def test_synthesize_and_ingest_stages(tmp_path):
 
 
 def test_profiles_compose(tmp_path):
-    config = yaml.safe_load(
-        compose(ROOT, ["dataset=synthetic"], output=tmp_path / "p.yaml").read_text()
-    )
+    config = yaml.safe_load(compose(ROOT, ["dataset=synthetic"], output=tmp_path / "p.yaml").read_text())
     # Selecting a dataset brings its protocol, and nothing of the paper's data.
     assert list(config["dataset"]) == ["synthetic"] and config["dataset"]["synthetic"]["format"] == "raw"
     assert list(config["protocol"]) == ["synthetic"] and config["protocol"]["synthetic"]["dataset"] == "synthetic"

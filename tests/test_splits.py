@@ -15,19 +15,21 @@ import pandas as pd
 import pytest
 
 from guided_exploration import datasets, protocols
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.io import write_parquet
+from guided_exploration.datasets import EXPLORED
+from guided_exploration.embedding import similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.protocols import splits
 from guided_exploration.protocols.budget import contexts as budget_contexts
 from guided_exploration.protocols.budget import evaluate as budget_evaluate
 from guided_exploration.protocols.budget import policies as budget_policies
 from guided_exploration.protocols.budget import report as budget_report
+from guided_exploration.protocols.budget import setup as budget_setup
 from guided_exploration.protocols.budget import surrogate as budget_surrogate
 from guided_exploration.results import claims
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.embedding import similarity
-from guided_exploration.protocols import splits
-from guided_exploration.datasets import EXPLORED
-from guided_exploration.common.errors import DataError
-from guided_exploration.common.io import write_parquet
-from guided_exploration.protocols.budget import setup as budget_setup
+
+
 def test_splits_are_seeded_disjoint_and_cover_the_objects():
     objects = np.arange(32)
     drawn = splits.draw(objects, 16, 10, seed=0)
@@ -69,7 +71,10 @@ def test_each_split_has_its_own_known_and_test_predicates(ispy32):
     assert len({frozenset(t) for t in tests}) > 1  # the splits differ in their test predicates
     # A listed predicate that is not a test predicate of a split is left out of that split only.
     rare = next(p for p in labels.index if any(p not in t for t in tests) and any(p in t for t in tests))
-    by_split = [budget_setup.Setup.of(ispy32, [rare], split=s).test for s in splits.draw(ispy32.objects["object"], 16, 3, seed=0)]
+    by_split = [
+        budget_setup.Setup.of(ispy32, [rare], split=s).test
+        for s in splits.draw(ispy32.objects["object"], 16, 3, seed=0)
+    ]
     assert by_split == [[rare] if rare in t else [] for t in tests]
     with pytest.raises(DataError, match=r"'nosuchword' is not a test predicate"):
         budget_setup.Setup.of(ispy32, ["nosuchword"], split=splits.draw(ispy32.objects["object"], 16, 1, seed=0)[0])
@@ -81,9 +86,13 @@ def workspace(tmp_path, monkeypatch, ispy32):
     monkeypatch.chdir(tmp_path)
     datasets.write(ispy32, tmp_path / "data" / "processed" / "ispy32")
     predicates = list(ispy32.predicates["predicate"])
-    vectors, _ = embeddings.predicate_vectors(embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates)
-    write_parquet(similarity.similarity_table(similarity.poscos_matrix(vectors, predicates)),
-                  tmp_path / "data" / "processed" / "embedding" / "ispy32" / "similarity.parquet")
+    vectors, _ = embeddings.predicate_vectors(
+        embeddings.load_backend({"backend": "glove50"}, words=predicates), predicates
+    )
+    write_parquet(
+        similarity.similarity_table(similarity.poscos_matrix(vectors, predicates)),
+        tmp_path / "data" / "processed" / "embedding" / "ispy32" / "similarity.parquet",
+    )
     return tmp_path
 
 
@@ -95,8 +104,15 @@ def run_stages(protocol) -> tuple[dict, dict[str, pd.DataFrame]]:
     results = budget_evaluate.run(protocol, contexts, policies, 2)
     scores, per_predicate = results["scores"], results["per_predicate"]
     metrics, extra, _ = budget_report.run(protocol, per_predicate)
-    tables = {"contexts": contexts["reliability"], "heldout": contexts["heldout"], "values": surrogate["behavior_values"],
-              "policies": policies, "decisions": results["decisions"], "scores": scores, "per_predicate": per_predicate}
+    tables = {
+        "contexts": contexts["reliability"],
+        "heldout": contexts["heldout"],
+        "values": surrogate["behavior_values"],
+        "policies": policies,
+        "decisions": results["decisions"],
+        "scores": scores,
+        "per_predicate": per_predicate,
+    }
     return metrics, tables | {"extra": extra}
 
 
@@ -129,12 +145,19 @@ def test_repeated_splits_run_every_stage_per_split(workspace, params):
     # The averaged kappa is the mean of the per-split kappas (one repetition each).
     s = tables["scores"]
     cell = s[(s["estimator"] == "ba") & (s["budget"] == 108.0)].groupby("predicate")["kappa"].mean()
-    row = per_predicate[(per_predicate["estimator"] == "ba") & (per_predicate["budget"] == 108.0)].set_index("predicate")["kappa"]
+    row = per_predicate[(per_predicate["estimator"] == "ba") & (per_predicate["budget"] == 108.0)].set_index(
+        "predicate"
+    )["kappa"]
     assert row.to_dict() == pytest.approx(cell.to_dict())
     pairs = sum(expected.values())
     assert metrics["uniform"]["108"]["splits"] == 2 and metrics["uniform"]["108"]["predicate_splits"] == pairs
     assert metrics["uniform"]["20"]["predicate_splits"] == pairs  # tight budgets too
-    assert tables["extra"]["splits"] == {"drawn": 2, "seed": 0, "count": 2, "test_predicates": {str(i): len(t) for i, t in tests.items()}}
+    assert tables["extra"]["splits"] == {
+        "drawn": 2,
+        "seed": 0,
+        "count": 2,
+        "test_predicates": {str(i): len(t) for i, t in tests.items()},
+    }
     # Up to 20 s, only look fits: one policy for every estimator.
     tight = tables["policies"][tables["policies"]["budget"] == 20.0]
     assert set(tight["policy"].astype(str)) == {"look,look,look,look,look"}
@@ -152,9 +175,19 @@ def test_the_sweep_reaches_metrics_below_108_seconds(workspace, params):
     at the paper's budgets only; Figure 8's series and the claims keep the paper's budgets."""
     config = copy.deepcopy(params)
     exp2 = config["protocol"]["exp2"]
-    exp2.update(predicates=["heavy", "red"], repetitions=1, n_walks=20,
-                estimators=["uniform", "lex", "ba", "ba+lex", "random"], budgets=[5, 10, 40, 108, 212], paper_budgets=[108, 212],
-                ablations={"reference": "lex", "estimators": ["lex"], "variants": {"no_preconditions": {"preconditions": False}}})
+    exp2.update(
+        predicates=["heavy", "red"],
+        repetitions=1,
+        n_walks=20,
+        estimators=["uniform", "lex", "ba", "ba+lex", "random"],
+        budgets=[5, 10, 40, 108, 212],
+        paper_budgets=[108, 212],
+        ablations={
+            "reference": "lex",
+            "estimators": ["lex"],
+            "variants": {"no_preconditions": {"preconditions": False}},
+        },
+    )
     config["protocol"] = {"exp2": exp2}
     protocol = protocols.load("exp2", config)
     contexts = budget_contexts.run(protocol, 2)
@@ -174,17 +207,27 @@ def test_the_sweep_reaches_metrics_below_108_seconds(workspace, params):
     for name in ("lex", "ba", "ba+lex", "random"):
         assert metrics[name]["5"]["kappa"] == metrics["uniform"]["5"]["kappa"] == metrics[name]["10"]["kappa"]
     assert extra["paper_budgets"] == [108.0, 212.0]
-    assert sorted(p.name for p in protocol.figures.glob("*.png")) == ["differences_vs_uniform.png", "kappa_by_budget.png", "kappa_by_budget_others.png"]
+    assert sorted(p.name for p in protocol.figures.glob("*.png")) == [
+        "differences_vs_uniform.png",
+        "kappa_by_budget.png",
+        "kappa_by_budget_others.png",
+    ]
 
 
 def test_a_split_protocol_is_told_apart_in_the_claims_table():
     """exp2 and exp2_splits share (fidelity, classifier): the design keeps their rows apart."""
-    assert claims._setting({"fidelity": "paper", "classifier": "reference", "design": "10 splits"}) == "paper, reference, 10 splits"
+    assert (
+        claims._setting({"fidelity": "paper", "classifier": "reference", "design": "10 splits"})
+        == "paper, reference, 10 splits"
+    )
     assert claims._setting({"fidelity": "paper", "classifier": "reference"}) == "paper, reference"
+
 
 def test_paper_budgets_must_be_among_the_budgets(params):
     exp2 = {**params["protocol"]["exp2"], "paper_budgets": [108, 999]}
-    with pytest.raises(DataError, match=r"protocol\.exp2\.paper_budgets must be a list of budgets of protocol\.exp2\.budgets"):
+    with pytest.raises(
+        DataError, match=r"protocol\.exp2\.paper_budgets must be a list of budgets of protocol\.exp2\.budgets"
+    ):
         protocols.load("exp2", {**params, "protocol": {"exp2": exp2}})
     splits_ = {**params["protocol"]["exp2_splits"], "splits": {"count": 0}}
     with pytest.raises(DataError, match=r"protocol\.exp2_splits\.splits\.count must be an integer >= 1"):

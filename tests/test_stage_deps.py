@@ -30,7 +30,8 @@ def test_every_stage_depends_on_all_the_code_it_runs(name, stage):
     script = ROOT / stage["cmd"].split()[1]
     deps = [ROOT / d for d in stage.get("deps", []) if "${" not in d]
     missing = sorted(
-        str(f.relative_to(ROOT)) for f in code_of(script)
+        str(f.relative_to(ROOT))
+        for f in code_of(script)
         if not any(f == d or (d.is_dir() and f.is_relative_to(d)) for d in deps)
     )
     assert not missing, f"stage {name} runs {missing} but dvc.yaml does not list them as deps"
@@ -50,8 +51,10 @@ def test_the_lock_holds_only_stages_of_dvc_yaml():
 
 
 def test_dvc_yaml_lists_exactly_the_code_each_stage_imports():
-    assert stage_deps.rewrite((ROOT / "dvc.yaml").read_text(), stage_deps.expected(ROOT)) == (ROOT / "dvc.yaml").read_text(), (
-        "dvc.yaml's code deps are not the stages' imports: run `python -m guided_exploration.config.stage_deps`")
+    assert (
+        stage_deps.rewrite((ROOT / "dvc.yaml").read_text(), stage_deps.expected(ROOT))
+        == (ROOT / "dvc.yaml").read_text()
+    ), "dvc.yaml's code deps are not the stages' imports: run `python -m guided_exploration.config.stage_deps`"
 
 
 def _runs(stage: str) -> set[str]:
@@ -89,7 +92,9 @@ def test_imports_point_one_way_along_the_pipeline():
 
 
 def test_no_module_over_400_lines_and_few_entries_at_the_top():
-    long = {str(p.relative_to(PACKAGE)): n for p in PACKAGE.rglob("*.py") if (n := len(p.read_text().splitlines())) > 400}
+    long = {
+        str(p.relative_to(PACKAGE)): n for p in PACKAGE.rglob("*.py") if (n := len(p.read_text().splitlines())) > 400
+    }
     assert not long, long
     entries = [p.name for p in PACKAGE.iterdir() if p.name != "__pycache__"]
     assert len(entries) <= 15, entries

@@ -11,10 +11,8 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
-from guided_exploration.results import figures
-from guided_exploration.results import scoring
-from guided_exploration.results import stats
 from guided_exploration.common.seeding import task_rng
+from guided_exploration.results import figures, scoring, stats
 
 ROOT = Path(__file__).resolve().parents[1]
 SCORES = np.array([0.12, 0.40, -0.05, 0.33, 0.90, 0.0, 0.25, 0.61])
@@ -23,8 +21,13 @@ SCORES = np.array([0.12, 0.40, -0.05, 0.33, 0.90, 0.0, 0.25, 0.61])
 def test_mean_interval_is_scipys_percentile_bootstrap():
     mean, low, high = stats.mean_interval(SCORES, seed=3, key=("case",))
     expected = scipy_stats.bootstrap(
-        (SCORES,), np.mean, n_resamples=stats.N_RESAMPLES, confidence_level=0.95, method="percentile",
-        vectorized=True, rng=task_rng(3, "stats", "mean", "case"),
+        (SCORES,),
+        np.mean,
+        n_resamples=stats.N_RESAMPLES,
+        confidence_level=0.95,
+        method="percentile",
+        vectorized=True,
+        rng=task_rng(3, "stats", "mean", "case"),
     ).confidence_interval
     assert mean == pytest.approx(SCORES.mean())
     assert (low, high) == (pytest.approx(expected.low), pytest.approx(expected.high))
@@ -43,13 +46,16 @@ def test_wilcoxon_matches_scipy_and_the_exact_table():
     assert stats.wilcoxon_p(np.zeros(6)) == 1.0
 
 
-@pytest.mark.parametrize("d", [
-    [0.1, 0.1, -0.2, 0.3, 0.0, 0.2],  # ties and a zero, n = 6
-    [0.25, -0.25, 0.25, 0.5, 0.5, -0.75, 0.25, 1.0, 0.0, 0.0, 0.5, -0.25, 0.75],  # n = 13, the largest
-    [0.3, -0.1, 0.2, 0.0, 0.4],  # a zero, no tie
-    [1 / 3, 1 / 3, 2 / 3, -1 / 3, 1e-13, 0.25, -0.25, 0.5],  # a difference within TIE counts as zero
-    [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, -0.2],  # n = 14: scipy's normal approximation
-])
+@pytest.mark.parametrize(
+    "d",
+    [
+        [0.1, 0.1, -0.2, 0.3, 0.0, 0.2],  # ties and a zero, n = 6
+        [0.25, -0.25, 0.25, 0.5, 0.5, -0.75, 0.25, 1.0, 0.0, 0.0, 0.5, -0.25, 0.75],  # n = 13, the largest
+        [0.3, -0.1, 0.2, 0.0, 0.4],  # a zero, no tie
+        [1 / 3, 1 / 3, 2 / 3, -1 / 3, 1e-13, 0.25, -0.25, 0.5],  # a difference within TIE counts as zero
+        [0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, -0.2],  # n = 14: scipy's normal approximation
+    ],
+)
 def test_wilcoxon_exact_permutation_path_is_scipys_p(d):
     """Ties or zeros among at most 13 differences: scipy.stats.wilcoxon's p is its exact
     permutation test, which wilcoxon_p takes vectorised; the same p, to the last bit."""
@@ -78,10 +84,22 @@ def _table(shift: dict[str, float], n: int = 30, seed: int = 0) -> pd.DataFrame:
     for method, delta in shift.items():
         noise = rng.normal(0, 0.02, n) if delta else 0.0
         for budget in (108, 212):
-            rows.append(pd.DataFrame({"estimator": method, "budget": float(budget), "predicate": [f"p{i}" for i in range(n)],
-                                      "kappa": np.clip(base + delta + noise, -1, 1), "kappa_std": 0.1,
-                                      "kappa_reference": 0.6, "kappa_reference_std": 0.05, "accuracy": 0.7, "f1": 0.5,
-                                      "repetitions": 10}))
+            rows.append(
+                pd.DataFrame(
+                    {
+                        "estimator": method,
+                        "budget": float(budget),
+                        "predicate": [f"p{i}" for i in range(n)],
+                        "kappa": np.clip(base + delta + noise, -1, 1),
+                        "kappa_std": 0.1,
+                        "kappa_reference": 0.6,
+                        "kappa_reference_std": 0.05,
+                        "accuracy": 0.7,
+                        "f1": 0.5,
+                        "repetitions": 10,
+                    }
+                )
+            )
     return pd.concat(rows, ignore_index=True)
 
 
@@ -99,8 +117,16 @@ def test_every_cell_carries_its_interval_and_comparisons():
 
 
 def test_figure_bands_stay_inside_kappas_range():
-    rows = pd.DataFrame({"estimator": ["a", "a", "b"], "budget": [1.0, 2.0, 1.0], "kappa": [0.95, -0.9, 0.2],
-                         "kappa_spread": [0.3, 0.4, 0.1], "ci_low": [0.9, -0.95, 0.1], "ci_high": [1.0, -0.8, 0.3]})
+    rows = pd.DataFrame(
+        {
+            "estimator": ["a", "a", "b"],
+            "budget": [1.0, 2.0, 1.0],
+            "kappa": [0.95, -0.9, 0.2],
+            "kappa_spread": [0.3, 0.4, 0.1],
+            "ci_low": [0.9, -0.95, 0.1],
+            "ci_high": [1.0, -0.8, 0.3],
+        }
+    )
     for bands in ("ci", "spread"):
         for points in figures.band_series(rows, "estimator", "budget", "kappa", bands).values():
             for _, mean, low, high in points:

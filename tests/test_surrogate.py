@@ -78,8 +78,20 @@ def test_top_k_more_than_candidates():
 
 # the estimators ---------------------------------------------------------------------
 def test_registry_names():
-    assert set(ESTIMATORS) == {"uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random",
-                               "prior", "lex_all", "norms", "text", "text+lex"}
+    assert set(ESTIMATORS) == {
+        "uniform",
+        "lex",
+        "ba",
+        "ba+lex",
+        "oracle",
+        "oracle_upper",
+        "random",
+        "prior",
+        "lex_all",
+        "norms",
+        "text",
+        "text+lex",
+    }
     assert all(cls.name == name for name, cls in ESTIMATORS.items())
 
 

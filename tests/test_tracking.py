@@ -49,13 +49,22 @@ def store_at(root: Path, empty_store: Path) -> Path:
 def git_repo(root: Path) -> str:
     root.mkdir(parents=True, exist_ok=True)
     (root / "dvc.yaml").write_text("stages: {}\n")
-    for cmd in (["git", "init", "-q"], ["git", "add", "-A"], ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"]):
+    for cmd in (
+        ["git", "init", "-q"],
+        ["git", "add", "-A"],
+        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"],
+    ):
         subprocess.run(cmd, cwd=root, check=True, capture_output=True)
-    return subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, check=True, capture_output=True, text=True).stdout.strip()
+    return subprocess.run(
+        ["git", "rev-parse", "HEAD"], cwd=root, check=True, capture_output=True, text=True
+    ).stdout.strip()
 
 
 def metrics() -> dict:
-    return {name: {str(b): {"kappa": 0.1 * i + b / 1000, "n_predicates": 48} for b in (108, 212)} for i, name in enumerate(ESTIMATORS)}
+    return {
+        name: {str(b): {"kappa": 0.1 * i + b / 1000, "n_predicates": 48} for b in (108, 212)}
+        for i, name in enumerate(ESTIMATORS)
+    }
 
 
 def fake_stage() -> Tracked:
@@ -66,7 +75,10 @@ def fake_stage() -> Tracked:
     (out / "metrics.json").write_text(json.dumps(values))
     (out / "figure.png").write_bytes(b"\x89PNG\r\n\x1a\n")
     return Tracked(
-        "report", "ispy32", metrics=values, artifacts=[out / "metrics.json", out / "figure.png", out / "never-written.png"],
+        "report",
+        "ispy32",
+        metrics=values,
+        artifacts=[out / "metrics.json", out / "figure.png", out / "never-written.png"],
         nested=Nested.grid(values, ("estimator", "budget"), "{estimator} @ {budget} s"),
     )
 
@@ -81,23 +93,36 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     commit = git_repo(tmp_path / "repo")
     store_at(tmp_path / "repo", empty_store)
     monkeypatch.chdir(tmp_path / "repo")
-    (tmp_path / "repo" / "params.yaml").write_text("estimator:\n  names: [uniform, lex, ba, ba+lex]\n  k: 3\nprotocol:\n  exp2: {budgets: [108, 212]}\n")
+    (tmp_path / "repo" / "params.yaml").write_text(
+        "estimator:\n  names: [uniform, lex, ba, ba+lex]\n  k: 3\nprotocol:\n  exp2: {budgets: [108, 212]}\n"
+    )
     _common.run(fake_stage)
 
     found = runs(tmp_path / "repo")
     assert (tmp_path / "repo" / "mlflow.db").is_file()
     parent = found["report@ispy32"]
     assert parent.info.status == "FINISHED"
-    assert parent.data.params == {"estimator.names": '["uniform", "lex", "ba", "ba+lex"]', "estimator.k": "3", "protocol.exp2.budgets": "[108, 212]"}
+    assert parent.data.params == {
+        "estimator.names": '["uniform", "lex", "ba", "ba+lex"]',
+        "estimator.k": "3",
+        "protocol.exp2.budgets": "[108, 212]",
+    }
     assert parent.data.tags["stage"] == "report" and parent.data.tags["dataset"] == "ispy32"
     assert parent.data.tags["mlflow.source.git.commit"] == commit
     assert parent.data.metrics["ba_lex/212/kappa"] == pytest.approx(0.3 + 0.212)  # '+' is not allowed in a name
     client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
     logged = {a.path for a in client.list_artifacts(parent.info.run_id, "reports/exp2")}
     assert logged == {"reports/exp2/metrics.json", "reports/exp2/figure.png"}
-    assert json.loads(Path(client.download_artifacts(parent.info.run_id, "reports/exp2/metrics.json", str(tmp_path))).read_text()) == metrics()
+    assert (
+        json.loads(
+            Path(client.download_artifacts(parent.info.run_id, "reports/exp2/metrics.json", str(tmp_path))).read_text()
+        )
+        == metrics()
+    )
 
-    children = {name: run for name, run in found.items() if run.data.tags.get("mlflow.parentRunId") == parent.info.run_id}
+    children = {
+        name: run for name, run in found.items() if run.data.tags.get("mlflow.parentRunId") == parent.info.run_id
+    }
     assert sorted(children) == sorted(f"{e} @ {b} s" for e in ESTIMATORS for b in (108, 212))
     child = children["ba+lex @ 108 s"]
     assert child.data.params == {"estimator": "ba+lex", "budget": "108"} and child.data.tags["estimator"] == "ba+lex"
@@ -158,13 +183,16 @@ def read_only(path: Path) -> list[str]:
     return ["unshare", "-m", "sh", "-c", 'mount --bind -o ro "$0" "$0" && exec "$@"', str(path)]
 
 
-@pytest.mark.parametrize("case,cause", [
-    ("read-only", "OperationalError: attempt to write a readonly database"),
-    ("read-only, experiment made", "OperationalError: attempt to write a readonly database"),
-    ("locked", "OperationalError: database is locked"),
-    ("not a database", "DatabaseError: file is not a database"),
-    ("unwritable directory", "OperationalError: unable to open database file"),
-])
+@pytest.mark.parametrize(
+    "case,cause",
+    [
+        ("read-only", "OperationalError: attempt to write a readonly database"),
+        ("read-only, experiment made", "OperationalError: attempt to write a readonly database"),
+        ("locked", "OperationalError: database is locked"),
+        ("not a database", "DatabaseError: file is not a database"),
+        ("unwritable directory", "OperationalError: unable to open database file"),
+    ],
+)
 def test_a_store_failure_is_one_line_naming_its_cause(tmp_path, empty_store, case, cause):
     """The real ingest stage on a small robot with a store it cannot use: exit 0, the
     outputs written, and on stderr one tracking line with sqlite's own words, no traceback."""
@@ -188,8 +216,14 @@ def test_a_store_failure_is_one_line_naming_its_cause(tmp_path, empty_store, cas
         env["MLFLOW_TRACKING_URI"] = f"sqlite:///{tmp_path / 'store' / tracking.STORE}"
         prefix = read_only(tmp_path / "store")
     try:
-        result = subprocess.run([*prefix, sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"], cwd=work, env=env,
-                                capture_output=True, text=True, timeout=300)
+        result = subprocess.run(
+            [*prefix, sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"],
+            cwd=work,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
     finally:
         if lock is not None:
             lock.close()
@@ -206,7 +240,11 @@ def test_a_store_failure_is_one_line_naming_its_cause(tmp_path, empty_store, cas
 def test_a_failure_midway_warns_once_and_the_stage_goes_on(tmp_path, monkeypatch, empty_store):
     monkeypatch.chdir(store_at(tmp_path, empty_store))
     with pytest.warns(TrackingWarning) as caught, tracking.stage_run("s", {"a": 1}, root=tmp_path) as run:
-        monkeypatch.setattr(run._client, "log_batch", lambda *a, **k: (_ for _ in ()).throw(sqlite3.OperationalError("database is locked")))
+        monkeypatch.setattr(
+            run._client,
+            "log_batch",
+            lambda *a, **k: (_ for _ in ()).throw(sqlite3.OperationalError("database is locked")),
+        )
         run.log_metrics({"kappa": 0.5})
         run.nested("child", {"estimator": "lex"}, {"kappa": 0.1})
         assert not run.active
@@ -228,11 +266,23 @@ def test_tracking_can_be_turned_off(tmp_path, monkeypatch):
 
 
 def test_flattening_and_names():
-    assert tracking.param_values({"a": {"b": [1, 2], "c": None, "d": "x"}, "e": {}}) == {"a.b": "[1, 2]", "a.c": "null", "a.d": "x", "e": "{}"}
-    assert tracking.metric_values({"ba+lex": {"108": {"kappa": 0.5, "ok": True, "name": "x"}}}) == {"ba_lex/108/kappa": 0.5, "ba_lex/108/ok": 1.0}
-    grid = Nested.grid({"guided": {"1": {"kappa": 0.9}}, "random": {"1": {"kappa": 0.2}}}, ("method", "N"), "{method}, N = {N}")
-    assert grid == [Nested("guided, N = 1", {"method": "guided", "N": "1"}, {"kappa": 0.9}),
-                    Nested("random, N = 1", {"method": "random", "N": "1"}, {"kappa": 0.2})]
+    assert tracking.param_values({"a": {"b": [1, 2], "c": None, "d": "x"}, "e": {}}) == {
+        "a.b": "[1, 2]",
+        "a.c": "null",
+        "a.d": "x",
+        "e": "{}",
+    }
+    assert tracking.metric_values({"ba+lex": {"108": {"kappa": 0.5, "ok": True, "name": "x"}}}) == {
+        "ba_lex/108/kappa": 0.5,
+        "ba_lex/108/ok": 1.0,
+    }
+    grid = Nested.grid(
+        {"guided": {"1": {"kappa": 0.9}}, "random": {"1": {"kappa": 0.2}}}, ("method", "N"), "{method}, N = {N}"
+    )
+    assert grid == [
+        Nested("guided, N = 1", {"method": "guided", "N": "1"}, {"kappa": 0.9}),
+        Nested("random, N = 1", {"method": "random", "N": "1"}, {"kappa": 0.2}),
+    ]
 
 
 def test_the_telemetry_is_off():
@@ -241,7 +291,17 @@ def test_the_telemetry_is_off():
 
     assert is_telemetry_disabled()
     command, env = tracking.ui_command("sqlite:////x/mlflow.db", 5123)
-    assert command[1:] == ["ui", "--backend-store-uri", "sqlite:////x/mlflow.db", "--host", "127.0.0.1", "--port", "5123", "--workers", "1"]
+    assert command[1:] == [
+        "ui",
+        "--backend-store-uri",
+        "sqlite:////x/mlflow.db",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        "5123",
+        "--workers",
+        "1",
+    ]
     assert env["MLFLOW_DISABLE_TELEMETRY"] == "true"
 
 
@@ -259,7 +319,8 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
         "    k = params()['estimator']['k']\n"
         "    metrics = {e: {'108': {'kappa': k / 10}} for e in ('uniform', 'ba+lex')}\n"
         "    Path('metrics.json').write_text(json.dumps(metrics))\n"
-        "    return Tracked('fake', 'ispy32', metrics, ['metrics.json'], Nested.grid(metrics, ('estimator', 'budget'), '{estimator} @ {budget} s'))\n\n"
+        "    return Tracked('fake', 'ispy32', metrics, ['metrics.json'], Nested.grid(metrics, ('estimator', "
+        "'budget'), '{estimator} @ {budget} s'))\n\n"
         "run(main)\n"
     )
     (repo / "params.yaml").write_text("estimator:\n  k: 3\n")
@@ -270,15 +331,22 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
     (repo / ".gitignore").write_text("/mlflow.db\n/mlruns/\n")
     env = {k: v for k, v in os.environ.items() if k not in DVC_ENV}
     env |= {"PATH": f"{Path(sys.executable).parent}{os.pathsep}{env['PATH']}", "DVC_NO_ANALYTICS": "1"}
-    for cmd in (["git", "init", "-q"], ["dvc", "init", "-q"], ["git", "add", "-A"],
-                ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"],
-                ["dvc", "exp", "run", "--temp", "-S", "estimator.k=5", "-n", "k-five"]):
+    for cmd in (
+        ["git", "init", "-q"],
+        ["dvc", "init", "-q"],
+        ["git", "add", "-A"],
+        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x"],
+        ["dvc", "exp", "run", "--temp", "-S", "estimator.k=5", "-n", "k-five"],
+    ):
         result = subprocess.run(cmd, cwd=repo, env=env, capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, f"{cmd}: {result.stdout}\n{result.stderr}"
     head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True).stdout.strip()
     found = runs(repo)
     parent = found["fake (k-five)"]
-    assert parent.data.params == {"estimator.k": "5"} and parent.data.metrics == {"uniform/108/kappa": 0.5, "ba_lex/108/kappa": 0.5}
+    assert parent.data.params == {"estimator.k": "5"} and parent.data.metrics == {
+        "uniform/108/kappa": 0.5,
+        "ba_lex/108/kappa": 0.5,
+    }
     assert parent.data.tags["dvc.exp_name"] == "k-five" and parent.data.tags["mlflow.source.git.commit"] == head
     assert {"uniform @ 108 s", "ba+lex @ 108 s"} <= set(found)
 
@@ -290,8 +358,14 @@ def test_results_are_tracked_once_per_experiment(tmp_path, monkeypatch, empty_st
     git_repo(root)
     monkeypatch.chdir(root)
     values = metrics()
-    assert tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root) == "logged"
-    assert tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root) == "present"
+    assert (
+        tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root)
+        == "logged"
+    )
+    assert (
+        tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root)
+        == "present"
+    )
     found = runs(root)
     assert len(found) == 1 + len(ESTIMATORS) * 2
     parent = found["results@exp2"]
@@ -299,5 +373,8 @@ def test_results_are_tracked_once_per_experiment(tmp_path, monkeypatch, empty_st
     assert found["lex @ 212 s"].data.tags[tracking.PARENT_TAG] == parent.info.run_id
     monkeypatch.setenv("DVC_EXP_NAME", "per-second")
     monkeypatch.setenv("DVC_STAGE", "track")
-    assert tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root) == "logged"
+    assert (
+        tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root)
+        == "logged"
+    )
     assert "results@exp2 (per-second)" in runs(root)

@@ -29,7 +29,8 @@ BUDGETS = [108, 212, 316]
 
 pytestmark = pytest.mark.skipif(
     not (CHROMIUM and CHROMEDRIVER),
-    reason="needs Debian's chromium and chromium-driver (.ci/run installs them: apt-get install chromium chromium-driver)",
+    reason="needs Debian's chromium and chromium-driver (.ci/run installs them: apt-get install chromium "
+    "chromium-driver)",
 )
 
 
@@ -44,8 +45,16 @@ def store(tmp_path_factory, monkeypatch_module) -> tuple[str, str]:
     """A store holding a report run with one nested run per estimator x budget."""
     root = tmp_path_factory.mktemp("store")
     monkeypatch_module.chdir(root)
-    metrics = {e: {str(b): {"kappa": round(0.05 * i + b / 2000, 4), "kappa_spread": 0.05} for b in BUDGETS} for i, e in enumerate(ESTIMATORS)}
-    record = Tracked("report", "ispy32", metrics=metrics, nested=Nested.grid(metrics, ("estimator", "budget"), "{estimator} @ {budget} s"))
+    metrics = {
+        e: {str(b): {"kappa": round(0.05 * i + b / 2000, 4), "kappa_spread": 0.05} for b in BUDGETS}
+        for i, e in enumerate(ESTIMATORS)
+    }
+    record = Tracked(
+        "report",
+        "ispy32",
+        metrics=metrics,
+        nested=Nested.grid(metrics, ("estimator", "budget"), "{estimator} @ {budget} s"),
+    )
     run_id = tracking.log(record, {"estimator": {"names": ESTIMATORS}}, root=root)
     assert run_id
     return tracking.tracking_uri(root), run_id
@@ -71,7 +80,9 @@ def server(store):
     try:
         while True:
             if process.poll() is not None:
-                raise AssertionError(f"mlflow ui exited with {process.returncode}: {Path(log.name).read_text()[-2000:]}")
+                raise AssertionError(
+                    f"mlflow ui exited with {process.returncode}: {Path(log.name).read_text()[-2000:]}"
+                )
             try:
                 with urllib.request.urlopen(f"{url}/health", timeout=2) as response:
                     if response.status == 200:
@@ -101,9 +112,19 @@ def browser(tmp_path_factory):
     options = Options()
     options.binary_location = CHROMIUM
     profile = tmp_path_factory.mktemp("chromium")
-    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--disable-dev-shm-usage", f"--user-data-dir={profile}", "--window-size=1600,1200"):
+    for flag in (
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-dev-shm-usage",
+        f"--user-data-dir={profile}",
+        "--window-size=1600,1200",
+    ):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
     driver.set_page_load_timeout(60)
@@ -126,7 +147,9 @@ def wait_for(driver, texts: list[str], timeout: float = 60) -> str:
         SHOTS.mkdir(parents=True, exist_ok=True)
         driver.save_screenshot(str(SHOTS / "failure.png"))
         missing = [t for t in texts if t not in page_text(driver)]
-        raise AssertionError(f"{driver.current_url} never showed {missing} (reports/ui/failure.png):\n{page_text(driver)[:1500]}") from None
+        raise AssertionError(
+            f"{driver.current_url} never showed {missing} (reports/ui/failure.png):\n{page_text(driver)[:1500]}"
+        ) from None
     return page_text(driver)
 
 
@@ -173,13 +196,17 @@ def test_the_compare_view_puts_the_estimators_side_by_side(server, browser, stor
     )
     assert sorted(r.data.params["estimator"] for r in children) == sorted(ESTIMATORS)
     ids = json.dumps([r.info.run_id for r in children])
-    browser.get(f"{server}/#/compare-runs?runs={urllib.parse.quote(ids)}&experiments={urllib.parse.quote(json.dumps([experiment_id(server)]))}")
+    browser.get(
+        f"{server}/#/compare-runs?runs={urllib.parse.quote(ids)}&experiments={urllib.parse.quote(json.dumps([experiment_id(server)]))}"
+    )
     text = wait_for(browser, ["kappa", *(f"{e} @ 108 s" for e in ESTIMATORS)])
     assert "kappa_spread" in text and "estimator" in text
     close_assistant(browser)
     # Fold the plots away: the run names, params and metrics tables, one column per run, fill the screenshot.
     section = "//*[normalize-space(text())='{}']"
     browser.find_element(By.XPATH, section.format("Visualizations")).click()
-    browser.execute_script("arguments[0].scrollIntoView()", browser.find_element(By.XPATH, section.format("Run details")))
+    browser.execute_script(
+        "arguments[0].scrollIntoView()", browser.find_element(By.XPATH, section.format("Run details"))
+    )
     SHOTS.mkdir(parents=True, exist_ok=True)
     assert browser.save_screenshot(str(SHOTS / "mlflow_compare.png"))

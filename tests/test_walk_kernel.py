@@ -7,9 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from guided_exploration.method import policies
-from guided_exploration.method import walk_kernel
 from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.method import policies, walk_kernel
 from guided_exploration.method.policies import _walks, _walks_reference, choose_policies
 
 
@@ -32,7 +31,9 @@ def random_graph(rng: np.random.Generator, n_behaviors: int) -> BehaviorGraph:
 def random_values(rng: np.random.Generator, shape) -> np.ndarray:
     """Values with exact zeros, subnormal and tiny ones, ties and ordinary ones."""
     kinds = rng.integers(0, 5, shape)
-    return np.choose(kinds, [np.zeros(shape), np.full(shape, 5e-324), rng.random(shape) * 1e-300, np.ones(shape), rng.random(shape)])
+    return np.choose(
+        kinds, [np.zeros(shape), np.full(shape, 5e-324), rng.random(shape) * 1e-300, np.ones(shape), rng.random(shape)]
+    )
 
 
 def random_budget(rng: np.random.Generator, graph: BehaviorGraph) -> float:
@@ -118,6 +119,8 @@ def test_more_behaviors_than_bits_take_the_reference():
     graph = random_graph(rng, walk_kernel.MAX_BEHAVIORS + 8)
     values = random_values(rng, (3, len(graph.behaviors)))
     history, uses = _walks(graph, values, 100.0, np.random.default_rng(1), 30, 10)
-    expected_history, expected_uses = _walks_reference(graph, np.repeat(values, 10, axis=0), 100.0, np.random.default_rng(1), 30)
+    expected_history, expected_uses = _walks_reference(
+        graph, np.repeat(values, 10, axis=0), 100.0, np.random.default_rng(1), 30
+    )
     np.testing.assert_array_equal(history, expected_history)
     np.testing.assert_array_equal(uses, expected_uses)

@@ -20,14 +20,21 @@ import pandas as pd
 import yaml
 
 from guided_exploration import datasets, protocols, tracking
-from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.datasets import example
-from guided_exploration.embedding import similarity
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets.graph import BehaviorGraph
-from guided_exploration.method.policies import choose_policy
 from guided_exploration.common.seeding import task_rng
-from guided_exploration.method.surrogate import ESTIMATORS, SurrogateInputs, behavior_values, behavior_weights, build, needing
+from guided_exploration.datasets import example
+from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.embedding import similarity
+from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.method.policies import choose_policy
+from guided_exploration.method.surrogate import (
+    ESTIMATORS,
+    SurrogateInputs,
+    behavior_values,
+    behavior_weights,
+    build,
+    needing,
+)
 from guided_exploration.protocols.budget.setup import paper_budgets
 
 PARAMS = Path("params.yaml")
@@ -55,14 +62,20 @@ def read_params(path: Path = PARAMS) -> dict:
 def experiment_of(dataset: str | None, config: dict) -> tuple[str, dict]:
     """The experiment (protocol.<name>) whose known predicates the plan uses: the first
     on ``dataset``, time budgets first; without ``dataset`` the first with budgets."""
-    protocols_ = sorted(((n, protocols.protocol_config(n, config)) for n in config.get("protocol") or {}), key=lambda item: item[1].get("kind") != "budget")
+    protocols_ = sorted(
+        ((n, protocols.protocol_config(n, config)) for n in config.get("protocol") or {}),
+        key=lambda item: item[1].get("kind") != "budget",
+    )
     for name, protocol in protocols_:
         if dataset is None or protocol.get("dataset") == dataset:
             return name, protocol
     ingested = sorted(p.parent.name for p in PROCESSED.glob("*/dataset.json"))
     trained = ", ".join(sorted({p.get("dataset") for _, p in protocols_})) or "none"
     if dataset in ingested:
-        raise UsageError(f"no experiment of params.yaml runs on dataset {dataset!r}, so none trained its known predicates; they run on: {trained}")
+        raise UsageError(
+            f"no experiment of params.yaml runs on dataset {dataset!r}, so none trained its known predicates; they "
+            f"run on: {trained}"
+        )
     raise UsageError(
         f"unknown dataset {dataset!r}; ingested: {', '.join(ingested) or 'none'}; "
         f"the experiments of params.yaml run on: {trained} (`make repro` ingests and trains them)"
@@ -92,7 +105,9 @@ def parse_annotation(text: str | None, behaviors: list[str], dataset: str) -> li
     listed = list(dict.fromkeys(b.strip() for b in text.split(",") if b.strip()))
     unknown = [b for b in listed if b not in behaviors]
     if unknown:
-        raise UsageError(f"--annotation: unknown behavior {unknown[0]!r}; {dataset}'s behaviors: {', '.join(behaviors)}")
+        raise UsageError(
+            f"--annotation: unknown behavior {unknown[0]!r}; {dataset}'s behaviors: {', '.join(behaviors)}"
+        )
     if not listed:
         raise UsageError(f"--annotation names no behavior; {dataset}'s behaviors: {', '.join(behaviors)}")
     return listed
@@ -133,27 +148,48 @@ def plan(
     enabled = ds.contexts[ds.contexts["enabled"]].set_index("context")
     context_behavior = enabled["behavior"]
     norms = None if ds.modality_norms is None else ds.modality_norms.set_index("word")
-    inputs = SurrogateInputs(context_behavior, known_weights=known, similarity=poscos, annotations=annotations,
-                             context_modality=enabled["modality"], norms=norms, behavior_similarity=behavior_similarity)
+    inputs = SurrogateInputs(
+        context_behavior,
+        known_weights=known,
+        similarity=poscos,
+        annotations=annotations,
+        context_modality=enabled["modality"],
+        norms=norms,
+        behavior_similarity=behavior_similarity,
+    )
     fitted = build(estimator, {"k": k}).fit(inputs)
     if estimator in NORMED + DESCRIBED and fitted.falls_back(word):
-        why = f"'{word}' is not in {ds.name}'s modality norms" if estimator in NORMED else f"no word vector for '{word}' or no description near it"
+        why = (
+            f"'{word}' is not in {ds.name}'s modality norms"
+            if estimator in NORMED
+            else f"no word vector for '{word}' or no description near it"
+        )
         notes.append(f"{why}: {estimator} falls back to uniform" + (" (times lex)" if estimator in LEXICAL else ""))
     neighbours = similarity.top_k_neighbours(poscos, word, list(known.index), k)
     if neighbours.empty:
-        falls_back = {"lex": ": lex falls back to uniform context weights", "ba+lex": ": ba+lex uses the annotation alone"}
+        falls_back = {
+            "lex": ": lex falls back to uniform context weights",
+            "ba+lex": ": ba+lex uses the annotation alone",
+        }
         notes.append(f"no word vector for '{word}', hence no nearest known predicates{falls_back.get(estimator, '')}")
     weights = fitted.context_weights(word, task_rng(seed, "plan-weights", word))
     behavior_weight = behavior_weights(weights, context_behavior)
     seconds = ds.behaviors.set_index("behavior")["seconds"].astype(float)
     values = behavior_values(behavior_weight, seconds, epsilon, value)
-    sequence = list(choose_policy(graph, values[behaviors], budget, task_rng(seed, "plan", word, repr(float(budget))), n_walks))
+    sequence = list(
+        choose_policy(graph, values[behaviors], budget, task_rng(seed, "plan", word, repr(float(budget))), n_walks)
+    )
     if not sequence:
         quickest = seconds.idxmin()
         if budget < seconds[quickest]:
-            notes.append(f"the budget of {budget:g} s is below every behavior (the quickest, {quickest}, takes {seconds[quickest]:g} s): nothing to explore")
+            notes.append(
+                f"the budget of {budget:g} s is below every behavior (the quickest, {quickest}, takes "
+                f"{seconds[quickest]:g} s): nothing to explore"
+            )
         else:
-            notes.append(f"no behavior available in state '{graph.initial_state}' fits within {budget:g} s: nothing to explore")
+            notes.append(
+                f"no behavior available in state '{graph.initial_state}' fits within {budget:g} s: nothing to explore"
+            )
     return {
         "word": word,
         "dataset": ds.name,
@@ -164,9 +200,16 @@ def plan(
         "budget": budget,
         "neighbours": [{"predicate": p, "poscos": round(float(s), 6)} for p, s in neighbours.items()],
         "annotation": annotation,
-        "context_weights": {c: round(float(w), 6) for c, w in weights.sort_values(ascending=False, kind="stable").items()},
+        "context_weights": {
+            c: round(float(w), 6) for c, w in weights.sort_values(ascending=False, kind="stable").items()
+        },
         "behaviors": [
-            {"behavior": b, "seconds": float(seconds[b]), "weight": round(float(behavior_weight[b]), 6), "value": round(float(values[b]), 6)}
+            {
+                "behavior": b,
+                "seconds": float(seconds[b]),
+                "weight": round(float(behavior_weight[b]), 6),
+                "value": round(float(values[b]), 6),
+            }
             for b in behaviors
         ],
         "sequence": sequence,
@@ -186,13 +229,17 @@ def similarity_to_known(word: str, known: list[str], config: dict) -> tuple[pd.D
     return similarity.poscos_matrix(vectors, words), status
 
 
-def description_similarity(word: str, behaviors: list[str], descriptions: dict, config: dict, dataset: str) -> pd.DataFrame:
+def description_similarity(
+    word: str, behaviors: list[str], descriptions: dict, config: dict, dataset: str
+) -> pd.DataFrame:
     """1 x behavior: the cosine of ``word`` and each behavior's description, as the embed
     stage computes it for the dataset's predicates."""
     described = embeddings.check_descriptions(descriptions, behaviors, f"dataset.{dataset}.descriptions")
     kv = embeddings.load_backend(config["embedding"], words=[word])
     vectors, _ = embeddings.predicate_vectors(kv, [word])
-    return similarity.description_cosines(vectors, [word], embeddings.description_vectors(config["embedding"], described, kv))
+    return similarity.description_cosines(
+        vectors, [word], embeddings.description_vectors(config["embedding"], described, kv)
+    )
 
 
 def run_plan(args: argparse.Namespace) -> dict:
@@ -202,8 +249,18 @@ def run_plan(args: argparse.Namespace) -> dict:
     ds = protocols.base.ingested(protocol["dataset"], config)
     # Without --budget: the protocol's first paper budget (else its first budget) in seconds, or (none configured, or a
     # count protocol) the paper's rule's first: each behavior once.
-    default = (protocol.get("paper_budgets") or protocol.get("budgets") or [None])[0] if protocol.get("kind") == "budget" else None
-    budget = float(args.budget if args.budget is not None else default if default is not None else paper_budgets(ds.behaviors["seconds"])[0])
+    default = (
+        (protocol.get("paper_budgets") or protocol.get("budgets") or [None])[0]
+        if protocol.get("kind") == "budget"
+        else None
+    )
+    budget = float(
+        args.budget
+        if args.budget is not None
+        else default
+        if default is not None
+        else paper_budgets(ds.behaviors["seconds"])[0]
+    )
     if not (math.isfinite(budget) and budget >= 0):
         raise UsageError(f"--budget must be a number of seconds >= 0, got {args.budget}")
     annotation = parse_annotation(args.annotation, list(ds.behaviors["behavior"]), ds.name)
@@ -214,18 +271,36 @@ def run_plan(args: argparse.Namespace) -> dict:
             f"whether an object is {args.word!r}, e.g. --annotation look,grasp"
         )
     if estimator in NORMED and ds.modality_norms is None:
-        raise UsageError(f"estimator {estimator} needs modality norms and {ds.name} has none (modality_norms.csv of the own-data layout)")
+        raise UsageError(
+            f"estimator {estimator} needs modality norms and {ds.name} has none (modality_norms.csv of the own-data "
+            "layout)"
+        )
     descriptions = ((config.get("dataset") or {}).get(ds.name) or {}).get("descriptions")
     if estimator in DESCRIBED and descriptions is None:
-        raise UsageError(f"estimator {estimator} needs behavior descriptions and dataset.{ds.name}.descriptions is not set")
+        raise UsageError(
+            f"estimator {estimator} needs behavior descriptions and dataset.{ds.name}.descriptions is not set"
+        )
     known = known_weights(ds, experiment)
     poscos, status = similarity_to_known(args.word, list(known.index), config)
     behavior_similarity = None
     if estimator in DESCRIBED:
-        behavior_similarity = description_similarity(args.word, list(ds.behaviors["behavior"]), descriptions, config, ds.name)
+        behavior_similarity = description_similarity(
+            args.word, list(ds.behaviors["behavior"]), descriptions, config, ds.name
+        )
     result = plan(
-        args.word, ds, known, poscos, annotation, estimator, budget, protocol.get("k", settings["k"]),
-        settings["epsilon"], settings["value"], protocol.get("n_walks", N_WALKS), config["seed"], behavior_similarity,
+        args.word,
+        ds,
+        known,
+        poscos,
+        annotation,
+        estimator,
+        budget,
+        protocol.get("k", settings["k"]),
+        settings["epsilon"],
+        settings["value"],
+        protocol.get("n_walks", N_WALKS),
+        config["seed"],
+        behavior_similarity,
     )
     result["experiment"] = experiment
     result["embedding"] = {"backend": config["embedding"]["backend"], "status": status}
@@ -243,14 +318,21 @@ def adaptive_expectation(experiment: str, estimator: str, budget: float) -> dict
         raise UsageError(f"--adaptive reads {path}, which stage beyond writes: run `dvc repro beyond@{experiment}`")
     measured = json.loads(path.read_text())
     if estimator not in measured.get("fixed", {}):
-        raise UsageError(f"--adaptive: {path} has no estimator {estimator!r}; measured: {', '.join(measured.get('fixed', {}))}")
+        raise UsageError(
+            f"--adaptive: {path} has no estimator {estimator!r}; measured: {', '.join(measured.get('fixed', {}))}"
+        )
     cells = measured["fixed"][estimator]
     nearest = min(cells, key=lambda b: abs(float(b) - budget))
     return {
         "source": str(path),
         "budget": float(nearest),
-        "policies": {policy: {k: measured[policy][estimator][nearest][k] for k in ("seconds_per_object", "kappa", "ci_low", "ci_high")}
-                     for policy in measured if estimator in measured[policy]},
+        "policies": {
+            policy: {
+                k: measured[policy][estimator][nearest][k] for k in ("seconds_per_object", "kappa", "ci_low", "ci_high")
+            }
+            for policy in measured
+            if estimator in measured[policy]
+        },
     }
 
 
@@ -262,7 +344,8 @@ def format_plan(result: dict) -> str:
     behavior_wide = max(len("behavior"), *(len(b["behavior"]) for b in result["behaviors"]))
     lines = [
         f"Plan to learn '{word}' on {result['dataset']} ({result['experiment']}'s known predicates): "
-        f"estimator {result['estimator']}" + (f" (k = {k})" if result["estimator"] in LEXICAL else "")
+        f"estimator {result['estimator']}"
+        + (f" (k = {k})" if result["estimator"] in LEXICAL else "")
         + f", values '{result['value']}', budget {result['budget']:g} s",
         f"word vector ({result['embedding']['backend']}): {result['embedding']['status']}",
         "",
@@ -273,20 +356,33 @@ def format_plan(result: dict) -> str:
         lines += ["", f"Behavior annotation A({word}, b) = 1 for: {', '.join(result['annotation'])} (0 for the others)"]
     lines += ["", f"Surrogate context weights w_{{q,c}} (the top {len(shown)} of {len(weights)}):"]
     lines += [f"  {c:<{wide}}  {w:.4f}" for c, w in shown]
-    lines += ["", "Behavior values v(b) (Eq. 4):", f"  {'behavior':<{behavior_wide}}  {'seconds':>7}  {'weight':>7}  {'value':>7}"]
+    lines += [
+        "",
+        "Behavior values v(b) (Eq. 4):",
+        f"  {'behavior':<{behavior_wide}}  {'seconds':>7}  {'weight':>7}  {'value':>7}",
+    ]
     lines += [
         f"  {b['behavior']:<{behavior_wide}}  {b['seconds']:>7.1f}  {b['weight']:>7.4f}  {b['value']:>7.4f}"
         for b in result["behaviors"]
     ]
     sequence = result["sequence"]
-    lines += ["", f"Exploration sequence ({len(sequence)} behaviors, {result['seconds']:.1f} s of {result['budget']:g} s):"]
+    lines += [
+        "",
+        f"Exploration sequence ({len(sequence)} behaviors, {result['seconds']:.1f} s of {result['budget']:g} s):",
+    ]
     lines.append("  " + (" -> ".join(sequence) if sequence else "(empty)"))
     if "adaptive" in result:
         a = result["adaptive"]
-        lines += ["", f"Seconds per object, fixed vs adaptive at test time ({result['estimator']} at {a['budget']:g} s, "
-                      f"measured on {result['experiment']}'s test predicates, {a['source']}):"]
-        lines += [f"  {policy:<16}  {c['seconds_per_object']:6.1f} s  kappa {c['kappa']:.3f} [{c['ci_low']:.3f}, {c['ci_high']:.3f}]"
-                  for policy, c in a["policies"].items()]
+        lines += [
+            "",
+            f"Seconds per object, fixed vs adaptive at test time ({result['estimator']} at {a['budget']:g} s, "
+            f"measured on {result['experiment']}'s test predicates, {a['source']}):",
+        ]
+        lines += [
+            f"  {policy:<16}  {c['seconds_per_object']:6.1f} s  kappa {c['kappa']:.3f} [{c['ci_low']:.3f}, "
+            f"{c['ci_high']:.3f}]"
+            for policy, c in a["policies"].items()
+        ]
     lines += [f"note: {note}" for note in result["notes"]]
     return "\n".join(lines)
 
@@ -309,12 +405,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("word")
     p.add_argument("--annotation", metavar="B1,B2", help="the behaviors a person would use for WORD (A = 1, others 0)")
     p.add_argument("--budget", type=float, help="seconds per object (default: the experiment's first budget)")
-    p.add_argument("--dataset", help="the dataset of an experiment in params.yaml (default: that of the first with time budgets)")
+    p.add_argument(
+        "--dataset", help="the dataset of an experiment in params.yaml (default: that of the first with time budgets)"
+    )
     p.add_argument("--estimator", choices=PLAN_ESTIMATORS, help="default: ba+lex with --annotation, else lex")
-    p.add_argument("--adaptive", action="store_true",
-                   help="also print the seconds per object adaptive test-time exploration spent (stage beyond's measurement)")
+    p.add_argument(
+        "--adaptive",
+        action="store_true",
+        help="also print the seconds per object adaptive test-time exploration spent (stage beyond's measurement)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    e = commands.add_parser("example", help="write an example robot's features in the generic layout (docs/data.md, \"Your own data\")")
+    e = commands.add_parser(
+        "example", help='write an example robot\'s features in the generic layout (docs/data.md, "Your own data")'
+    )
     e.add_argument("folder", type=Path, help="a new folder to write")
     u = commands.add_parser("ui", help="start the MLflow UI on the tracked runs, on 127.0.0.1")
     u.add_argument("--port", type=int, default=5000)
@@ -329,8 +432,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "example":
             root = example.write_example(args.folder)
-            print(f"{root}: {len(example.OBJECTS)} objects, {len(example.CONTEXTS)} behaviors, {len(example.WORDS)} words; run the method on it with\n"
-                  f"  dvc exp run -S dataset=custom -S dataset.custom.path={root.resolve()}")
+            print(
+                f"{root}: {len(example.OBJECTS)} objects, {len(example.CONTEXTS)} behaviors, {len(example.WORDS)} "
+                "words; run the method on it with\n"
+                f"  dvc exp run -S dataset=custom -S dataset.custom.path={root.resolve()}"
+            )
             return 0
         result = run_plan(args)
     except (DataError, UsageError) as exc:

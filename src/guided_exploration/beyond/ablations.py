@@ -19,9 +19,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from guided_exploration.results import stats
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.results import stats
 
 FLAGS = {"uniform_costs": False, "preconditions": True}
 ANYWHERE = "anywhere"
@@ -41,15 +41,27 @@ def check_ablations(ablations: dict | None, estimators: list[str], where: str) -
     known = {"variants", "estimators", "estimator_rows", "reference"}
     unknown = sorted(set(ablations) - known)
     if unknown:
-        raise DataError("params.yaml", f"{where}.ablations.{unknown[0]}: unknown key; known: {', '.join(sorted(known))}")
+        raise DataError(
+            "params.yaml", f"{where}.ablations.{unknown[0]}: unknown key; known: {', '.join(sorted(known))}"
+        )
     for name, flags in (ablations.get("variants") or {}).items():
         if not isinstance(flags, dict) or not flags or set(flags) - set(FLAGS):
-            raise DataError("params.yaml", f"{where}.ablations.variants.{name} must set {' and/or '.join(FLAGS)}, got {flags!r}")
+            raise DataError(
+                "params.yaml", f"{where}.ablations.variants.{name} must set {' and/or '.join(FLAGS)}, got {flags!r}"
+            )
         check_flags(flags, f"{where}.ablations.variants.{name}")
-    named = [*(ablations.get("estimators") or []), *(ablations.get("estimator_rows") or []), ablations.get("reference", "lex")]
+    named = [
+        *(ablations.get("estimators") or []),
+        *(ablations.get("estimator_rows") or []),
+        ablations.get("reference", "lex"),
+    ]
     missing = [e for e in named if e not in estimators]
     if missing:
-        raise DataError("params.yaml", f"{where}.ablations.estimators: {missing[0]!r} is not among the protocol's estimators ({', '.join(estimators)})")
+        raise DataError(
+            "params.yaml",
+            f"{where}.ablations.estimators: {missing[0]!r} is not among the protocol's estimators "
+            f"({', '.join(estimators)})",
+        )
 
 
 def variant_graph(graph: BehaviorGraph, uniform_costs: bool = False, preconditions: bool = True) -> BehaviorGraph:
@@ -88,11 +100,19 @@ def table(per_predicate: pd.DataFrame, reference: str, seed: int = 0, base: str 
         for step, cell in part.groupby("step"):
             values = cell.set_index("predicate")["kappa"]
             mean, low, high = stats.mean_interval(values.to_numpy(), seed, ("ablation", label, step))
-            entry = {"budget": float(cell["budget"].iloc[0]), "kappa": mean, "ci_low": low, "ci_high": high, "n": int(len(values))}
+            entry = {
+                "budget": float(cell["budget"].iloc[0]),
+                "kappa": mean,
+                "ci_low": low,
+                "ci_high": high,
+                "n": int(len(values)),
+            }
             if row["baseline"] is not None and (base, against, step) in kappas.index.droplevel("predicate"):
                 other = kappas.loc[(base, against, step)]
                 paired = pd.concat([values, other], axis=1, join="inner").dropna()
-                entry["vs_baseline"] = stats.paired(paired.iloc[:, 0].to_numpy(), paired.iloc[:, 1].to_numpy(), seed, ("ablation", label, step))
+                entry["vs_baseline"] = stats.paired(
+                    paired.iloc[:, 0].to_numpy(), paired.iloc[:, 1].to_numpy(), seed, ("ablation", label, step)
+                )
                 comparisons.append(entry["vs_baseline"])
             row["steps"][str(step)] = entry
     for result, adjusted in zip(comparisons, stats.holm([c["p"] for c in comparisons])):
@@ -125,5 +145,6 @@ def markdown(result: dict) -> str:
         f"Cohen's kappa [95% interval over predicates] at each budget step; after the semicolon the paired "
         f"difference from the row's baseline at the same step (Wilcoxon, Holm over the table): a variant's "
         f"estimator against itself in the protocol, an estimator ablation against `{reference}`.\n\n"
-        + "\n".join(lines) + "\n"
+        + "\n".join(lines)
+        + "\n"
     )

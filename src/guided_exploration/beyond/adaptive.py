@@ -125,13 +125,21 @@ def reach_seconds(graph: BehaviorGraph) -> np.ndarray:
         t = graph._next[s, b]
         step[s, t] = min(step[s, t], graph._seconds[b])
     np.fill_diagonal(step, 0.0)
-    to_state = shortest_path(np.where(np.isfinite(step), step, 0.0), directed=True)[graph.states.index(graph.initial_state)]
+    to_state = shortest_path(np.where(np.isfinite(step), step, 0.0), directed=True)[
+        graph.states.index(graph.initial_state)
+    ]
     ready = np.where(graph._available, to_state[:, None], np.inf).min(axis=0)
     return ready + graph._seconds
 
 
-def best_one(graph: BehaviorGraph, context_behavior: np.ndarray, weights: np.ndarray, predictions: np.ndarray,
-             trained: np.ndarray, budgets: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def best_one(
+    graph: BehaviorGraph,
+    context_behavior: np.ndarray,
+    weights: np.ndarray,
+    predictions: np.ndarray,
+    trained: np.ndarray,
+    budgets: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The ``best_one`` rule on :func:`explore`'s arguments: (decisions, seconds, margins,
     behavior [trial], -1 where nothing is worth reading). Ties: the first behavior."""
     n_t, n_c = weights.shape
@@ -229,9 +237,13 @@ def explore(
         reads = np.minimum(uses, trained)[:, context_behavior]
         vote = (weights * np.where(reads > 0, sums / np.maximum(reads, 1), 0.0)).sum(axis=1)
         worth = worth_all * (left > 0)
-        move = _best_moves(graph, look, state, uses, remaining, worth, left) if step < max_steps else np.full(len(ids), -1)
+        move = (
+            _best_moves(graph, look, state, uses, remaining, worth, left) if step < max_steps else np.full(len(ids), -1)
+        )
         # The reads each context may still make, and the vote's range over them.
-        more = np.minimum(np.minimum(left, graph.max_uses - uses), np.floor(remaining[:, None] / t_b[None, :])).astype(np.int64)
+        more = np.minimum(np.minimum(left, graph.max_uses - uses), np.floor(remaining[:, None] / t_b[None, :])).astype(
+            np.int64
+        )
         more_c = np.maximum(more[:, context_behavior], 0)
         denominator = np.maximum(reads + more_c, 1)
         high = np.where(reads + more_c > 0, (sums + more_c) / denominator, 0.0)
@@ -253,8 +265,12 @@ def explore(
         if np.count_nonzero(going) <= 0.8 * len(ids):
             keep = going
             ids, move, going = ids[keep], move[keep], going[keep]
-            weights, predictions, trained, worth_all, per_read = (a[keep] for a in (weights, predictions, trained, worth_all, per_read))
-            state, uses, remaining, spent, sums, pos, neg = (a[keep] for a in (state, uses, remaining, spent, sums, pos, neg))
+            weights, predictions, trained, worth_all, per_read = (
+                a[keep] for a in (weights, predictions, trained, worth_all, per_read)
+            )
+            state, uses, remaining, spent, sums, pos, neg = (
+                a[keep] for a in (state, uses, remaining, spent, sums, pos, neg)
+            )
             stopped = {rule: flags[keep] for rule, flags in stopped.items()}
         rows = np.flatnonzero(going)
         b = move[rows]
@@ -273,4 +289,4 @@ def explore(
         state[rows] = graph._next[state[rows], b]
     one = best_one(graph, context_behavior, weights_all, predictions_all, trained_all, budgets)
     decisions["best_one"], seconds["best_one"], margins["best_one"], _ = one
-    return Explored(decisions, seconds, margins, history[: step], unweighted)
+    return Explored(decisions, seconds, margins, history[:step], unweighted)

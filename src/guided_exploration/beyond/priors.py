@@ -39,8 +39,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats as scipy_stats
 
-from guided_exploration.results import stats
 from guided_exploration.method.surrogate import ESTIMATORS
+from guided_exploration.results import stats
 
 REFERENCE = "lex"
 COLUMNS = ["estimator", "predicate", "behavior", "weight"]
@@ -117,7 +117,10 @@ def agreement(behavior_values: pd.DataFrame, annotations: pd.DataFrame, estimato
             continue
         weights = _weights(behavior_values, name)
         # Behaviors in the annotations' order (ties read in that order), any other after.
-        weights = weights[[b for b in scores.columns if b in weights.columns] + [b for b in weights.columns if b not in scores.columns]]
+        weights = weights[
+            [b for b in scores.columns if b in weights.columns]
+            + [b for b in weights.columns if b not in scores.columns]
+        ]
         predicates = [p for p in weights.index if p in scores.index and scores.loc[p].notna().any()]
         rows = {p: predicate_agreement(weights.loc[p].dropna(), scores.loc[p]) for p in predicates}
         per_estimator[name] = rows
@@ -127,7 +130,9 @@ def agreement(behavior_values: pd.DataFrame, annotations: pd.DataFrame, estimato
         rate, rate_low, rate_high = _interval(marked, seed, ("priors", "top_marked", name))
         fallbacks = 0
         if "fallback" in behavior_values.columns:
-            part = behavior_values[(behavior_values["estimator"] == name) & behavior_values["predicate"].isin(predicates)]
+            part = behavior_values[
+                (behavior_values["estimator"] == name) & behavior_values["predicate"].isin(predicates)
+            ]
             fallbacks = int(part.groupby("predicate", observed=True)["fallback"].any().sum())
         out[name] = {
             "spearman_mean": mean,
@@ -149,10 +154,19 @@ def agreement(behavior_values: pd.DataFrame, annotations: pd.DataFrame, estimato
                 continue
             out[name]["vs_lex"] = {}
             for metric in ("spearman", "top_marked"):
-                both = [p for p in rows if p in reference and rows[p][metric] is not None and reference[p][metric] is not None]
+                both = [
+                    p
+                    for p in rows
+                    if p in reference and rows[p][metric] is not None and reference[p][metric] is not None
+                ]
                 if not both:
                     continue
-                result = stats.paired([rows[p][metric] for p in both], [reference[p][metric] for p in both], seed, ("priors", metric, name, REFERENCE))
+                result = stats.paired(
+                    [rows[p][metric] for p in both],
+                    [reference[p][metric] for p in both],
+                    seed,
+                    ("priors", metric, name, REFERENCE),
+                )
                 result["n"] = len(both)
                 out[name]["vs_lex"][metric] = result
                 comparisons.append(result)
@@ -194,7 +208,8 @@ def markdown(result: dict, title: str | None = TITLE) -> str:
     if paired:
         lines += [
             "",
-            f"Against `{REFERENCE}` on the same predicates: mean difference [95% interval], Wilcoxon p (Holm), wins/ties/losses.",
+            f"Against `{REFERENCE}` on the same predicates: mean difference [95% interval], Wilcoxon p (Holm), "
+            "wins/ties/losses.",
             "",
             "| estimator | Spearman | top marked |",
             "|---|---|---|",
@@ -203,8 +218,12 @@ def markdown(result: dict, title: str | None = TITLE) -> str:
             cells = []
             for metric in ("spearman", "top_marked"):
                 c = vs.get(metric)
-                cells.append("-" if c is None else f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}], p = {c['p_holm']:.3g}, "
-                             f"{c['wins']}/{c['ties']}/{c['losses']} (n = {c['n']})")
+                cells.append(
+                    "-"
+                    if c is None
+                    else f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}], p = {c['p_holm']:.3g}, "
+                    f"{c['wins']}/{c['ties']}/{c['losses']} (n = {c['n']})"
+                )
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
     if result.get("skipped"):
         lines += ["", "Not scored: " + "; ".join(f"`{n}` ({why})" for n, why in result["skipped"].items()) + "."]

@@ -48,8 +48,12 @@ def _remove_leftovers(final: Path) -> None:
             with contextlib.suppress(FileNotFoundError):
                 path.unlink()
     if leftovers:
-        logger.info("removed %d temporary %s left by a killed run: %s", len(leftovers),
-                    "output" if len(leftovers) == 1 else "outputs", ", ".join(str(p) for p in leftovers))
+        logger.info(
+            "removed %d temporary %s left by a killed run: %s",
+            len(leftovers),
+            "output" if len(leftovers) == 1 else "outputs",
+            ", ".join(str(p) for p in leftovers),
+        )
 
 
 @contextlib.contextmanager

@@ -11,7 +11,9 @@ from guided_exploration.common.io import atomic_file
 # What a figure's bars show (``protocol.<name>.bands``).
 BANDS = {
     "ci": "bars: 95% bootstrap interval of the mean over predicates",
-    "spread": "bars: the authors' error bar (per-predicate std over repetitions, averaged), clipped to the metric's range",
+    "spread": (
+        "bars: the authors' error bar (per-predicate std over repetitions, averaged), clipped to the metric's range"
+    ),
 }
 
 

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from guided_exploration.results import plan
 from guided_exploration.common.errors import DataError
-from guided_exploration.protocols.base import protocol_table
 from guided_exploration.method.surrogate import check_estimators
+from guided_exploration.protocols.base import protocol_table
+from guided_exploration.results import plan
 
 RAW = Path("data/raw")
 
@@ -21,7 +21,10 @@ def check(params: dict, root: Path = Path(".")) -> dict:
     datasets = params.get("dataset") or {}
     protocols = params.get("protocol") or {}
     if not datasets:
-        raise DataError("params.yaml", "no dataset selected: `dvc exp run -S dataset=<name>` (ispy32, icra2014, custom, raw, synthetic)")
+        raise DataError(
+            "params.yaml",
+            "no dataset selected: `dvc exp run -S dataset=<name>` (ispy32, icra2014, custom, raw, synthetic)",
+        )
     protocol_table(params)
     made = {Path(t["path"]) for t in (params.get("synthesize") or {}).values()}
     if params.get("sources"):
@@ -29,18 +32,27 @@ def check(params: dict, root: Path = Path(".")) -> dict:
     for name, config in datasets.items():
         path = Path(str(config.get("path", "")))
         if path not in made and not (root / path).exists():
-            raise DataError("params.yaml", f"dataset.{name}.path: {path} does not exist; name the folder holding your "
-                            f"data: `dvc exp run -S dataset={name} -S dataset.{name}.path=<folder>`")
+            raise DataError(
+                "params.yaml",
+                f"dataset.{name}.path: {path} does not exist; name the folder holding your "
+                f"data: `dvc exp run -S dataset={name} -S dataset.{name}.path=<folder>`",
+            )
     for name, config in protocols.items():
         dataset = (config or {}).get("dataset")
         if dataset not in datasets:
-            raise DataError("params.yaml", f"protocol.{name}.dataset: {dataset!r} is not a selected dataset "
-                            f"(selected: {', '.join(datasets)}); select it too, e.g. "
-                            f"`dvc exp run -S 'dataset=[{','.join([*datasets, str(dataset)])}]'`")
+            raise DataError(
+                "params.yaml",
+                f"protocol.{name}.dataset: {dataset!r} is not a selected dataset "
+                f"(selected: {', '.join(datasets)}); select it too, e.g. "
+                f"`dvc exp run -S 'dataset=[{','.join([*datasets, str(dataset)])}]'`",
+            )
     for name in params.get("beyond") or {}:
         if (protocols.get(name) or {}).get("kind") != "budget":
-            raise DataError("params.yaml", f"beyond.{name}: no protocol {name!r} of kind budget is selected "
-                            f"(selected protocols: {', '.join(protocols) or 'none'})")
+            raise DataError(
+                "params.yaml",
+                f"beyond.{name}: no protocol {name!r} of kind budget is selected "
+                f"(selected protocols: {', '.join(protocols) or 'none'})",
+            )
     e = params.get("estimator") or {}
     check_estimators(e.get("names") or [], e.get("k"), e.get("epsilon"), e.get("value"))
     if "analysis" in params:

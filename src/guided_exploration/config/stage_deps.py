@@ -103,7 +103,12 @@ def rewrite(text: str, deps: dict[str, list[str]]) -> str:
     while i < len(lines):
         line = lines[i]
         stripped = line.strip()
-        if line.startswith("  ") and not line.startswith("   ") and stripped.endswith(":") and not stripped.startswith("#"):
+        if (
+            line.startswith("  ")
+            and not line.startswith("   ")
+            and stripped.endswith(":")
+            and not stripped.startswith("#")
+        ):
             stage = stripped[:-1]
         out.append(line)
         if stripped == "deps:" and stage in deps:

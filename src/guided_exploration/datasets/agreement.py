@@ -46,7 +46,5 @@ def mean_pairwise_kappa(marks: pd.DataFrame, annotators: list) -> float:
     subset = marks[marks["annotator"].isin(annotators)]
     table = subset.pivot_table(index=["predicate", "behavior"], columns="annotator", values="marked", aggfunc="first")
     table = table.fillna(False).astype(bool)
-    kappas = [
-        _kappa(table[a].to_numpy(), table[b].to_numpy()) for a, b in itertools.combinations(table.columns, 2)
-    ]
+    kappas = [_kappa(table[a].to_numpy(), table[b].to_numpy()) for a, b in itertools.combinations(table.columns, 2)]
     return float(np.mean(kappas)) if kappas else float("nan")

@@ -21,9 +21,9 @@ from pathlib import Path
 import yaml
 
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets.graph import BehaviorGraph
 from guided_exploration.datasets.dataset import behaviors_from_config
 from guided_exploration.datasets.features import MAX_FILE_MIB, check_file
+from guided_exploration.datasets.graph import BehaviorGraph
 
 KEYS = ("initial_state", "behaviors")
 BEHAVIOR_KEYS = ("seconds", "from", "to", "paper_name")
@@ -85,7 +85,9 @@ def _state(value) -> bool:
     return isinstance(value, str) and bool(value.strip())
 
 
-def read_behaviors(path: Path, behaviors: list[str], keep: list[str] | None = None, max_mib: float = MAX_FILE_MIB) -> dict:
+def read_behaviors(
+    path: Path, behaviors: list[str], keep: list[str] | None = None, max_mib: float = MAX_FILE_MIB
+) -> dict:
     """The spec of ``behaviors`` (every behavior of the data's folders) as
     :func:`~.dataset.behaviors_from_config` reads it, restricted to ``keep`` (default:
     all); without the file every behavior costs 1 s and runs in any state."""
@@ -116,30 +118,54 @@ def read_behaviors(path: Path, behaviors: list[str], keep: list[str] | None = No
         raise fail(f"behavior {missing[0]!r} of contexts/ is not described", "behaviors")
     for name, b in described.items():
         if not isinstance(b, dict):
-            raise fail(f"behavior {name!r}: expected a mapping of {', '.join(BEHAVIOR_KEYS)}, got {b!r}", "behaviors", name)
+            raise fail(
+                f"behavior {name!r}: expected a mapping of {', '.join(BEHAVIOR_KEYS)}, got {b!r}", "behaviors", name
+            )
         for key in b:
             if key not in BEHAVIOR_KEYS:
-                raise fail(f"behavior {name!r}: unknown key {key!r} (the keys are {', '.join(BEHAVIOR_KEYS)})", "behaviors", name, key)
+                raise fail(
+                    f"behavior {name!r}: unknown key {key!r} (the keys are {', '.join(BEHAVIOR_KEYS)})",
+                    "behaviors",
+                    name,
+                    key,
+                )
         seconds = b.get("seconds")
         if not _positive(seconds):
-            raise fail(f"behavior {name!r}: seconds must be a finite number > 0, got {seconds!r}", "behaviors", name, "seconds")
+            raise fail(
+                f"behavior {name!r}: seconds must be a finite number > 0, got {seconds!r}", "behaviors", name, "seconds"
+            )
         starts = b.get("from")
         starts = [starts] if isinstance(starts, str) else starts
         if starts is not None and (not isinstance(starts, list) or not starts or not all(map(_state, starts))):
-            raise fail(f"behavior {name!r}: from must be a state or a list of states, got {b.get('from')!r}", "behaviors", name, "from")
+            raise fail(
+                f"behavior {name!r}: from must be a state or a list of states, got {b.get('from')!r}",
+                "behaviors",
+                name,
+                "from",
+            )
         if starts is not None and len(set(starts)) != len(starts):
             raise fail(f"behavior {name!r}: from names a state twice", "behaviors", name, "from")
         if b.get("to") is not None and not _state(b["to"]):
             raise fail(f"behavior {name!r}: to must be a state, got {b['to']!r}", "behaviors", name, "to")
         if "paper_name" in b and not _state(b["paper_name"]):
-            raise fail(f"behavior {name!r}: paper_name must be a name, got {b['paper_name']!r}", "behaviors", name, "paper_name")
-    states = {s for b in described.values() for s in ([b["from"]] if isinstance(b.get("from"), str) else b.get("from") or [])}
+            raise fail(
+                f"behavior {name!r}: paper_name must be a name, got {b['paper_name']!r}",
+                "behaviors",
+                name,
+                "paper_name",
+            )
+    states = {
+        s for b in described.values() for s in ([b["from"]] if isinstance(b.get("from"), str) else b.get("from") or [])
+    }
     states |= {b["to"] for b in described.values() if b.get("to")}
     initial = spec.get("initial_state")
     if initial is not None and not _state(initial):
         raise fail(f"initial_state must be a name, got {initial!r}", "initial_state")
     if initial is not None and states and initial not in states:
-        raise fail(f"initial_state {initial!r} is not a state of any behavior (states: {', '.join(sorted(states))})", "initial_state")
+        raise fail(
+            f"initial_state {initial!r} is not a state of any behavior (states: {', '.join(sorted(states))})",
+            "initial_state",
+        )
     spec = {**spec, "behaviors": {b: described[b] for b in keep}}
     if spec["behaviors"]:
         table, transitions, start = behaviors_from_config(spec)
@@ -149,7 +175,10 @@ def read_behaviors(path: Path, behaviors: list[str], keep: list[str] | None = No
             never = list(table["behavior"])
         if never:
             raise fail(
-                f"behavior {never[0]!r} can never run: no state it starts from is reachable from the initial state {start!r}",
-                "behaviors", never[0], "from",
+                f"behavior {never[0]!r} can never run: no state it starts from is reachable from the initial state "
+                f"{start!r}",
+                "behaviors",
+                never[0],
+                "from",
             )
     return spec

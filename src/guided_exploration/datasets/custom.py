@@ -21,8 +21,23 @@ import pandas as pd
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets.behaviors import read_behaviors
-from guided_exploration.datasets.dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
-from guided_exploration.datasets.features import MAX_FILE_MIB, MAX_TRIALS, check_trials, feature_matrix, max_file_mib, rows
+from guided_exploration.datasets.dataset import (
+    EXPLORED,
+    UNEXPLORED,
+    Dataset,
+    Observations,
+    behaviors_from_config,
+    majority_labels,
+    normalised_norms,
+)
+from guided_exploration.datasets.features import (
+    MAX_FILE_MIB,
+    MAX_TRIALS,
+    check_trials,
+    feature_matrix,
+    max_file_mib,
+    rows,
+)
 
 
 def _table(
@@ -42,7 +57,9 @@ def _table(
         if not column:
             raise DataError(path, f"column {position} of the header has no name", number)
         if column in first:
-            raise DataError(path, f"column {column!r} named twice in the header (columns {first[column]} and {position})", number)
+            raise DataError(
+                path, f"column {column!r} named twice in the header (columns {first[column]} and {position})", number
+            )
         first[column] = position
     missing = [c for c in required if c not in header]
     if missing:
@@ -50,7 +67,9 @@ def _table(
     if optional is not None:
         unknown = [c for c in header if c not in (*required, *optional)]
         if unknown:
-            raise DataError(path, f"unknown column {unknown[0]!r} (the columns are {', '.join([*required, *optional])})", number)
+            raise DataError(
+                path, f"unknown column {unknown[0]!r} (the columns are {', '.join([*required, *optional])})", number
+            )
 
     def body() -> Iterator[tuple[int, list[str]]]:
         for row, values in stream:
@@ -145,13 +164,22 @@ def read_labels(path: Path, index: dict[str, int], max_mib: float = MAX_FILE_MIB
             raise DataError(path, f"label must be 0 or 1, got {record['label']!r}", number)
         if not record["predicate"]:
             raise DataError(path, "empty predicate", number)
-        votes.append({"annotator": len(votes), "object": index[record["object"]], "predicate": record["predicate"], "vote": record["label"] == "1"})
+        votes.append(
+            {
+                "annotator": len(votes),
+                "object": index[record["object"]],
+                "predicate": record["predicate"],
+                "vote": record["label"] == "1",
+            }
+        )
     if not votes:
         raise DataError(path, "no labels")
     return pd.DataFrame(votes)
 
 
-def read_behavior_marks(path: Path, predicates: set[str], behaviors: list[str], max_mib: float = MAX_FILE_MIB) -> pd.DataFrame:
+def read_behavior_marks(
+    path: Path, predicates: set[str], behaviors: list[str], max_mib: float = MAX_FILE_MIB
+) -> pd.DataFrame:
     header, _, body = _table(path, ["annotator", "predicate", "behavior"], [], max_mib)
     chosen: dict[tuple[str, str], set[str]] = {}
     for number, record in _records(header, body):
@@ -179,7 +207,9 @@ def read_modality_norms(path: Path, modalities: list[str], max_mib: float = MAX_
     columns = [c for c in header if c != "word"]
     unknown = [c for c in columns if c not in modalities]
     if unknown:
-        raise DataError(path, f"column {unknown[0]!r} is not a modality of the dataset ({', '.join(modalities)})", header_row)
+        raise DataError(
+            path, f"column {unknown[0]!r} is not a modality of the dataset ({', '.join(modalities)})", header_row
+        )
     if not columns:
         raise DataError(path, f"header names no modality (the dataset's: {', '.join(modalities)})", header_row)
     rows = []
@@ -203,11 +233,17 @@ def read(root: Path, config: dict, name: str = "custom") -> Dataset:
         raise DataError(root / "contexts", "no <behavior>__<modality>.csv files found")
     observations = {obs.context: obs for obs in (read_context(p, index, limit) for p in files)}
     behavior_names = sorted({obs.behavior for obs in observations.values()})
-    behaviors, transitions, initial = behaviors_from_config(read_behaviors(root / "behaviors.yaml", behavior_names, max_mib=limit))
+    behaviors, transitions, initial = behaviors_from_config(
+        read_behaviors(root / "behaviors.yaml", behavior_names, max_mib=limit)
+    )
     votes = read_labels(root / "labels.csv", index, limit)
     labels = majority_labels(votes)
     marks_path = root / "behavior_annotations.csv"
-    marks = read_behavior_marks(marks_path, set(labels["predicate"]), behavior_names, limit) if marks_path.exists() else None
+    marks = (
+        read_behavior_marks(marks_path, set(labels["predicate"]), behavior_names, limit)
+        if marks_path.exists()
+        else None
+    )
     norms_path = root / "modality_norms.csv"
     modalities = sorted({obs.modality for obs in observations.values()})
     norms = read_modality_norms(norms_path, modalities, limit) if norms_path.exists() else None

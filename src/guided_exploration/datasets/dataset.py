@@ -12,9 +12,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from guided_exploration.datasets import agreement
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import atomic_dir, write_json, write_parquet
+from guided_exploration.datasets import agreement
 
 EXPLORED, UNEXPLORED = "explored", "unexplored"
 
@@ -76,6 +76,7 @@ class Dataset:
         """A Dataset with the protocol settings every layout takes from its config: the use
         cap, the excluded contexts and the thresholds for known/test predicates and
         for keeping behavior annotators."""
+
         def integer(key: str, default: int) -> int:
             value = config.get(key)
             if value is None:
@@ -86,10 +87,14 @@ class Dataset:
 
         kappa = config.get("min_annotator_kappa", 0.4)
         if isinstance(kappa, bool) or not isinstance(kappa, (int, float)) or not -1 <= kappa <= 1:
-            raise DataError("params.yaml", f"dataset.{name}.min_annotator_kappa must be a number in [-1, 1], got {kappa!r}")
+            raise DataError(
+                "params.yaml", f"dataset.{name}.min_annotator_kappa must be a number in [-1, 1], got {kappa!r}"
+            )
         excluded = config.get("exclude_contexts") or []
         if not isinstance(excluded, list) or not all(isinstance(c, str) for c in excluded):
-            raise DataError("params.yaml", f"dataset.{name}.exclude_contexts must be a list of context names, got {excluded!r}")
+            raise DataError(
+                "params.yaml", f"dataset.{name}.exclude_contexts must be a list of context names, got {excluded!r}"
+            )
         return cls(
             name=name,
             max_uses=integer("max_uses", default_max_uses),

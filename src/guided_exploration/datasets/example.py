@@ -16,12 +16,18 @@ from guided_exploration.common.errors import DataError
 
 # Each object's latent properties: (color, weight, sound); the words below are read off them.
 OBJECTS = {
-    "red_mug": ("red", "heavy", "quiet"), "red_ball": ("red", "light", "noisy"),
-    "red_box": ("red", "heavy", "noisy"), "red_cup": ("red", "light", "quiet"),
-    "green_jar": ("green", "heavy", "quiet"), "green_can": ("green", "light", "noisy"),
-    "green_tin": ("green", "heavy", "noisy"), "green_pot": ("green", "light", "quiet"),
-    "blue_bottle": ("blue", "heavy", "quiet"), "blue_rattle": ("blue", "light", "noisy"),
-    "blue_brick": ("blue", "heavy", "noisy"), "blue_sponge": ("blue", "light", "quiet"),
+    "red_mug": ("red", "heavy", "quiet"),
+    "red_ball": ("red", "light", "noisy"),
+    "red_box": ("red", "heavy", "noisy"),
+    "red_cup": ("red", "light", "quiet"),
+    "green_jar": ("green", "heavy", "quiet"),
+    "green_can": ("green", "light", "noisy"),
+    "green_tin": ("green", "heavy", "noisy"),
+    "green_pot": ("green", "light", "quiet"),
+    "blue_bottle": ("blue", "heavy", "quiet"),
+    "blue_rattle": ("blue", "light", "noisy"),
+    "blue_brick": ("blue", "heavy", "noisy"),
+    "blue_sponge": ("blue", "light", "quiet"),
 }
 WORDS = {"red": 0, "green": 0, "heavy": 1, "light": 1, "noisy": 2, "loud": 2}
 COLORS = {"red": [0.9, 0.1, 0.1], "green": [0.1, 0.8, 0.2], "blue": [0.1, 0.2, 0.9]}
@@ -35,7 +41,13 @@ behaviors:
   shake: {seconds: 4.0, from: held, to: held}
   drop: {seconds: 2.0, from: held, to: table}
 """
-CONTEXTS = {"look__color": "look", "press__haptics": "press", "lift__haptics": "lift", "shake__audio": "shake", "drop__audio": "drop"}
+CONTEXTS = {
+    "look__color": "look",
+    "press__haptics": "press",
+    "lift__haptics": "lift",
+    "shake__audio": "shake",
+    "drop__audio": "drop",
+}
 NOISE = 0.4
 TRIALS = 3
 
@@ -74,11 +86,18 @@ def write_example(root: str | Path, seed: int = 0) -> Path:
         for name in names:
             for trial in range(1, TRIALS + 1):
                 values = _features(OBJECTS[name], behavior, rng)
-                rows.append({"object": name, "trial": trial, **{f"f{i}": round(float(v), 4) for i, v in enumerate(values)}})
+                rows.append(
+                    {"object": name, "trial": trial, **{f"f{i}": round(float(v), 4) for i, v in enumerate(values)}}
+                )
         pd.DataFrame(rows).to_csv(root / "contexts" / f"{context}.csv", index=False)
     labels = [
-        {"predicate": word, "object": name, "label": int(OBJECTS[name][WORDS[word]] == ("noisy" if word == "loud" else word))}
-        for word in WORDS for name in names
+        {
+            "predicate": word,
+            "object": name,
+            "label": int(OBJECTS[name][WORDS[word]] == ("noisy" if word == "loud" else word)),
+        }
+        for word in WORDS
+        for name in names
     ]
     pd.DataFrame(labels).to_csv(root / "labels.csv", index=False)
     (root / "behaviors.yaml").write_text(BEHAVIORS_YAML)

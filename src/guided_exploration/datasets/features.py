@@ -35,7 +35,11 @@ def _lines(path: Path, handle: BinaryIO) -> Iterator[str]:
         except UnicodeDecodeError as exc:
             if number == 1 and line[:2] in (b"\xff\xfe", b"\xfe\xff"):
                 raise DataError(path, "text is UTF-16: save the file as UTF-8", number) from None
-            raise DataError(path, f"not UTF-8 text (byte {line[exc.start]:#04x} at position {exc.start + 1}): save the file as UTF-8", number) from None
+            raise DataError(
+                path,
+                f"not UTF-8 text (byte {line[exc.start]:#04x} at position {exc.start + 1}): save the file as UTF-8",
+                number,
+            ) from None
 
 
 def check_file(path: Path, max_mib: float = MAX_FILE_MIB) -> None:
@@ -44,7 +48,9 @@ def check_file(path: Path, max_mib: float = MAX_FILE_MIB) -> None:
         raise DataError(path, "not a file" if path.exists() else "file is missing")
     size = path.stat().st_size
     if size > max_mib * 2**20:
-        raise DataError(path, f"file is {size:,} bytes, over the limit of {max_mib:g} MiB (dataset.<name>.max_file_mib)")
+        raise DataError(
+            path, f"file is {size:,} bytes, over the limit of {max_mib:g} MiB (dataset.<name>.max_file_mib)"
+        )
 
 
 def rows(path: Path, delimiter: str = ",", max_mib: float = MAX_FILE_MIB) -> Iterator[tuple[int, list[str]]]:
@@ -62,7 +68,9 @@ def rows(path: Path, delimiter: str = ",", max_mib: float = MAX_FILE_MIB) -> Ite
                 if "field limit" in str(exc):
                     raise DataError(path, f"a cell is longer than {csv.field_size_limit()} characters", start) from None
                 if "new-line character" in str(exc):
-                    raise DataError(path, "a carriage return inside a cell: lines must end in \\n or \\r\\n", start) from None
+                    raise DataError(
+                        path, "a carriage return inside a cell: lines must end in \\n or \\r\\n", start
+                    ) from None
                 raise DataError(path, f"not a CSV row: {exc}", start) from None
             if any(cell.strip() for cell in cells):
                 yield start, cells

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+
 import numpy as np
 import pandas as pd
-
 
 # A behavior fits when t(b) <= remaining + TOLERANCE: the remaining time is a running
 # difference of floats, and a budget spent exactly must not be refused by rounding.

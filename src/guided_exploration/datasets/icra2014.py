@@ -30,7 +30,13 @@ def labels_from_names(objects: pd.DataFrame, types: dict[str, list[str]]) -> tup
     for obj, name in zip(objects["object"], objects["name"]):
         words = set(name.split("_"))
         rows += [
-            {"predicate": p, "object": int(obj), "label": np.int8(1 if p in words else -1), "n_votes": 0, "n_positive_votes": 0}
+            {
+                "predicate": p,
+                "object": int(obj),
+                "label": np.int8(1 if p in words else -1),
+                "n_votes": 0,
+                "n_positive_votes": 0,
+            }
             for p in predicate_type
         ]
     return pd.DataFrame(rows), predicate_type

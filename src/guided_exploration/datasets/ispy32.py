@@ -11,7 +11,15 @@ import numpy as np
 import pandas as pd
 
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets.dataset import EXPLORED, UNEXPLORED, Dataset, Observations, behaviors_from_config, majority_labels, normalised_norms
+from guided_exploration.datasets.dataset import (
+    EXPLORED,
+    UNEXPLORED,
+    Dataset,
+    Observations,
+    behaviors_from_config,
+    majority_labels,
+    normalised_norms,
+)
 from guided_exploration.datasets.features import check_trials, feature_matrix, read_rows
 
 FEATURES = "perception_classifiers/data"
@@ -50,14 +58,18 @@ def read_observations(root: Path, objects: pd.DataFrame, behaviors: list[str]) -
     for folder in sorted(root.glob("obj*")):
         if folder.is_dir() and folder not in known:
             raise DataError(folder, "folder of an object not listed in etc/object_list.csv")
-    contexts = sorted({(p.parent.parent.name, p.parent.name) for f in folders.values() for p in f.glob("*/*/features.csv")})
+    contexts = sorted(
+        {(p.parent.parent.name, p.parent.name) for f in folders.values() for p in f.glob("*/*/features.csv")}
+    )
     if not contexts:
         raise DataError(root, "no features files found (expected objN/BEHAVIOR/MODALITY/features.csv)")
     observations = {}
     names = objects.set_index("object")["name"]
     for behavior, modality in contexts:
         if behavior not in behaviors:
-            raise DataError(root / "obj1" / behavior, f"unknown behavior '{behavior}' (dataset config lists {behaviors})")
+            raise DataError(
+                root / "obj1" / behavior, f"unknown behavior '{behavior}' (dataset config lists {behaviors})"
+            )
         blocks, dimension, n_trials = [], None, None
         for obj, folder in folders.items():
             path = folder / behavior / modality / "features.csv"
@@ -89,7 +101,9 @@ def read_label_votes(path: Path, objects: set[int]) -> pd.DataFrame:
         if obj not in objects:
             raise DataError(path, f"unknown object {obj}", number)
         if (annotator, obj) in seen:
-            raise DataError(path, f"annotator {annotator} labels object {obj} twice (first at row {seen[annotator, obj]})", number)
+            raise DataError(
+                path, f"annotator {annotator} labels object {obj} twice (first at row {seen[annotator, obj]})", number
+            )
         seen[annotator, obj] = number
         marked = {c.strip() for c in cells[2:] if c.strip()}
         unknown = sorted(marked - set(predicates))
@@ -122,7 +136,9 @@ def read_behavior_marks(path: Path, predicates: set[str], behaviors: list[str]) 
         unknown = sorted(chosen - set(behaviors))
         if unknown:
             raise DataError(path, f"unknown behavior {unknown[0]!r}", number)
-        marks += [{"annotator": annotator, "predicate": predicate, "behavior": b, "marked": b in chosen} for b in behaviors]
+        marks += [
+            {"annotator": annotator, "predicate": predicate, "behavior": b, "marked": b in chosen} for b in behaviors
+        ]
     return pd.DataFrame(marks)
 
 
@@ -132,7 +148,9 @@ def read_costs(path: Path, column: int) -> dict[str, float]:
         try:
             costs[cells[0].strip()] = float(cells[column])
         except (ValueError, IndexError):
-            raise DataError(path, f"expected 'behavior,seconds,...' with a number in column {column + 1}", number) from None
+            raise DataError(
+                path, f"expected 'behavior,seconds,...' with a number in column {column + 1}", number
+            ) from None
     return costs
 
 
@@ -141,18 +159,28 @@ def read_costs(path: Path, column: int) -> dict[str, float]:
 PREFERRED_CLASS = "Adjective"
 
 
-def read_lynott_norms(path: Path, mapping: dict, modalities: list[str], where: str = "dataset.ispy32.modality_norms") -> pd.DataFrame:
+def read_lynott_norms(
+    path: Path, mapping: dict, modalities: list[str], where: str = "dataset.ispy32.modality_norms"
+) -> pd.DataFrame:
     """``lynott_modality_norms.csv`` (a ``Word`` column, a ``Class`` column and the norms'
     ``<Sense>StrengthMean`` columns) as the ``modality_norms`` table: each norm column of
     ``mapping`` (column -> the dataset modalities it stands for) split equally among its
     modalities, then normalised per word, as the authors' get_modalities_from_norms.py
     did. A modality no column maps to is absent (the estimator gives its contexts 0)."""
     if not isinstance(mapping, dict) or not mapping:
-        raise DataError("params.yaml", f"{where}.modalities must map norm columns to lists of modalities, got {mapping!r}")
-    targets = {column: [mapping[column]] if isinstance(mapping[column], str) else list(mapping[column] or []) for column in mapping}
+        raise DataError(
+            "params.yaml", f"{where}.modalities must map norm columns to lists of modalities, got {mapping!r}"
+        )
+    targets = {
+        column: [mapping[column]] if isinstance(mapping[column], str) else list(mapping[column] or [])
+        for column in mapping
+    }
     unknown = sorted({m for ms in targets.values() for m in ms} - set(modalities))
     if unknown:
-        raise DataError("params.yaml", f"{where}.modalities: {unknown[0]!r} is not a modality of the dataset ({', '.join(modalities)})")
+        raise DataError(
+            "params.yaml",
+            f"{where}.modalities: {unknown[0]!r} is not a modality of the dataset ({', '.join(modalities)})",
+        )
     if any(not ms for ms in targets.values()):
         raise DataError("params.yaml", f"{where}.modalities: every norm column needs at least one modality")
     mapped = list(dict.fromkeys(m for ms in targets.values() for m in ms))
@@ -181,7 +209,11 @@ def read_lynott_norms(path: Path, mapping: dict, modalities: list[str], where: s
         word_class = cells[class_at].strip() if class_at is not None else ""
         if word in kept and (classes[word] == PREFERRED_CLASS or word_class != PREFERRED_CLASS):
             if classes[word] == word_class:
-                raise DataError(path, f"word {word!r} listed twice as {word_class or 'the same class'} (first at row {kept[word][0]})", number)
+                raise DataError(
+                    path,
+                    f"word {word!r} listed twice as {word_class or 'the same class'} (first at row {kept[word][0]})",
+                    number,
+                )
             continue
         kept[word] = (number, word, strengths)
         classes[word] = word_class
@@ -207,9 +239,13 @@ def read(raw: Path, config: dict, name: str = "ispy32") -> Dataset:
     if config.get("modality_norms"):
         spec = config["modality_norms"]
         if not isinstance(spec, dict) or not spec.get("file"):
-            raise DataError("params.yaml", f"dataset.{name}.modality_norms needs a file (under the dataset's path) and modalities")
+            raise DataError(
+                "params.yaml", f"dataset.{name}.modality_norms needs a file (under the dataset's path) and modalities"
+            )
         modalities = sorted({obs.modality for obs in observations.values()})
-        norms = read_lynott_norms(raw / spec["file"], spec.get("modalities"), modalities, f"dataset.{name}.modality_norms")
+        norms = read_lynott_norms(
+            raw / spec["file"], spec.get("modalities"), modalities, f"dataset.{name}.modality_norms"
+        )
     return Dataset.configured(
         name,
         config,

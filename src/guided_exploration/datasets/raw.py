@@ -15,13 +15,19 @@ from pathlib import Path
 
 import numpy as np
 
-from guided_exploration.datasets import extractors
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.progress import progress
+from guided_exploration.datasets import extractors
 from guided_exploration.datasets.behaviors import read_behaviors
 from guided_exploration.datasets.custom import read_behavior_marks, read_labels, read_objects
+from guided_exploration.datasets.dataset import (
+    Dataset,
+    Observations,
+    behaviors_from_config,
+    context_name,
+    majority_labels,
+)
 from guided_exploration.datasets.features import max_file_mib
-from guided_exploration.datasets.dataset import Dataset, Observations, behaviors_from_config, context_name, majority_labels
 
 log = logging.getLogger(__name__)
 
@@ -121,7 +127,8 @@ def check_complete(root: Path, recordings: Recordings, names: list[str]) -> None
                 if k not in trials:
                     raise DataError(
                         root / name / behavior / f"trial_{k}" / usual,
-                        f"missing trial {k} of context {context_name(behavior, modality)} (expected trials 1..{n_trials})",
+                        f"missing trial {k} of context {context_name(behavior, modality)} (expected trials "
+                        f"1..{n_trials})",
                     )
 
 

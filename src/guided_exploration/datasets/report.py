@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from guided_exploration.datasets import agreement
-from guided_exploration.datasets import Dataset
+from guided_exploration.datasets import Dataset, agreement
 
 
 def _round(x: float) -> float:
@@ -41,9 +40,7 @@ def data_report(ds: Dataset) -> dict:
         report["n_predicates_in_norms"] = int(predicates["predicate"].isin(words).sum())
         report["n_test_predicates_in_norms"] = int(predicates.loc[predicates["test"], "predicate"].isin(words).sum())
     if ds.predicate_types:
-        report["positives_per_predicate"] = {
-            row.predicate: int(row.n_positive) for row in predicates.itertuples()
-        }
+        report["positives_per_predicate"] = {row.predicate: int(row.n_positive) for row in predicates.itertuples()}
         report["predicate_types"] = ds.predicate_types
     return report
 

@@ -107,9 +107,7 @@ def _download(source: Source, files: list[str], dest: Path, timeout: float = 60.
     return skipped
 
 
-def fetch(
-    sources: list[Source], manifests: Path, out: Path, mirror: Path | None = None
-) -> dict:
+def fetch(sources: list[Source], manifests: Path, out: Path, mirror: Path | None = None) -> dict:
     """Materialise each source under ``out/<name>/`` (one folder each, written whole or
     not at all) with its ``out/<name>/manifest.json``.
 
@@ -134,7 +132,11 @@ def fetch(
                         f"{source.name}/{rel}",
                         f"checksum mismatch: expected {expected[rel][:12]}..., got {got[:12]}...",
                     )
-            manifest = {"repository": source.repository, "commit": source.commit, "files": {rel: expected[rel] for rel in files}}
+            manifest = {
+                "repository": source.repository,
+                "commit": source.commit,
+                "files": {rel: expected[rel] for rel in files},
+            }
             write_json(manifest, dest / "manifest.json")
         summary[source.name] = {"n_files": len(files), "n_skipped": skipped}
     return summary

@@ -17,8 +17,8 @@ import yaml
 from PIL import Image
 from scipy.io import wavfile
 
-from guided_exploration.datasets import EXPLORED, UNEXPLORED
 from guided_exploration.common.io import atomic_dir
+from guided_exploration.datasets import EXPLORED, UNEXPLORED
 
 PROPERTIES = {
     "weight": ("heavy", "light"),

@@ -53,7 +53,9 @@ def generate(
     """(dataset, poscos similarity of its predicates, Eq. 2). Objects alternate between
     O_E and O_U; each predicate's positive share is drawn in [0.3, 0.7]. The same
     arguments give identical tables."""
-    ds, vectors = generate_with_vectors(n_objects, n_predicates, seed, trials, dimension, n_factors, noise, n_annotators, name)
+    ds, vectors = generate_with_vectors(
+        n_objects, n_predicates, seed, trials, dimension, n_factors, noise, n_annotators, name
+    )
     return ds, poscos_matrix(vectors, list(vectors.index_to_key))
 
 
@@ -75,11 +77,13 @@ def generate_with_vectors(
     rng = np.random.default_rng([seed, n_objects, n_predicates])
     hidden = rng.normal(size=(n_objects, n_factors))
     ids = np.arange(n_objects)
-    objects = pd.DataFrame({
-        "object": ids,
-        "name": [f"object_{i:03d}" for i in ids],
-        "split": np.where(ids % 2 == 0, EXPLORED, UNEXPLORED),
-    })
+    objects = pd.DataFrame(
+        {
+            "object": ids,
+            "name": [f"object_{i:03d}" for i in ids],
+            "split": np.where(ids % 2 == 0, EXPLORED, UNEXPLORED),
+        }
+    )
     # Each context senses one to three properties.
     senses = {}
     observations = {}
@@ -89,7 +93,9 @@ def generate_with_vectors(
         mixing = rng.normal(size=(len(sensed), dimension))
         signal = hidden[:, sensed] @ mixing  # [object, dimension]
         features = np.repeat(signal, trials, axis=0) + noise * rng.normal(size=(n_objects * trials, dimension))
-        obs = Observations(behavior, modality, np.repeat(ids, trials), np.tile(np.arange(1, trials + 1), n_objects), features)
+        obs = Observations(
+            behavior, modality, np.repeat(ids, trials), np.tile(np.arange(1, trials + 1), n_objects), features
+        )
         observations[obs.context] = obs
     predicates = [f"p{i:04d}" for i in range(n_predicates)]
     factor = np.arange(n_predicates) % n_factors
@@ -98,38 +104,49 @@ def generate_with_vectors(
     scores = hidden[:, factor] * sign  # [object, predicate]
     ranks = scores.argsort(axis=0).argsort(axis=0)  # 0 = lowest score
     positive = ranks >= np.rint((1.0 - share) * n_objects)
-    labels = pd.DataFrame({
-        "predicate": np.repeat(predicates, n_objects),
-        "object": np.tile(ids, n_predicates),
-        "label": np.where(positive.T.reshape(-1), 1, -1).astype(np.int8),
-        "n_votes": 1,
-        "n_positive_votes": positive.T.reshape(-1).astype(int),
-    })
+    labels = pd.DataFrame(
+        {
+            "predicate": np.repeat(predicates, n_objects),
+            "object": np.tile(ids, n_predicates),
+            "label": np.where(positive.T.reshape(-1), 1, -1).astype(np.int8),
+            "n_votes": 1,
+            "n_positive_votes": positive.T.reshape(-1).astype(int),
+        }
+    )
     centroids = rng.normal(size=(n_factors, VECTOR_SIZE))
     vectors = KeyedVectors(VECTOR_SIZE)
     vectors.add_vectors(predicates, centroids[factor] + 0.6 * rng.normal(size=(n_predicates, VECTOR_SIZE)))
     behaviors = list(BEHAVIORS)
-    relevant = np.array([
-        [any(f in senses[context_name(b, m)] for m in BEHAVIORS[b][3] if context_name(b, m) not in EXCLUDED) for b in behaviors]
-        for f in factor
-    ])  # [predicate, behavior]
+    relevant = np.array(
+        [
+            [
+                any(f in senses[context_name(b, m)] for m in BEHAVIORS[b][3] if context_name(b, m) not in EXCLUDED)
+                for b in behaviors
+            ]
+            for f in factor
+        ]
+    )  # [predicate, behavior]
     # The annotators mostly mark the relevant behaviors; the last marks at random (the
     # kappa filter drops it).
     careful = np.where(relevant, 0.85, 0.1)
     marks = [
-        pd.DataFrame({
-            "annotator": f"a{a + 1}",
-            "predicate": np.repeat(predicates, len(behaviors)),
-            "behavior": np.tile(behaviors, n_predicates),
-            "marked": (rng.random(relevant.shape) < (0.4 if a == n_annotators - 1 else careful)).reshape(-1),
-        })
+        pd.DataFrame(
+            {
+                "annotator": f"a{a + 1}",
+                "predicate": np.repeat(predicates, len(behaviors)),
+                "behavior": np.tile(behaviors, n_predicates),
+                "marked": (rng.random(relevant.shape) < (0.4 if a == n_annotators - 1 else careful)).reshape(-1),
+            }
+        )
         for a in range(n_annotators)
     ]
     dataset = Dataset(
         name=name,
         objects=objects,
         observations=observations,
-        behaviors=pd.DataFrame({"behavior": behaviors, "seconds": [BEHAVIORS[b][0] for b in behaviors], "paper_name": behaviors}),
+        behaviors=pd.DataFrame(
+            {"behavior": behaviors, "seconds": [BEHAVIORS[b][0] for b in behaviors], "paper_name": behaviors}
+        ),
         transitions=pd.DataFrame(
             [{"behavior": b, "from_state": f, "to_state": t} for b, (_, f, t, _) in BEHAVIORS.items()]
         ),
@@ -139,6 +156,12 @@ def generate_with_vectors(
         initial_state="table",
         max_uses=5,
         excluded_contexts=list(EXCLUDED),
-        notes={"generator": "synthetic_features", "seed": seed, "n_factors": n_factors, "trials": trials, "dimension": dimension},
+        notes={
+            "generator": "synthetic_features",
+            "seed": seed,
+            "n_factors": n_factors,
+            "trials": trials,
+            "dimension": dimension,
+        },
     )
     return dataset, vectors

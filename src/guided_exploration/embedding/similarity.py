@@ -27,7 +27,9 @@ TIES = ("exact", "isclose")
 BEHAVIOR_SIMILARITY = "behavior_similarity.parquet"
 
 
-def top_k_neighbours(similarity: pd.DataFrame, query: str, candidates: list[str], k: int, ties: str = "exact") -> pd.Series:
+def top_k_neighbours(
+    similarity: pd.DataFrame, query: str, candidates: list[str], k: int, ties: str = "exact"
+) -> pd.Series:
     """P_q: the ``k`` candidates most similar to ``query`` (Eq. 3), neighbour -> poscos,
     sorted by decreasing poscos (then by name).
 
@@ -111,7 +113,9 @@ def nearest_same_type(similarity: pd.DataFrame, types: dict[str, str]) -> float:
     return float(np.mean(scores))
 
 
-def description_cosines(kv: KeyedVectors, predicates: Sequence[str], descriptions: dict[str, np.ndarray | None]) -> pd.DataFrame:
+def description_cosines(
+    kv: KeyedVectors, predicates: Sequence[str], descriptions: dict[str, np.ndarray | None]
+) -> pd.DataFrame:
     """predicate x behavior: cos(v_p, v_desc(b)), the raw cosine in [-1, 1] (the
     estimator decides how to read it); NaN for a predicate with no vector in ``kv`` and
     for a description with no vector (None)."""

@@ -10,7 +10,6 @@ from scipy.stats import spearmanr
 
 from guided_exploration.embedding import projection
 
-
 # Fewer labels leave at most 3 distances: too few to rank, and 3! = 6 permutations.
 MIN_LABELS = 4
 
@@ -23,8 +22,11 @@ def mantel(a: pd.DataFrame, b: pd.DataFrame, permutations: int = 999, seed: int 
     # A predicate with no word vector has no distances: it is left out of both.
     labels = [p for p in common if a.loc[p, common].drop(p).notna().any()]
     if len(labels) < MIN_LABELS:
-        return {"skipped": f"a Mantel test needs at least {MIN_LABELS} known predicates with a word vector, "
-                f"this dataset has {len(labels)}", "n_predicates": len(labels)}
+        return {
+            "skipped": f"a Mantel test needs at least {MIN_LABELS} known predicates with a word vector, "
+            f"this dataset has {len(labels)}",
+            "n_predicates": len(labels),
+        }
     da = a.loc[labels, labels].to_numpy(float)
     db = b.loc[labels, labels].to_numpy(float)
     x = squareform((da + da.T) / 2, checks=False)
@@ -35,7 +37,12 @@ def mantel(a: pd.DataFrame, b: pd.DataFrame, permutations: int = 999, seed: int 
         order = rng.permutation(len(labels))
         shuffled = db[np.ix_(order, order)]
         hits += spearmanr(x, squareform((shuffled + shuffled.T) / 2, checks=False)).statistic >= rho
-    return {"spearman": rho, "mantel_p": (hits + 1) / (permutations + 1), "n_predicates": len(labels), "permutations": permutations}
+    return {
+        "spearman": rho,
+        "mantel_p": (hits + 1) / (permutations + 1),
+        "n_predicates": len(labels),
+        "permutations": permutations,
+    }
 
 
 def figure1(known: pd.DataFrame, similarity: pd.DataFrame, path, title: str, types: dict | None, seed: int = 0) -> dict:

@@ -214,7 +214,9 @@ def check_descriptions(descriptions, behaviors: Sequence[str], where: str) -> di
         raise DataError("params.yaml", f"{where} must map each behavior to a sentence, got {descriptions!r}")
     unknown = sorted(set(descriptions) - set(behaviors))
     if unknown:
-        raise DataError("params.yaml", f"{where}: {unknown[0]!r} is not a behavior of the dataset ({', '.join(behaviors)})")
+        raise DataError(
+            "params.yaml", f"{where}: {unknown[0]!r} is not a behavior of the dataset ({', '.join(behaviors)})"
+        )
     missing = [b for b in behaviors if b not in descriptions]
     if missing:
         raise DataError("params.yaml", f"{where}: behavior {missing[0]!r} has no description")
@@ -233,7 +235,9 @@ def description_vector(kv: KeyedVectors, text: str) -> np.ndarray | None:
     return np.mean(units, axis=0) if units else None
 
 
-def description_vectors(config: dict, descriptions: dict[str, str], kv: KeyedVectors | None = None) -> dict[str, np.ndarray | None]:
+def description_vectors(
+    config: dict, descriptions: dict[str, str], kv: KeyedVectors | None = None
+) -> dict[str, np.ndarray | None]:
     """behavior -> the vector of its description under backend ``config``: a sentence
     backend (minilm) encodes the sentence, the others average its words (``kv``, the
     backend's vocabulary, loaded when not given)."""

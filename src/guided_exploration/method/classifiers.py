@@ -32,8 +32,8 @@ from scipy.spatial.distance import cdist
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
-from sklearn.svm import SVC, _libsvm
 from sklearn.preprocessing._data import _handle_zeros_in_scale, _is_constant_feature
+from sklearn.svm import SVC, _libsvm
 
 from guided_exploration.common.errors import DataError
 
@@ -67,7 +67,9 @@ class ClassifierSpec:
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(params) - known)
         if unknown:
-            raise DataError("params.yaml", f"{where}.{unknown[0]}: unknown classifier key; known: {', '.join(sorted(known))}")
+            raise DataError(
+                "params.yaml", f"{where}.{unknown[0]}: unknown classifier key; known: {', '.join(sorted(known))}"
+            )
 
         def choice(key, allowed, default):
             value = params.get(key, default)
@@ -84,7 +86,9 @@ class ClassifierSpec:
         if isinstance(C, bool) or not isinstance(C, (int, float)) or not C > 0:
             raise DataError("params.yaml", f"{where}.C must be a number > 0, got {C!r}")
         gamma = params.get("gamma", "scale")
-        if gamma not in ("scale", "auto") and (isinstance(gamma, bool) or not isinstance(gamma, (int, float)) or not gamma > 0):
+        if gamma not in ("scale", "auto") and (
+            isinstance(gamma, bool) or not isinstance(gamma, (int, float)) or not gamma > 0
+        ):
             raise DataError("params.yaml", f"{where}.gamma must be 'scale', 'auto' or a number > 0, got {gamma!r}")
         if model == "logreg" and kernel != "linear":
             raise DataError("params.yaml", f"{where}.kernel: logreg is linear, got kernel {kernel!r}")
@@ -92,12 +96,29 @@ class ClassifierSpec:
         if combine == "eq1":
             if param is not None:
                 raise DataError("params.yaml", f"{where}.combine_param must be null with combine 'eq1', got {param!r}")
-        elif isinstance(param, bool) or not isinstance(param, (int, float)) or param < 0 or (combine == "top" and (param < 1 or param != int(param))):
-            need = {"power": "a number >= 0 (the exponent p)", "threshold": "a number >= 0 (the threshold t)", "top": "an integer >= 1 (m)"}[combine]
-            raise DataError("params.yaml", f"{where}.combine_param must be {need} with combine {combine!r}, got {param!r}")
+        elif (
+            isinstance(param, bool)
+            or not isinstance(param, (int, float))
+            or param < 0
+            or (combine == "top" and (param < 1 or param != int(param)))
+        ):
+            need = {
+                "power": "a number >= 0 (the exponent p)",
+                "threshold": "a number >= 0 (the threshold t)",
+                "top": "an integer >= 1 (m)",
+            }[combine]
+            raise DataError(
+                "params.yaml", f"{where}.combine_param must be {need} with combine {combine!r}, got {param!r}"
+            )
         return cls(
-            kernel=kernel, C=float(C), gamma=gamma if isinstance(gamma, str) else float(gamma), model=model, scale=scale,
-            class_weight=class_weight, combine=combine, combine_param=None if param is None else float(param),
+            kernel=kernel,
+            C=float(C),
+            gamma=gamma if isinstance(gamma, str) else float(gamma),
+            model=model,
+            scale=scale,
+            class_weight=class_weight,
+            combine=combine,
+            combine_param=None if param is None else float(param),
         )
 
     def estimator(self):
@@ -204,7 +225,10 @@ class KernelCache:
             if spec.kernel == "linear":
                 return Fold(z_train @ z_train.T, z_test @ z_train.T)
             gamma = self._gamma(z_train)
-            return Fold(np.exp(-gamma * cdist(z_train, z_train, "sqeuclidean")), np.exp(-gamma * cdist(z_test, z_train, "sqeuclidean")))
+            return Fold(
+                np.exp(-gamma * cdist(z_train, z_train, "sqeuclidean")),
+                np.exp(-gamma * cdist(z_test, z_train, "sqeuclidean")),
+            )
         # take(rows).take(columns): the same entries as np.ix_, without its overhead.
         if spec.kernel == "linear":
             columns = self.gram.take(train, axis=1)
@@ -243,7 +267,12 @@ def _precomputed_fit_predict(
     class 0, and a decision value of exactly 0 predicts class 1."""
     labels = (y_train > 0).astype(np.float64)
     support, _, _, dual_coef, intercept, *_ = _libsvm.fit(
-        np.ascontiguousarray(k_train), labels, svm_type=0, kernel="precomputed", C=C, cache_size=200.0,
+        np.ascontiguousarray(k_train),
+        labels,
+        svm_type=0,
+        kernel="precomputed",
+        C=C,
+        cache_size=200.0,
         class_weight=np.empty(0) if class_weight is None else np.asarray(class_weight, dtype=np.float64),
     )
     decision = k_test[:, support] @ dual_coef[0] + intercept[0]

@@ -52,11 +52,15 @@ def transform_weights(weights: np.ndarray, combine: str = "eq1", param: float | 
     raise ValueError(f"unknown combine {combine!r}")
 
 
-def combine_vote(weights: np.ndarray, means: np.ndarray, combine: str = "eq1", param: float | None = None) -> np.ndarray:
+def combine_vote(
+    weights: np.ndarray, means: np.ndarray, combine: str = "eq1", param: float | None = None
+) -> np.ndarray:
     """The vote (the decision's margin) as :func:`guided_exploration.method.decision.vote` on transformed weights."""
     return vote(transform_weights(weights, combine, param), means)
 
 
-def combine_decide(weights: np.ndarray, means: np.ndarray, combine: str = "eq1", param: float | None = None) -> np.ndarray:
+def combine_decide(
+    weights: np.ndarray, means: np.ndarray, combine: str = "eq1", param: float | None = None
+) -> np.ndarray:
     """Decisions (+1/-1): the sign of :func:`combine_vote` (a tie negative)."""
     return sign(combine_vote(weights, means, combine, param))

@@ -19,10 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
-from guided_exploration.method.decision import combine_vote
-from guided_exploration.method.decision import sign
 from guided_exploration.common.kappa import confusion_counts, weight_counts
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, fit_predict
+from guided_exploration.method.decision import combine_vote, sign
 from guided_exploration.method.reliability import observation_rows
 
 
@@ -56,17 +55,21 @@ def _nested_counts(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int
     for o in range(n_objects):
         for i in range(o + 1, n_objects):
             keep = others[o] & others[i]
-            predicted = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), np.concatenate([rows[o], rows[i]]))
+            predicted = cache.fit_predict(
+                rows[keep].ravel(), np.repeat(labels[keep], n), np.concatenate([rows[o], rows[i]])
+            )
             pair[i, o], pair[o, i] = predicted[:n], predicted[n:]
     positive = (labels > 0)[None, :, None]
     said = pair > 0
     inside = others[:, :, None]
-    return np.stack([
-        (positive & said & inside).sum(axis=(1, 2)),
-        (~positive & said & inside).sum(axis=(1, 2)),
-        (positive & ~said & inside).sum(axis=(1, 2)),
-        (~positive & ~said & inside).sum(axis=(1, 2)),
-    ])
+    return np.stack(
+        [
+            (positive & said & inside).sum(axis=(1, 2)),
+            (~positive & said & inside).sum(axis=(1, 2)),
+            (positive & ~said & inside).sum(axis=(1, 2)),
+            (~positive & ~said & inside).sum(axis=(1, 2)),
+        ]
+    )
 
 
 def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, metric: str):
@@ -87,7 +90,9 @@ def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, 
     return outer, nested, predictions
 
 
-def fold_tables(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec, metric: str = "cohen") -> FoldTables:
+def fold_tables(
+    cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec, metric: str = "cohen"
+) -> FoldTables:
     """Every classifier the protocol can need for one test predicate; ``cubes`` holds per
     context the O_U observations [object, trial, dimension], ``labels`` L(q, o) in +-1;
     ``metric`` the reliability weight (kappa.weight_counts: cohen or reference)."""
@@ -113,7 +118,11 @@ def heldout_counts(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: Class
 
 
 def votes(
-    tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray, combine: str = "eq1", combine_param: float | None = None
+    tables: FoldTables,
+    counts: np.ndarray,
+    context_behavior: np.ndarray,
+    combine: str = "eq1",
+    combine_param: float | None = None,
 ) -> np.ndarray:
     """The Eq. 1 votes (margins) for many trials at once: ``counts`` [..., object, behavior]
     holds how often each policy used each behavior; ``context_behavior`` [context] the
@@ -130,7 +139,11 @@ def votes(
 
 
 def decisions(
-    tables: FoldTables, counts: np.ndarray, context_behavior: np.ndarray, combine: str = "eq1", combine_param: float | None = None
+    tables: FoldTables,
+    counts: np.ndarray,
+    context_behavior: np.ndarray,
+    combine: str = "eq1",
+    combine_param: float | None = None,
 ) -> np.ndarray:
     """Decisions (+1/-1) shaped [..., object]: the sign of :func:`votes`."""
     return sign(votes(tables, counts, context_behavior, combine, combine_param))
@@ -158,11 +171,15 @@ def reference_votes(
             if n == 0:
                 continue
             d = cube.shape[2]
-            means[ci] = fit_predict(spec, cube[train, :n].reshape(-1, d), np.repeat(labels[train], n), cube[o, :n]).mean()
+            means[ci] = fit_predict(
+                spec, cube[train, :n].reshape(-1, d), np.repeat(labels[train], n), cube[o, :n]
+            ).mean()
             truth, predicted = [], []
             for i in train:
                 inner = [j for j in train if j != i]
-                predicted.append(fit_predict(spec, cube[inner, :n].reshape(-1, d), np.repeat(labels[inner], n), cube[i, :n]))
+                predicted.append(
+                    fit_predict(spec, cube[inner, :n].reshape(-1, d), np.repeat(labels[inner], n), cube[i, :n])
+                )
                 truth.append(np.full(n, labels[i]))
             counts = confusion_counts(np.concatenate(truth), np.concatenate(predicted))
             weights[ci] = float(weight_counts(*counts, metric=metric))

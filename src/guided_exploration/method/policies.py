@@ -15,17 +15,14 @@ Drawing many policies in one call (:func:`choose_policies`) saves the per-call c
 
 from __future__ import annotations
 
-
 import numpy as np
 
-from guided_exploration.method import walk_kernel
 from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph, multiset_codes
+from guided_exploration.method import walk_kernel
 
 # Steps of uniforms per block of the compiled walks (_walks): at most one block is drawn
 # past the last step and then rewound.
 BLOCK = 8
-
-
 
 
 def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int, group: int = 1):
@@ -57,8 +54,20 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
         rows = min(BLOCK, max_steps - drawn)
         before = rng.bit_generator.state
         pending = walk_kernel.advance(
-            graph._next, graph._available, graph._seconds, table, group, graph.max_uses,
-            rng.random((rows, n)), drawn, pending, step, state, remaining, uses, history,
+            graph._next,
+            graph._available,
+            graph._seconds,
+            table,
+            group,
+            graph.max_uses,
+            rng.random((rows, n)),
+            drawn,
+            pending,
+            step,
+            state,
+            remaining,
+            uses,
+            history,
         )
         drawn += rows
     steps = int(step.max())
@@ -167,8 +176,6 @@ def _walks_reference(graph: BehaviorGraph, values: np.ndarray, budget: float, rn
     return history[:steps], final_uses.T
 
 
-
-
 def _sequences(graph: BehaviorGraph, history: np.ndarray, walks) -> list[tuple[str, ...]]:
     """The behaviors of each walk of ``walks`` in the order taken: its history without
     the stays (B). A stay is almost always the end of the walk, but with subnormal
@@ -246,4 +253,3 @@ def choose_policy(
     The order of the returned sequence is the order taken: the k-th use of b reads
     observation k of b. A budget below the cheapest behavior gives the empty policy ()."""
     return choose_policies(graph, values, budget, rng, 1, n_walks)[0]
-

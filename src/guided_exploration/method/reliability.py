@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, _constant
-from guided_exploration.datasets import Dataset
 from guided_exploration.common.kappa import confusion_counts, weight_counts
 from guided_exploration.common.progress import progress
+from guided_exploration.datasets import Dataset
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, _constant
 
 
 def observation_rows(cube_shape: tuple[int, int], n: int) -> np.ndarray:
@@ -46,7 +46,9 @@ def loo_counts_many(cache: KernelCache, labels: np.ndarray, n_trials: int, n: in
     return np.stack(confusion_counts(np.repeat(labels, n, axis=1), predicted.reshape(n_predicates, -1)), axis=1)
 
 
-def loo_kappa(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int | None = None, metric: str = "cohen") -> float:
+def loo_kappa(
+    cache: KernelCache, labels: np.ndarray, n_trials: int, n: int | None = None, metric: str = "cohen"
+) -> float:
     """The weight of :func:`loo_counts`: kappa (``metric``, kappa.weight_counts) clipped at 0."""
     return float(weight_counts(*loo_counts(cache, labels, n_trials, n), metric=metric))
 
@@ -54,7 +56,9 @@ def loo_kappa(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int | No
 COUNTS = ["tp", "fp", "fn", "tn"]
 
 
-def _predicate_counts(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec) -> dict[str, tuple[int, ...]]:
+def _predicate_counts(
+    cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec
+) -> dict[str, tuple[int, ...]]:
     counts = {}
     for context, cube in cubes.items():
         cache = KernelCache(spec, cube.reshape(-1, cube.shape[2]))
@@ -90,7 +94,12 @@ def with_weights(counts: pd.DataFrame, metric: str = "cohen") -> pd.DataFrame:
 
 
 def reliability_weights(
-    ds: Dataset, predicates: list[str], objects: np.ndarray, spec: ClassifierSpec, n_jobs: int = 1, metric: str = "cohen"
+    ds: Dataset,
+    predicates: list[str],
+    objects: np.ndarray,
+    spec: ClassifierSpec,
+    n_jobs: int = 1,
+    metric: str = "cohen",
 ) -> pd.DataFrame:
     """w_{p,c} for every predicate (rows) and enabled context (columns), leave-one-object-
     out over ``objects`` with all their observations."""

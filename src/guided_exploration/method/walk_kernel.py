@@ -25,7 +25,20 @@ MAX_BEHAVIORS = 62
 
 @numba.njit(cache=True, nogil=True)
 def advance(
-    next_state, available, seconds, values, group, max_uses, uniforms, first_row, pending, step, state, remaining, uses, history
+    next_state,
+    available,
+    seconds,
+    values,
+    group,
+    max_uses,
+    uniforms,
+    first_row,
+    pending,
+    step,
+    state,
+    remaining,
+    uses,
+    history,
 ):
     """Walks ``pending`` (indices of walks) through rows ``first_row`` ..
     ``first_row + len(uniforms) - 1`` of the draws ``uniforms`` [row, walk], in place:

@@ -17,13 +17,13 @@ import pyarrow.parquet as pq
 
 from guided_exploration import datasets
 from guided_exploration.common import plotting
+from guided_exploration.common.errors import DataError
+from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.registry import registering
 from guided_exploration.embedding import similarity
 from guided_exploration.method import surrogate
 from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.common.errors import DataError
 from guided_exploration.protocols.fidelity import Fidelity
-from guided_exploration.common.parallel import n_jobs
-from guided_exploration.common.registry import registering
 
 PROCESSED = Path("data/processed")
 # Each protocol's tables (contexts, surrogate, policies, results), apart from the datasets.
@@ -33,8 +33,10 @@ KINDS: dict[str, type[Protocol]] = {}
 # How a skipped estimator's missing need reads in the report.
 NEED_NAMES = {"annotations": "behavior annotations", "norms": "modality norms", "descriptions": "behavior descriptions"}
 # The paper's claims are tested across protocols by the claims stage, from the declared plan.
-CLAIMS_NOTE = ("\n## The paper's claims\n\nTested by the claims stage from the declared analysis plan "
-               "(params.yaml `analysis`): reports/claims.md.\n")
+CLAIMS_NOTE = (
+    "\n## The paper's claims\n\nTested by the claims stage from the declared analysis plan "
+    "(params.yaml `analysis`): reports/claims.md.\n"
+)
 
 
 # Class decorator: ``@register("<kind>")`` makes a Protocol subclass that kind.
@@ -45,8 +47,11 @@ def protocol_table(params: dict) -> dict:
     """``protocol``: the table of the selected datasets' protocols."""
     protocols = params.get("protocol") or {}
     if not isinstance(protocols, dict):
-        raise DataError("params.yaml", f"protocol is {protocols!r}, not a table of protocols: each dataset brings its own "
-                        f"protocols now (`-S dataset=<name>`), and `-S profile=quick` reduces them")
+        raise DataError(
+            "params.yaml",
+            f"protocol is {protocols!r}, not a table of protocols: each dataset brings its own "
+            f"protocols now (`-S dataset=<name>`), and `-S profile=quick` reduces them",
+        )
     return protocols
 
 
@@ -56,8 +61,11 @@ def protocol_config(name: str, params: dict) -> dict:
     protocols = protocol_table(params)
     if name not in protocols:
         datasets_ = ", ".join(sorted(params.get("dataset") or {})) or "none"
-        raise DataError("params.yaml", f"no protocol {name!r}; the selected datasets ({datasets_}) configure: "
-                        f"{', '.join(sorted(protocols)) or 'none'} (a dataset is selected with `dvc exp run -S dataset=<name>`)")
+        raise DataError(
+            "params.yaml",
+            f"no protocol {name!r}; the selected datasets ({datasets_}) configure: "
+            f"{', '.join(sorted(protocols)) or 'none'} (a dataset is selected with `dvc exp run -S dataset=<name>`)",
+        )
     config = dict(protocols[name])
     profile = params.get("profile") or "paper"
     overrides = (config.pop("profiles", None) or {}).get(profile)
@@ -82,8 +90,11 @@ def read_tables(folder: Path) -> dict[str, pd.DataFrame]:
 def ingested(name: str, params: dict) -> datasets.Dataset:
     """The ingested dataset ``name``, or a message naming it and the command that makes it."""
     if name not in (params.get("dataset") or {}):
-        raise DataError("params.yaml", f"dataset {name!r} is not selected (selected: {', '.join(sorted(params.get('dataset') or {})) or 'none'}); "
-                        f"select it with `dvc exp run -S dataset={name}`")
+        raise DataError(
+            "params.yaml",
+            f"dataset {name!r} is not selected (selected: {', '.join(sorted(params.get('dataset') or {})) or 'none'}); "
+            f"select it with `dvc exp run -S dataset={name}`",
+        )
     folder = PROCESSED / name
     if not (folder / "dataset.json").is_file():
         raise DataError(folder, f"dataset {name!r} is not ingested yet: run `dvc repro ingest@{name}`")
@@ -124,7 +135,9 @@ class Protocol:
         # Figure bands: the 95% interval of the mean over predicates, or the authors' error bar.
         self.bands = self.config.get("bands", "ci")
         if self.bands not in plotting.BANDS:
-            raise DataError("params.yaml", f"protocol.{name}.bands must be one of {', '.join(plotting.BANDS)}, got {self.bands!r}")
+            raise DataError(
+                "params.yaml", f"protocol.{name}.bands must be one of {', '.join(plotting.BANDS)}, got {self.bands!r}"
+            )
         self.ds = ingested(self.dataset_name, params)
         # The estimators it runs: the protocol's own list, or every one of estimator.names.
         self.estimators, self.skipped = self.applicable(names)

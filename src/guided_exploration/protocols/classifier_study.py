@@ -24,13 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 from joblib import Parallel, delayed
 
-from guided_exploration.common.plotting import pyplot, save
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
-from guided_exploration.method.decision import combine_decide
-from guided_exploration.datasets import Dataset
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.kappa import cohen_kappa_counts, confusion_counts, reference_kappa_counts
+from guided_exploration.common.plotting import pyplot, save
 from guided_exploration.common.progress import progress
+from guided_exploration.datasets import Dataset
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
+from guided_exploration.method.decision import combine_decide
 from guided_exploration.method.reliability import label_vector, observation_rows
 
 
@@ -86,8 +86,14 @@ def _context_task(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, ne
 
 
 def side_tables(
-    ds: Dataset, specs: dict[str, ClassifierSpec], predicates: list[str], objects: np.ndarray, contexts: list[str],
-    jobs: int = 1, desc: str = "classifier study", context_only: tuple[str, ...] = (),
+    ds: Dataset,
+    specs: dict[str, ClassifierSpec],
+    predicates: list[str],
+    objects: np.ndarray,
+    contexts: list[str],
+    jobs: int = 1,
+    desc: str = "classifier study",
+    context_only: tuple[str, ...] = (),
 ) -> dict[str, SideTables]:
     """:class:`SideTables` per classifier for ``predicates`` on ``objects``: one task per
     (classifier, context); results do not depend on ``jobs``. Classifiers in
@@ -103,7 +109,9 @@ def side_tables(
         parts = [results[(name, c)] for c in contexts]
         full = name not in context_only
         out[name] = SideTables(
-            predicates=tuple(predicates), contexts=tuple(contexts), labels=labels,
+            predicates=tuple(predicates),
+            contexts=tuple(contexts),
+            labels=labels,
             outer_mean=np.stack([p[0] for p in parts], axis=1) if full else None,
             nested_kappa=np.stack([p[1] for p in parts], axis=1) if full else None,
             loo_kappa=np.stack([p[2] for p in parts], axis=1),
@@ -143,7 +151,9 @@ def parse_study(config: dict) -> tuple[dict[str, ClassifierSpec], dict[str, tupl
     candidates = config.get("candidates") or {}
     if not candidates:
         raise DataError("params.yaml", "classifier_study.candidates is empty")
-    specs = {str(n): ClassifierSpec.from_params(c, where=f"classifier_study.candidates.{n}") for n, c in candidates.items()}
+    specs = {
+        str(n): ClassifierSpec.from_params(c, where=f"classifier_study.candidates.{n}") for n, c in candidates.items()
+    }
     combines = {}
     for n, c in (config.get("combines") or {"eq1": {"combine": "eq1"}}).items():
         spec = ClassifierSpec.from_params(c, where=f"classifier_study.combines.{n}")
@@ -151,7 +161,9 @@ def parse_study(config: dict) -> tuple[dict[str, ClassifierSpec], dict[str, tupl
     return specs, combines
 
 
-def select(explored: dict[str, SideTables], combines: dict[str, tuple[str, float | None]]) -> tuple[dict, tuple[str, str]]:
+def select(
+    explored: dict[str, SideTables], combines: dict[str, tuple[str, float | None]]
+) -> tuple[dict, tuple[str, str]]:
     """Selection scores on O_E for every (classifier, combination) and the chosen pair
     (highest score; the first listed on a tie). Reads nothing but the O_E tables."""
     scores = {
@@ -181,7 +193,9 @@ def run_study(
         raise DataError("params.yaml", f"classifier_study.context_only: {unknown[0]!r} is not a candidate")
     known = list(config.get("known") or setup.known)
     contexts = list(setup.context_behavior.index)
-    explored = side_tables(ds, specs, known, setup.explored, contexts, jobs, "study: O_E, known predicates", context_only)
+    explored = side_tables(
+        ds, specs, known, setup.explored, contexts, jobs, "study: O_E, known predicates", context_only
+    )
     scores, chosen = select(explored, combines)
     test = list(test_predicates or setup.test)
     full = {n: s for n, s in specs.items() if n not in context_only}
@@ -192,9 +206,21 @@ def run_study(
         for cname, combine in combines.items():
             if name in context_only and cname != next(iter(combines)):
                 continue
-            ceiling = full_exploration_scores(unexplored[name], *combine) if name in full else {"kappa": None, "kappa_reference": None}
-            params = {"model": spec.model, "kernel": spec.kernel, "C": spec.C, "gamma": spec.gamma, "scale": spec.scale,
-                      "class_weight": spec.class_weight, "combine": combine[0], "combine_param": combine[1]}
+            ceiling = (
+                full_exploration_scores(unexplored[name], *combine)
+                if name in full
+                else {"kappa": None, "kappa_reference": None}
+            )
+            params = {
+                "model": spec.model,
+                "kernel": spec.kernel,
+                "C": spec.C,
+                "gamma": spec.gamma,
+                "scale": spec.scale,
+                "class_weight": spec.class_weight,
+                "combine": combine[0],
+                "combine_param": combine[1],
+            }
             out[candidate_name(name, cname)] = {
                 **summary,
                 "selection_score": scores.get((name, cname)),
@@ -226,26 +252,46 @@ def markdown(results: dict) -> str:
         "on O_U with every behavior explored 5 times, Cohen's kappa averaged over the test predicates",
         "(reference = the authors' (acc - 1/n)/(1 - 1/n)); never read by the choice.",
         "",
-        "| candidate | classifier | combination | context kappa median [q1, q3] | weights 0 | best context (mean) | selection score (O_E) | ceiling (O_U) | ceiling, authors' formula | chosen |",
+        "| candidate | classifier | combination | context kappa median [q1, q3] | weights 0 | best context (mean) | "
+        "selection score (O_E) | ceiling (O_U) | ceiling, authors' formula | chosen |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, r in results.items():
         p = r["params"]
-        label = ClassifierSpec(kernel=p["kernel"], C=p["C"], gamma=p["gamma"], model=p["model"], scale=p["scale"], class_weight=p["class_weight"]).label().split(" · ")[0]
+        label = (
+            ClassifierSpec(
+                kernel=p["kernel"],
+                C=p["C"],
+                gamma=p["gamma"],
+                model=p["model"],
+                scale=p["scale"],
+                class_weight=p["class_weight"],
+            )
+            .label()
+            .split(" · ")[0]
+        )
         combination = p["combine"] if p["combine"] == "eq1" else f"{p['combine']} {p['combine_param']:g}"
         if r["selection_score"] is None:
             lines.append(
-                f"| {name} | {label} | - | {r['known_context_kappa_median']:.3f} [{r['known_context_kappa_q1']:.3f}, {r['known_context_kappa_q3']:.3f}] "
-                f"| {r['known_weight_zero_fraction']:.2f} | {r['known_best_context_kappa_mean']:.3f} | not run | not run | not run | |"
+                f"| {name} | {label} | - | {r['known_context_kappa_median']:.3f} [{r['known_context_kappa_q1']:.3f}, "
+                f"{r['known_context_kappa_q3']:.3f}] "
+                f"| {r['known_weight_zero_fraction']:.2f} | {r['known_best_context_kappa_mean']:.3f} | not run | not "
+                "run | not run | |"
             )
             continue
         lines.append(
-            f"| {name} | {label} | {combination} | {r['known_context_kappa_median']:.3f} [{r['known_context_kappa_q1']:.3f}, {r['known_context_kappa_q3']:.3f}] "
-            f"| {r['known_weight_zero_fraction']:.2f} | {r['known_best_context_kappa_mean']:.3f} | {r['selection_score']:.3f} | {r['ceiling']:.3f} "
+            f"| {name} | {label} | {combination} | {r['known_context_kappa_median']:.3f} "
+            f"[{r['known_context_kappa_q1']:.3f}, {r['known_context_kappa_q3']:.3f}] "
+            f"| {r['known_weight_zero_fraction']:.2f} | {r['known_best_context_kappa_mean']:.3f} | "
+            f"{r['selection_score']:.3f} | {r['ceiling']:.3f} "
             f"| {r['ceiling_reference']:.3f} | {'**yes**' if r['chosen'] else ''} |"
         )
     any_entry = next(iter(results.values()))
-    lines += ["", f"{any_entry['n_known_predicates']} known predicates on O_E, {any_entry['n_test_predicates']} test predicates on O_U."]
+    lines += [
+        "",
+        f"{any_entry['n_known_predicates']} known predicates on O_E, {any_entry['n_test_predicates']} test "
+        "predicates on O_U.",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -256,10 +302,18 @@ def figure(results: dict, path) -> None:
         if r["selection_score"] is None:
             continue
         eq1 = r["params"]["combine"] == "eq1"
-        ax.scatter(r["selection_score"], r["ceiling"], marker="o" if eq1 else "^", s=80 if r["chosen"] else 30,
-                   color="tab:red" if r["chosen"] else ("tab:blue" if eq1 else "tab:gray"), zorder=3)
+        ax.scatter(
+            r["selection_score"],
+            r["ceiling"],
+            marker="o" if eq1 else "^",
+            s=80 if r["chosen"] else 30,
+            color="tab:red" if r["chosen"] else ("tab:blue" if eq1 else "tab:gray"),
+            zorder=3,
+        )
         if eq1 or r["chosen"]:
-            ax.annotate(name, (r["selection_score"], r["ceiling"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            ax.annotate(
+                name, (r["selection_score"], r["ceiling"]), fontsize=7, xytext=(3, 3), textcoords="offset points"
+            )
     ax.axhline(0.25, color="tab:green", linestyle=":", label="goal: ceiling 0.25")
     ax.set_xlabel("selection score: full-exploration kappa on O_E, known predicates (nested LOO)")
     ax.set_ylabel("ceiling: full-exploration kappa on O_U, test predicates")

@@ -44,19 +44,18 @@ from gensim.models import KeyedVectors
 from joblib import Parallel, delayed
 from scipy.stats import binomtest
 
-from guided_exploration.results import plan
-from guided_exploration.datasets import synthetic_features
-from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.datasets import Dataset
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.progress import progress
+from guided_exploration.common.seeding import task_rng
+from guided_exploration.datasets import Dataset, synthetic_features
+from guided_exploration.embedding.similarity import poscos_matrix
+from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.surrogate import values as budget_values
 from guided_exploration.protocols.budget import contexts as budget_contexts
 from guided_exploration.protocols.budget import evaluate as budget_evaluate
 from guided_exploration.protocols.budget import policies as budget_policies
 from guided_exploration.protocols.budget import setup as budget_setup
-from guided_exploration.common.seeding import task_rng
-from guided_exploration.embedding.similarity import poscos_matrix
+from guided_exploration.results import plan
 
 KINDS = ("positive", "null")
 BASELINE = "uniform"
@@ -101,10 +100,13 @@ class Settings:
         unknown = sorted(set(settings.planted_behaviors) - set(synthetic_features.BEHAVIORS))
         if unknown:
             raise DataError(
-                "params.yaml", f"controls.planted_behaviors: {unknown[0]!r} is not one of {list(synthetic_features.BEHAVIORS)}"
+                "params.yaml",
+                f"controls.planted_behaviors: {unknown[0]!r} is not one of {list(synthetic_features.BEHAVIORS)}",
             )
         if BASELINE not in settings.estimators:
-            raise DataError("params.yaml", f"controls.estimators must include {BASELINE!r}, got {list(settings.estimators)}")
+            raise DataError(
+                "params.yaml", f"controls.estimators must include {BASELINE!r}, got {list(settings.estimators)}"
+            )
         return settings
 
 
@@ -120,7 +122,9 @@ def controls_plan(analysis: dict, settings: Settings) -> plan.Plan:
         if c.kind == "budget" and c.b == BASELINE and c.a in settings.estimators
     )
     if not claims:
-        raise DataError("params.yaml", f"analysis.claims: no budget claim against {BASELINE} for the controls' estimators")
+        raise DataError(
+            "params.yaml", f"analysis.claims: no budget claim against {BASELINE} for the controls' estimators"
+        )
     return replace(declared, claims=claims)
 
 
@@ -164,19 +168,33 @@ def generate(kind: str, strength: float, seed: int, settings: Settings) -> tuple
         own = centre if kind == "positive" else _orthogonal(rng.normal(size=synthetic_features.VECTOR_SIZE), centre)
         for p in family[w]:
             positive = _threshold(z[:, i] * rng.choice([-1.0, 1.0]), rng.uniform(0.3, 0.7), split.to_numpy())
-            labels.append(pd.DataFrame({
-                "predicate": p, "object": ds.objects["object"].to_numpy(), "label": np.where(positive, 1, -1).astype(np.int8),
-                "n_votes": 1, "n_positive_votes": positive.astype(int),
-            }))
+            labels.append(
+                pd.DataFrame(
+                    {
+                        "predicate": p,
+                        "object": ds.objects["object"].to_numpy(),
+                        "label": np.where(positive, 1, -1).astype(np.int8),
+                        "n_votes": 1,
+                        "n_positive_votes": positive.astype(int),
+                    }
+                )
+            )
             types[p] = f"{kind}_{planted[i]}" if kind == "positive" else "null"
             new_vectors[p] = own if p == w else centre + 0.3 * rng.normal(size=synthetic_features.VECTOR_SIZE)
             careful = np.where(np.array(behaviors) == marked[i], settings.marks["marked"], settings.marks["other"])
             for j, annotator in enumerate(annotators):
                 # As in synthetic_features, the last annotator marks at random.
                 chance = settings.marks["random"] if j == len(annotators) - 1 else careful
-                marks.append(pd.DataFrame({
-                    "annotator": annotator, "predicate": p, "behavior": behaviors, "marked": rng.random(len(behaviors)) < chance,
-                }))
+                marks.append(
+                    pd.DataFrame(
+                        {
+                            "annotator": annotator,
+                            "predicate": p,
+                            "behavior": behaviors,
+                            "marked": rng.random(len(behaviors)) < chance,
+                        }
+                    )
+                )
     vectors = _with(vectors, new_vectors)
     ds = replace(
         ds,
@@ -184,10 +202,14 @@ def generate(kind: str, strength: float, seed: int, settings: Settings) -> tuple
         labels=pd.concat([ds.labels, *labels], ignore_index=True),
         predicate_types={**ds.predicate_types, **types},
         behavior_marks=pd.concat([ds.behavior_marks, *marks], ignore_index=True),
-        notes={**ds.notes, "controls": {
-            "kind": kind, "strength": float(strength),
-            "words": {w: {"signal": sorted(lives[i]), "marked": str(marked[i])} for i, w in enumerate(words)},
-        }},
+        notes={
+            **ds.notes,
+            "controls": {
+                "kind": kind,
+                "strength": float(strength),
+                "words": {w: {"signal": sorted(lives[i]), "marked": str(marked[i])} for i, w in enumerate(words)},
+            },
+        },
     )
     return ds, poscos_matrix(vectors, list(vectors.index_to_key)), words
 
@@ -224,11 +246,22 @@ def run(kind: str, strength: float, seed: int, settings: Settings, estimator: di
     spec = ClassifierSpec.from_params(settings.classifier, "controls.classifier")
     weights = budget_contexts.context_weights(setup, spec)
     _, values = budget_values.surrogate_values(
-        setup, weights, similarity, list(settings.estimators), estimator["k"], estimator["epsilon"], estimator["value"],
-        settings.repetitions, seed,
+        setup,
+        weights,
+        similarity,
+        list(settings.estimators),
+        estimator["k"],
+        estimator["epsilon"],
+        estimator["value"],
+        settings.repetitions,
+        seed,
     )
-    policies = budget_policies.sample_policies(setup, values, list(settings.budgets), settings.repetitions, settings.n_walks, seed)
-    table = budget_evaluate.per_predicate(budget_evaluate.scores(budget_evaluate.evaluate(setup, policies, spec, majority=False)))
+    policies = budget_policies.sample_policies(
+        setup, values, list(settings.budgets), settings.repetitions, settings.n_walks, seed
+    )
+    table = budget_evaluate.per_predicate(
+        budget_evaluate.scores(budget_evaluate.evaluate(setup, policies, spec, majority=False))
+    )
     return table.assign(predicate=f"{seed}/" + table["predicate"].astype(str))
 
 
@@ -241,7 +274,9 @@ def assess(tables: list[pd.DataFrame], claims: plan.Plan, metric: str = "kappa")
     return {
         "n_words": int(len(wide)),
         "claims": [_plain(row) for row in plan.family(claims, "budget", wide)],
-        "means": {e: {f"{b:g}": round(float(v), 6) for (_, b), v in part.items()} for e, part in means.groupby(level=0)},
+        "means": {
+            e: {f"{b:g}": round(float(v), 6) for (_, b), v in part.items()} for e, part in means.groupby(level=0)
+        },
     }
 
 
@@ -278,17 +313,28 @@ def study(settings: Settings, analysis: dict, estimator: dict, jobs: int = 1) ->
     out = {}
     for kind in KINDS:
         result = assess([tables[(kind, float(settings.strength), s)] for s in seeds(settings, kind)], claims)
-        out[kind] = {"strength": float(settings.strength), "datasets": seeds(settings, kind), **result,
-                     "expected": EXPECTED[kind], "passed": passed(result, kind)}
+        out[kind] = {
+            "strength": float(settings.strength),
+            "datasets": seeds(settings, kind),
+            **result,
+            "expected": EXPECTED[kind],
+            "passed": passed(result, kind),
+        }
     points = [
         {"strength": float(x), "seed": s, **assess([tables[("positive", float(x), s)]], claims)}
-        for x in settings.curve["strengths"] for s in curve_seeds(settings)
+        for x in settings.curve["strengths"]
+        for s in curve_seeds(settings)
     ]
     out["curve"] = {"points": points, "summary": curve_summary(points, claims.confidence)}
     out["settings"] = {
-        "budgets": list(settings.budgets), "estimators": list(settings.estimators), "words_per_dataset": settings.words,
-        "objects": settings.background["n_objects"], "trials": settings.background["trials"],
-        "repetitions": settings.repetitions, "alpha": claims.alpha, "margins": {c.a: c.margin for c in claims.claims},
+        "budgets": list(settings.budgets),
+        "estimators": list(settings.estimators),
+        "words_per_dataset": settings.words,
+        "objects": settings.background["n_objects"],
+        "trials": settings.background["trials"],
+        "repetitions": settings.repetitions,
+        "alpha": claims.alpha,
+        "margins": {c.a: c.margin for c in claims.claims},
         "datasets": len(tasks),
     }
     return out
@@ -303,10 +349,18 @@ def curve_summary(points: list[dict], confidence: float) -> list[dict]:
     for (strength, contrast), part in frame.groupby(["strength", "contrast"], sort=True):
         supported = int((part["verdict"] == plan.SUPPORTED).sum())
         share = binomtest(supported, len(part)).proportion_ci(confidence, method="exact")
-        rows.append({
-            "strength": float(strength), "contrast": contrast, "seeds": int(len(part)), "supported": supported,
-            "share_supported": supported / len(part), "share_ci_low": float(share.low), "share_ci_high": float(share.high),
-            "estimate": float(part["estimate"].median()), "ci_low": float(part["ci_low"].median()),
-            "ci_high": float(part["ci_high"].median()),
-        })
+        rows.append(
+            {
+                "strength": float(strength),
+                "contrast": contrast,
+                "seeds": int(len(part)),
+                "supported": supported,
+                "share_supported": supported / len(part),
+                "share_ci_low": float(share.low),
+                "share_ci_high": float(share.high),
+                "estimate": float(part["estimate"].median()),
+                "ci_low": float(part["ci_low"].median()),
+                "ci_high": float(part["ci_high"].median()),
+            }
+        )
     return rows

@@ -43,8 +43,16 @@ def power_figure(report: dict, path: str | Path) -> None:
         n_seeds = max(1, len(rows) // max(len(strengths), 1))
         for j, (strength, c) in enumerate(rows):
             x = strength + offset + ((j % n_seeds) - (n_seeds - 1) / 2) * width / max(n_seeds, 1) * 0.8
-            left.errorbar(x, c["estimate"], yerr=[[c["estimate"] - c["ci_low"]], [c["ci_high"] - c["estimate"]]],
-                          fmt="o", ms=3, color=colour, lw=0.8, capsize=1.5)
+            left.errorbar(
+                x,
+                c["estimate"],
+                yerr=[[c["estimate"] - c["ci_low"]], [c["ci_high"] - c["estimate"]]],
+                fmt="o",
+                ms=3,
+                color=colour,
+                lw=0.8,
+                capsize=1.5,
+            )
         summary = [r for r in curve["summary"] if r["contrast"] == contrast]
         xs = [r["strength"] + offset for r in summary]
         left.plot(xs, [r["estimate"] for r in summary], color=colour, lw=1.2, label=f"{contrast} (median over seeds)")
@@ -65,14 +73,20 @@ def power_figure(report: dict, path: str | Path) -> None:
         ax.grid(alpha=0.3)
     handles, labels = left.get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
-    fig.suptitle(f"Planted positive control: {report['settings']['words_per_dataset']} test words a dataset, "
-                 f"one dataset a seed, tight budgets {budgets} s", fontsize=10)
+    fig.suptitle(
+        f"Planted positive control: {report['settings']['words_per_dataset']} test words a dataset, "
+        f"one dataset a seed, tight budgets {budgets} s",
+        fontsize=10,
+    )
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     save(fig, path)
 
 
 def _claim_rows(result: dict) -> list[str]:
-    rows = ["| contrast | estimate [95% interval] | p | Holm p | TOST Holm p | detectable | verdict |", "|---|---|---|---|---|---|---|"]
+    rows = [
+        "| contrast | estimate [95% interval] | p | Holm p | TOST Holm p | detectable | verdict |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for c in result["claims"]:
         rows.append(
             f"| {c['contrast']} | {c['estimate']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] | {c['p']:.3g} | "
@@ -84,7 +98,9 @@ def _claim_rows(result: dict) -> list[str]:
 def _means(result: dict) -> list[str]:
     budgets = list(next(iter(result["means"].values())))
     rows = ["| estimator | " + " | ".join(f"{b} s" for b in budgets) + " |", "|---|" + "---|" * len(budgets)]
-    rows += [f"| {e} | " + " | ".join(f"{cells[b]:.3f}" for b in budgets) + " |" for e, cells in result["means"].items()]
+    rows += [
+        f"| {e} | " + " | ".join(f"{cells[b]:.3f}" for b in budgets) + " |" for e, cells in result["means"].items()
+    ]
     return rows
 
 
@@ -131,7 +147,9 @@ def markdown(report: dict) -> str:
     ]
     for row in report["curve"]["summary"]:
         lines.append(
-            f"| {row['strength']:g} | {row['contrast']} | {row['estimate']:+.3f} [{row['ci_low']:+.3f}, {row['ci_high']:+.3f}] | "
-            f"{row['supported']}/{row['seeds']} | {row['share_supported']:.2f} [{row['share_ci_low']:.2f}, {row['share_ci_high']:.2f}] |"
+            f"| {row['strength']:g} | {row['contrast']} | {row['estimate']:+.3f} [{row['ci_low']:+.3f}, "
+            f"{row['ci_high']:+.3f}] | "
+            f"{row['supported']}/{row['seeds']} | {row['share_supported']:.2f} [{row['share_ci_low']:.2f}, "
+            f"{row['share_ci_high']:.2f}] |"
         )
     return "\n".join(lines) + "\n"

@@ -93,4 +93,3 @@ class Fidelity:
         for word in common:
             filled.loc[word, word] = 1.0
         return filled
-

@@ -17,9 +17,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.seeding import task_rng
+from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
 
 SPLIT = "split"  # the column every per-split table carries
 
@@ -39,7 +39,9 @@ def check(config, where: str) -> None:
     if config is None:
         return
     if not isinstance(config, dict) or set(config) - {"count", "seed"}:
-        raise DataError("params.yaml", f"{where}.splits must be {{count: <int >= 1>, seed: <int >= 0>}}, got {config!r}")
+        raise DataError(
+            "params.yaml", f"{where}.splits must be {{count: <int >= 1>, seed: <int >= 0>}}, got {config!r}"
+        )
     for key, low in (("count", 1), ("seed", 0)):
         value = config.get(key, 0 if key == "seed" else None)
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
@@ -71,8 +73,11 @@ def apply(ds: Dataset, split: Split) -> Dataset:
     """``ds`` with its objects' split column set to ``split``: its known and test predicates
     (:attr:`Dataset.predicates`) are that split's."""
     objects = ds.objects.copy()
-    objects["split"] = np.where(objects["object"].isin(split.explored), EXPLORED,
-                                np.where(objects["object"].isin(split.unexplored), UNEXPLORED, None))
+    objects["split"] = np.where(
+        objects["object"].isin(split.explored),
+        EXPLORED,
+        np.where(objects["object"].isin(split.unexplored), UNEXPLORED, None),
+    )
     return replace(ds, objects=objects)
 
 
@@ -83,7 +88,9 @@ def tagged(tables: dict[str, pd.DataFrame], index: int) -> dict[str, pd.DataFram
 
 def part(tables: dict[str, pd.DataFrame], index: int) -> dict[str, pd.DataFrame]:
     """Each table's rows of split ``index``, without the ``split`` column."""
-    return {name: table[table[SPLIT] == index].drop(columns=SPLIT).reset_index(drop=True) for name, table in tables.items()}
+    return {
+        name: table[table[SPLIT] == index].drop(columns=SPLIT).reset_index(drop=True) for name, table in tables.items()
+    }
 
 
 def concat(parts: list[dict[str, pd.DataFrame]]) -> dict[str, pd.DataFrame]:

@@ -4,6 +4,7 @@ the series for DVC plots and the markdown summary."""
 from __future__ import annotations
 
 import pandas as pd
+
 from guided_exploration.results import scoring
 
 
@@ -27,7 +28,12 @@ def plot_rows(metrics: dict) -> pd.DataFrame:
     AUC and its interval (empty for the majority)."""
     columns = ("kappa", "kappa_reference", "kappa_spread", "kappa_reference_spread", "ci_low", "ci_high", *AUC_COLUMNS)
     rows = [
-        {"estimator": name, "budget": float(budget), "value": cell[cell["primary"]], **{k: cell.get(k) for k in columns}}
+        {
+            "estimator": name,
+            "budget": float(budget),
+            "value": cell[cell["primary"]],
+            **{k: cell.get(k) for k in columns},
+        }
         for name, budgets in metrics.items()
         for budget, cell in budgets.items()
     ]
@@ -54,7 +60,10 @@ def summary_markdown(metrics: dict, value: str, title: str = "Experiment 2") -> 
         "|---|" + "---|" * len(budgets),
     ]
     for estimator, cells in metrics.items():
-        row = [f"{cells[b][primary]:.3f} [{cells[b]['ci_low']:.3f}, {cells[b]['ci_high']:.3f}] / {cells[b][other]:.3f}" for b in budgets]
+        row = [
+            f"{cells[b][primary]:.3f} [{cells[b]['ci_low']:.3f}, {cells[b]['ci_high']:.3f}] / {cells[b][other]:.3f}"
+            for b in budgets
+        ]
         lines.append(f"| {estimator} | " + " | ".join(row) + " |")
     lines += ["", *scoring.comparison_markdown(metrics, "estimator", budgets, " s")]
     if "auc" in any_cell:

@@ -16,8 +16,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from guided_exploration.results import plan
-from guided_exploration.results import stats
+from guided_exploration.results import plan, stats
 
 LEVEL_UNITS = {"budget": ("budget", " s", "predicates"), "count": ("N", "", "words")}
 TYPE_NOTE = (
@@ -32,13 +31,18 @@ def units(per_predicate: pd.DataFrame, metric: str) -> dict:
     predicates), ``levels`` and ``values`` {estimator: {level: [value per unit]}} (means
     over any other column, e.g. repeated splits; None where a unit has no value), and
     ``types`` {unit: type} where the table has a type column."""
-    table = per_predicate.pivot_table(index="predicate", columns=["estimator", "budget"], values=metric,
-                                      aggfunc="mean", observed=True).sort_index()
+    table = per_predicate.pivot_table(
+        index="predicate", columns=["estimator", "budget"], values=metric, aggfunc="mean", observed=True
+    ).sort_index()
     values: dict = {}
     for (estimator, level), column in table.items():
         values.setdefault(str(estimator), {})[stats.level(level)] = [None if np.isnan(v) else float(v) for v in column]
-    out = {"metric": metric, "units": [str(u) for u in table.index],
-           "levels": sorted({float(level) for _, level in table.columns}), "values": values}
+    out = {
+        "metric": metric,
+        "units": [str(u) for u in table.index],
+        "levels": sorted({float(level) for _, level in table.columns}),
+        "values": values,
+    }
     if "type" in per_predicate:
         types = per_predicate.drop_duplicates("predicate").set_index("predicate")["type"].dropna()
         out["types"] = {str(k): str(v) for k, v in types.items()}
@@ -57,15 +61,22 @@ def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
     """One protocol's claims, descriptions and the claims of its kind that do not apply,
     from its :func:`units` record (with its ``kind``, ``fidelity``, ``classifier``)."""
     table = wide(record)
-    setting = {"protocol": name, "fidelity": record["fidelity"], "classifier": record["classifier"],
-               "kind": record["kind"], "metric": record["metric"], **({"design": record["design"]} if "design" in record else {})}
+    setting = {
+        "protocol": name,
+        "fidelity": record["fidelity"],
+        "classifier": record["classifier"],
+        "kind": record["kind"],
+        "metric": record["metric"],
+        **({"design": record["design"]} if "design" in record else {}),
+    }
     # A claim on another metric than the table's is not tested on it (the table holds the primary one).
     usable = replace(analysis, claims=tuple(c for c in analysis.claims if c.metric in (plan.PRIMARY, record["metric"])))
     found = [{**setting, **row, "metric": record["metric"]} for row in plan.family(usable, record["kind"], table)]
     tested = {row["claim"] for row in found}
     not_applicable = [
         {**setting, "claim": c.id, "text": c.text, "reason": _why_not(c, table, record["metric"])}
-        for c in analysis.claims if c.kind == record["kind"] and c.id not in tested
+        for c in analysis.claims
+        if c.kind == record["kind"] and c.id not in tested
     ]
     descriptions = []
     ran = {}
@@ -74,23 +85,41 @@ def protocol(analysis: plan.Plan, name: str, record: dict) -> dict:
     for claim in (c for c in analysis.claims if c.id in tested):
         for level in sorted(ran[claim.a] & ran[claim.b]):
             d = (table[(claim.a, level)] - table[(claim.b, level)]).dropna()
-            descriptions.append({**setting, "claim": claim.id, "contrast": claim.contrast, "by": "level",
-                                 "level": level, **_described(d.to_numpy(), analysis.confidence)})
+            descriptions.append(
+                {
+                    **setting,
+                    "claim": claim.id,
+                    "contrast": claim.contrast,
+                    "by": "level",
+                    "level": level,
+                    **_described(d.to_numpy(), analysis.confidence),
+                }
+            )
         types = record.get("types") or {}
         d = plan.differences(claim, table)
         for t in sorted(set(types.values())):
             part = d[[u for u in d.index if types.get(u) == t]]
             if len(part):
-                descriptions.append({**setting, "claim": claim.id, "contrast": claim.contrast, "by": "type", "level": t,
-                                     "levels": list(claim.levels), **_described(part.to_numpy(), analysis.confidence),
-                                     "smallest_p": 2 / 2.0 ** len(part)})
+                descriptions.append(
+                    {
+                        **setting,
+                        "claim": claim.id,
+                        "contrast": claim.contrast,
+                        "by": "type",
+                        "level": t,
+                        "levels": list(claim.levels),
+                        **_described(part.to_numpy(), analysis.confidence),
+                        "smallest_p": 2 / 2.0 ** len(part),
+                    }
+                )
     return {"claims": found, "descriptions": descriptions, "not_applicable": not_applicable}
 
 
 def _described(d: np.ndarray, confidence: float) -> dict:
     result = stats.signed_rank(d, confidence)
     return {k: result[k] for k in ("estimate", "ci_low", "ci_high", "n", "wins", "ties", "losses")} | {
-        "coverage": stats.interval_coverage(result["n"], confidence)}
+        "coverage": stats.interval_coverage(result["n"], confidence)
+    }
 
 
 def _why_not(claim: plan.Claim, table: pd.DataFrame, metric: str) -> str:
@@ -133,14 +162,17 @@ def markdown(results: dict) -> str:
         f"Detectable: the smallest shift the test finds with {a['power']:.0%} power at alpha {a['alpha']:g} (at alpha "
         f"/ family size in brackets), from the SD of the claim's differences.",
         "",
-        "| claim | protocol | fidelity, classifier | contrast, levels, units | estimate [CI] | p | Holm p | TOST p (Holm) | detectable | verdict |",
+        "| claim | protocol | fidelity, classifier | contrast, levels, units | estimate [CI] | p | Holm p | TOST p "
+        "(Holm) | detectable | verdict |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results["claims"]:
         lines.append(
             f"| {r['text']} | {r['protocol']} | {_setting(r)} | {r['contrast']}, {_span(r['levels'], r['kind'])}, "
-            f"{r['n']} {LEVEL_UNITS[r['kind']][2]} | {_interval(r)} | {r['p']:.2g} | {r['p_holm']:.2g} ({r['family_size']}) | "
-            f"{r['p_equivalence']:.2g} ({r['p_equivalence_holm']:.2g}) | {r['mde']:.3f} ({r['mde_family']:.3f}) | {r['verdict']} |"
+            f"{r['n']} {LEVEL_UNITS[r['kind']][2]} | {_interval(r)} | {r['p']:.2g} | {r['p_holm']:.2g} "
+            f"({r['family_size']}) | "
+            f"{r['p_equivalence']:.2g} ({r['p_equivalence_holm']:.2g}) | {r['mde']:.3f} ({r['mde_family']:.3f}) | "
+            f"{r['verdict']} |"
         )
     for r in results["not_applicable"]:
         lines.append(f"| {r['text']} | {r['protocol']} | {_setting(r)} | {r['reason']} | - | - | - | - | - | not run |")
@@ -149,19 +181,29 @@ def markdown(results: dict) -> str:
     types = [d for d in results["descriptions"] if d["by"] == "type"]
     if types:
         names = sorted({d["level"] for d in types})
-        lines += ["", TYPE_NOTE + " Cells: estimate [interval, its confidence], wins/ties/losses.", "",
-                  "| contrast | protocol | levels | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
+        lines += [
+            "",
+            TYPE_NOTE + " Cells: estimate [interval, its confidence], wins/ties/losses.",
+            "",
+            "| contrast | protocol | levels | " + " | ".join(names) + " |",
+            "|---|---|---|" + "---|" * len(names),
+        ]
         for key in dict.fromkeys((d["contrast"], d["protocol"]) for d in types):
             cells = {d["level"]: d for d in types if (d["contrast"], d["protocol"]) == key}
             first = next(iter(cells.values()))
-            lines.append(f"| {key[0]} | {key[1]} | {_span(first['levels'], 'count')} | " + " | ".join(
-                _type_cell(cells[t]) if t in cells else "-" for t in names) + " |")
+            lines.append(
+                f"| {key[0]} | {key[1]} | {_span(first['levels'], 'count')} | "
+                + " | ".join(_type_cell(cells[t]) if t in cells else "-" for t in names)
+                + " |"
+            )
     return "\n".join(lines) + "\n"
 
 
 def _type_cell(row: dict) -> str:
-    return (f"{row['estimate']:+.3f} [{row['ci_low']:+.3f}, {row['ci_high']:+.3f}; {row['coverage']:.1%}] "
-            f"({row['n']} words) {_wtl(row)}")
+    return (
+        f"{row['estimate']:+.3f} [{row['ci_low']:+.3f}, {row['ci_high']:+.3f}; {row['coverage']:.1%}] "
+        f"({row['n']} words) {_wtl(row)}"
+    )
 
 
 def _wtl(row: dict) -> str:
@@ -174,14 +216,23 @@ def _level_table(descriptions: list[dict], kind: str) -> list[str]:
         return []
     name, unit, what = LEVEL_UNITS[kind]
     levels = sorted({d["level"] for d in rows})
-    lines = ["", f"Per {name} (descriptions, not tests: the signed-rank estimate [95% interval] over the {what} at that "
-             f"{name} alone, wins/ties/losses):", "",
-             "| contrast | protocol | " + " | ".join(f"{name} {v:g}{unit}" if kind == "budget" else f"N = {v:g}" for v in levels) + " |",
-             "|---|---|" + "---|" * len(levels)]
+    lines = [
+        "",
+        f"Per {name} (descriptions, not tests: the signed-rank estimate [95% interval] over the {what} at that "
+        f"{name} alone, wins/ties/losses):",
+        "",
+        "| contrast | protocol | "
+        + " | ".join(f"{name} {v:g}{unit}" if kind == "budget" else f"N = {v:g}" for v in levels)
+        + " |",
+        "|---|---|" + "---|" * len(levels),
+    ]
     for key in dict.fromkeys((d["contrast"], d["protocol"]) for d in rows):
         cells = {d["level"]: d for d in rows if (d["contrast"], d["protocol"]) == key}
-        lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(
-            f"{_interval(cells[v])} {_wtl(cells[v])}" if v in cells else "-" for v in levels) + " |")
+        lines.append(
+            f"| {key[0]} | {key[1]} | "
+            + " | ".join(f"{_interval(cells[v])} {_wtl(cells[v])}" if v in cells else "-" for v in levels)
+            + " |"
+        )
     return lines
 
 

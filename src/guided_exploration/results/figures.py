@@ -13,7 +13,6 @@ import numpy as np
 from guided_exploration.common.plotting import BANDS, pyplot, save
 from guided_exploration.results.scoring import paired_differences
 
-
 # Figure 8 as the paper drew it: its four estimators, and the baselines beside them.
 FIGURE8 = ("uniform", "lex", "ba", "ba+lex", "random", "oracle", "oracle_upper")
 
@@ -36,8 +35,24 @@ COLORS = {
 }
 # Methods without a colour of their own (e.g. lex[glove50] in Exp 1) draw one of these,
 # chosen by a checksum of the name: the same in every figure and every run.
-SPARE_COLORS = ("#637939", "#8c6d31", "#843c39", "#7b4173", "#3182bd", "#e6550d", "#31a354", "#756bb1",
-                "#636363", "#de9ed6", "#e7ba52", "#6baed6", "#fd8d3c", "#74c476", "#9e9ac8", "#ad494a")
+SPARE_COLORS = (
+    "#637939",
+    "#8c6d31",
+    "#843c39",
+    "#7b4173",
+    "#3182bd",
+    "#e6550d",
+    "#31a354",
+    "#756bb1",
+    "#636363",
+    "#de9ed6",
+    "#e7ba52",
+    "#6baed6",
+    "#fd8d3c",
+    "#74c476",
+    "#9e9ac8",
+    "#ad494a",
+)
 
 
 def color(method: str) -> str:
@@ -101,8 +116,19 @@ def _draw(ax, series: Series, log_x: bool, xs: list[float]) -> None:
         shift = (i - (len(series) - 1) / 2) * width
         x = x * 10**shift if log_x else x + shift
         err = np.vstack([mean - low, high - mean]).clip(min=0)
-        ax.errorbar(x, mean, yerr=err, color=color(name), ls=linestyle(name), marker="o", ms=3.5, lw=1.4,
-                    elinewidth=0.9, capsize=2, label=name)
+        ax.errorbar(
+            x,
+            mean,
+            yerr=err,
+            color=color(name),
+            ls=linestyle(name),
+            marker="o",
+            ms=3.5,
+            lw=1.4,
+            elinewidth=0.9,
+            capsize=2,
+            label=name,
+        )
 
 
 def _x_axis(ax, xs: list[float], log_x: bool) -> None:
@@ -124,12 +150,21 @@ def _legend(fig, axes) -> None:
     for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, handle)
-    fig.legend(handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.88), fontsize=8, frameon=False)
+    fig.legend(
+        handles.values(), handles.keys(), loc="upper left", bbox_to_anchor=(1.0, 0.88), fontsize=8, frameon=False
+    )
 
 
 def lines_with_bands(
-    series: Series, path: str | Path, title: str, xlabel: str, ylabel: str = "Cohen's kappa", bands: str = "ci",
-    log_x: bool = False, caption: str | None = None, zero: bool = False,
+    series: Series,
+    path: str | Path,
+    title: str,
+    xlabel: str,
+    ylabel: str = "Cohen's kappa",
+    bands: str = "ci",
+    log_x: bool = False,
+    caption: str | None = None,
+    zero: bool = False,
 ) -> None:
     """``series`` maps a method to (x, mean, low, high) points: a line through the means
     and error bars from low to high, drawn as given (:func:`band_series` and
@@ -140,8 +175,16 @@ def lines_with_bands(
 
 
 def panels(
-    panels: dict[str, Series], path: str | Path, title: str, xlabel: str, ylabel: str | list[str] = "Cohen's kappa",
-    bands: str = "ci", rows: int = 1, log_x: bool = False, caption: str | None = None, zero: bool = False,
+    panels: dict[str, Series],
+    path: str | Path,
+    title: str,
+    xlabel: str,
+    ylabel: str | list[str] = "Cohen's kappa",
+    bands: str = "ci",
+    rows: int = 1,
+    log_x: bool = False,
+    caption: str | None = None,
+    zero: bool = False,
     size: tuple[float, float] | None = None,
 ) -> None:
     """Panels (e.g. one per predicate type) in ``rows`` rows, each like
@@ -150,7 +193,9 @@ def panels(
     plt = pyplot()
     cols = -(-len(panels) // rows)
     ylabels = [ylabel] * rows if isinstance(ylabel, str) else list(ylabel)
-    fig, axes = plt.subplots(rows, cols, figsize=size or (max(4.2 * cols, 6.0), 3.8 * rows), sharey="row", squeeze=False)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=size or (max(4.2 * cols, 6.0), 3.8 * rows), sharey="row", squeeze=False
+    )
     xs = _x_values(list(panels.values()))
     for ax, (name, series) in zip(axes.flat, panels.items()):
         _draw(ax, series, log_x, xs)
@@ -159,7 +204,7 @@ def panels(
             ax.axhline(0.0, color=COLORS["uniform"], lw=0.8)
         ax.set_title(name, fontsize=10)
         ax.grid(alpha=0.3)
-    for ax in axes.flat[len(panels):]:
+    for ax in axes.flat[len(panels) :]:
         ax.set_visible(False)
     for r in range(rows):
         axes[r][0].set_ylabel(ylabels[r])
@@ -171,7 +216,9 @@ def panels(
     save(fig, path, tight=True)
 
 
-def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: str, ylabel: str = "Cohen's kappa") -> None:
+def grouped_bars(
+    values: dict[str, dict[str, float]], path: str | Path, title: str, ylabel: str = "Cohen's kappa"
+) -> None:
     """One group of bars per category (e.g. predicate), one bar per series (e.g. method)."""
     plt = pyplot()
     series = list(values)
@@ -190,7 +237,9 @@ def grouped_bars(values: dict[str, dict[str, float]], path: str | Path, title: s
     save(fig, path, tight=True)
 
 
-def comparison_series(differences: dict, methods, baseline: str = "uniform", limits: tuple[float, float] = (-2.0, 2.0)) -> Series:
+def comparison_series(
+    differences: dict, methods, baseline: str = "uniform", limits: tuple[float, float] = (-2.0, 2.0)
+) -> Series:
     """(level, difference, low, high) per method of ``methods`` from
     scoring.paired_differences (the mean over predicates of the per-predicate difference
     from ``baseline`` and its paired bootstrap interval), kept inside ``limits``."""
@@ -198,12 +247,21 @@ def comparison_series(differences: dict, methods, baseline: str = "uniform", lim
     for (name, level), against in differences.items():
         if name in methods and baseline in against:
             c = against[baseline]
-            out.setdefault(name, []).append((float(level), c["diff"], *band_limits(c["diff"], c["ci_low"], c["ci_high"], limits)))
+            out.setdefault(name, []).append(
+                (float(level), c["diff"], *band_limits(c["diff"], c["ci_low"], c["ci_high"], limits))
+            )
     return {m: sorted(out[m]) for m in methods if m in out}
 
 
 def budget_figures(
-    rows, per_predicate, folder: Path, title: str, primary: str, metric_name: str, bands: str = "ci", seed: int = 0,
+    rows,
+    per_predicate,
+    folder: Path,
+    title: str,
+    primary: str,
+    metric_name: str,
+    bands: str = "ci",
+    seed: int = 0,
     figure8_budgets=None,
 ) -> None:
     """A budget protocol's figures in ``folder``, from its plot series ``rows`` and its
@@ -218,25 +276,55 @@ def budget_figures(
     others = {m: s for m, s in series.items() if m not in FIGURE8}
     shown = rows if figure8_budgets is None else rows[rows["budget"].isin([float(b) for b in figure8_budgets])]
     figure8 = band_series(shown, "estimator", "budget", primary, bands)
-    lines_with_bands({m: figure8[m] for m in paper if m in figure8}, folder / "kappa_by_budget.png",
-                     f"{title}: Figure 8, {metric_name} by budget", xlabel, metric_name, bands, log_x=True)
+    lines_with_bands(
+        {m: figure8[m] for m in paper if m in figure8},
+        folder / "kappa_by_budget.png",
+        f"{title}: Figure 8, {metric_name} by budget",
+        xlabel,
+        metric_name,
+        bands,
+        log_x=True,
+    )
     if others:
         reference = {"uniform": series["uniform"]} if "uniform" in series else {}
-        lines_with_bands(reference | others, folder / "kappa_by_budget_others.png", f"{title}: the other estimators, {metric_name} by budget",
-                         xlabel, metric_name, bands, log_x=True)
+        lines_with_bands(
+            reference | others,
+            folder / "kappa_by_budget_others.png",
+            f"{title}: the other estimators, {metric_name} by budget",
+            xlabel,
+            metric_name,
+            bands,
+            log_x=True,
+        )
     if "uniform" not in series:
         return
     keys = ["estimator", "budget"]
     # The majority is no estimator: its difference (the leave-one-out artefact, below 0) is
     # in the others' figure and would only stretch these axes; it has no AUC.
     estimators = [m for m in others if m != "majority"]
-    groups = [(g, ms) for g, ms in (("Figure 8's estimators", [m for m in paper if m != "uniform"]), ("the other estimators", estimators)) if ms]
+    groups = [
+        (g, ms)
+        for g, ms in (
+            ("Figure 8's estimators", [m for m in paper if m != "uniform"]),
+            ("the other estimators", estimators),
+        )
+        if ms
+    ]
     metrics = [(metric_name, primary, (-2.0, 2.0)), *([("AUC", "auc", (-1.0, 1.0))] if "auc" in per_predicate else [])]
     grid = {}
     for label, value, limits in metrics:
         differences = paired_differences(per_predicate, keys, value, seed, baselines=("uniform",))
         for group, methods in groups:
             grid[f"{label}: {group} - uniform"] = comparison_series(differences, methods, "uniform", limits)
-    panels(grid, folder / "differences_vs_uniform.png", f"{title}: paired differences against uniform", xlabel,
-           [f"{label} difference" for label, _, _ in metrics], rows=len(metrics), log_x=True, zero=True,
-           caption="bars: paired 95% bootstrap interval of the mean per-predicate difference (same predicates, same budget)")
+    panels(
+        grid,
+        folder / "differences_vs_uniform.png",
+        f"{title}: paired differences against uniform",
+        xlabel,
+        [f"{label} difference" for label, _, _ in metrics],
+        rows=len(metrics),
+        log_x=True,
+        zero=True,
+        caption="bars: paired 95% bootstrap interval of the mean per-predicate difference (same predicates, same "
+        "budget)",
+    )

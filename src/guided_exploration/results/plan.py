@@ -38,8 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from guided_exploration.results import stats
 from guided_exploration.common.errors import DataError
+from guided_exploration.results import stats
 
 SUPPORTED, CONTRADICTED = "supported", "contradicted"
 DIRECTIONS = ("greater", "less", "equivalent")
@@ -97,7 +97,9 @@ def load(config: dict | None) -> Plan:
         if not isinstance(entry, dict):
             raise DataError("params.yaml", f"{where} must be a mapping, got {entry!r}")
         where = f"{where} ({entry.get('id', 'no id')})"
-        missing = [k for k in ("id", "text", "kind", "family", "a", "b", "direction", "levels", "margin") if k not in entry]
+        missing = [
+            k for k in ("id", "text", "kind", "family", "a", "b", "direction", "levels", "margin") if k not in entry
+        ]
         if missing:
             raise DataError("params.yaml", f"{where}: missing {', '.join(missing)}")
         unknown = set(entry) - {f for f in Claim.__dataclass_fields__}
@@ -109,7 +111,9 @@ def load(config: dict | None) -> Plan:
         if entry["kind"] not in KINDS:
             raise DataError("params.yaml", f"{where}.kind must be one of {', '.join(KINDS)}, got {entry['kind']!r}")
         if entry["direction"] not in DIRECTIONS:
-            raise DataError("params.yaml", f"{where}.direction must be one of {', '.join(DIRECTIONS)}, got {entry['direction']!r}")
+            raise DataError(
+                "params.yaml", f"{where}.direction must be one of {', '.join(DIRECTIONS)}, got {entry['direction']!r}"
+            )
         if entry["a"] == entry["b"]:
             raise DataError("params.yaml", f"{where}: a and b are both {entry['a']!r}")
         levels = entry["levels"]
@@ -156,12 +160,25 @@ def family(plan: Plan, kind: str, wide: pd.DataFrame) -> list[dict]:
         p_eq_holm = stats.holm([r["p_equivalence"] for r in raw])
         for (claim, d), r, p, p_eq in zip(members, raw, p_holm, p_eq_holm):
             r["verdict"] = _verdict(r, claim.direction, claim.margin, plan.alpha, float(p), float(p_eq))
-            rows.append({
-                "claim": claim.id, "text": claim.text, "contrast": claim.contrast, "a": claim.a, "b": claim.b,
-                "direction": claim.direction, "levels": list(claim.levels), "margin": claim.margin, "metric": claim.metric,
-                **r, "p_holm": float(p), "p_equivalence_holm": float(p_eq), "family": name, "family_size": len(members),
-                "mde_family": stats.detectable(r["sd"], r["n"], plan.alpha / len(members), plan.power),
-            })
+            rows.append(
+                {
+                    "claim": claim.id,
+                    "text": claim.text,
+                    "contrast": claim.contrast,
+                    "a": claim.a,
+                    "b": claim.b,
+                    "direction": claim.direction,
+                    "levels": list(claim.levels),
+                    "margin": claim.margin,
+                    "metric": claim.metric,
+                    **r,
+                    "p_holm": float(p),
+                    "p_equivalence_holm": float(p_eq),
+                    "family": name,
+                    "family_size": len(members),
+                    "mde_family": stats.detectable(r["sd"], r["n"], plan.alpha / len(members), plan.power),
+                }
+            )
     return rows
 
 
@@ -174,8 +191,13 @@ def inconclusive(mde: float) -> str:
 
 
 def assess(
-    differences: Sequence[float], direction: str, margin: float, alpha: float = stats.ALPHA,
-    p_adjusted: float | None = None, p_equivalence_adjusted: float | None = None, power: float = POWER,
+    differences: Sequence[float],
+    direction: str,
+    margin: float,
+    alpha: float = stats.ALPHA,
+    p_adjusted: float | None = None,
+    p_equivalence_adjusted: float | None = None,
+    power: float = POWER,
 ) -> dict:
     """One claim's test on its paired differences (one per unit): the keys of
     :func:`stats.signed_rank`, ``p_equivalence`` (TOST within +-``margin``), ``mde``

@@ -126,7 +126,12 @@ def paired_differences(per_predicate: pd.DataFrame, keys: list[str], value: str,
                 continue
             # stats.paired's key: on the primary metric these are the cells' own intervals.
             diff, low, high = stats.mean_interval(d, seed, ("paired", value, name, label, base))
-            out.setdefault((str(name), label), {})[base] = {"diff": diff, "ci_low": low, "ci_high": high, "n": int(len(d))}
+            out.setdefault((str(name), label), {})[base] = {
+                "diff": diff,
+                "ci_low": low,
+                "ci_high": high,
+                "n": int(len(d)),
+            }
     return out
 
 
@@ -163,7 +168,9 @@ def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str
     paper's claims are tested in reports/claims.md)."""
     from guided_exploration.results import stats
 
-    baselines = [b for b in stats.BASELINES if any(f"vs_{b}" in c for cells in metrics.values() for c in cells.values())]
+    baselines = [
+        b for b in stats.BASELINES if any(f"vs_{b}" in c for cells in metrics.values() for c in cells.values())
+    ]
     lines = []
     for base in baselines:
         lines += [
@@ -182,7 +189,10 @@ def comparison_markdown(metrics: dict, method: str, levels: list[str], unit: str
                 if c is None:
                     row.append("-")
                     continue
-                row.append(f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p']:.3g} {c['wins']}/{c['ties']}/{c['losses']}")
+                row.append(
+                    f"{c['diff']:+.3f} [{c['ci_low']:+.3f}, {c['ci_high']:+.3f}] p={c['p']:.3g} "
+                    f"{c['wins']}/{c['ties']}/{c['losses']}"
+                )
             lines.append(f"| {name} | " + " | ".join(row) + " |")
         lines.append("")
     return lines

@@ -51,8 +51,13 @@ def mean_interval(values: Sequence[float], seed: int = 0, key: Iterable = ()) ->
     if len(x) < 2 or np.ptp(x) == 0:
         return mean, mean, mean
     result = stats.bootstrap(
-        (x,), np.mean, n_resamples=N_RESAMPLES, confidence_level=CONFIDENCE, method="percentile",
-        vectorized=True, rng=_rng(seed, "mean", *key),
+        (x,),
+        np.mean,
+        n_resamples=N_RESAMPLES,
+        confidence_level=CONFIDENCE,
+        method="percentile",
+        vectorized=True,
+        rng=_rng(seed, "mean", *key),
     )
     low, high = result.confidence_interval
     return mean, float(low), float(high)
@@ -78,10 +83,17 @@ def wilcoxon_p(differences: Sequence[float], alternative: str = "two-sided") -> 
     d = np.where(np.abs(d) > TIE, d, 0.0)
     ties = bool((d == 0).any()) or np.unique(np.abs(d)).size < d.size
     if d.size <= EXACT_PERMUTATION_N and ties:
-        return float(stats.permutation_test(
-            (d,), _positive_rank_sum, permutation_type="samples", vectorized=True, n_resamples=N_RESAMPLES,
-            alternative=alternative, axis=-1,
-        ).pvalue)
+        return float(
+            stats.permutation_test(
+                (d,),
+                _positive_rank_sum,
+                permutation_type="samples",
+                vectorized=True,
+                n_resamples=N_RESAMPLES,
+                alternative=alternative,
+                axis=-1,
+            ).pvalue
+        )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # scipy warns on small samples
         return float(stats.wilcoxon(d, zero_method="wilcox", alternative=alternative).pvalue)
@@ -244,7 +256,11 @@ def holm(pvalues: Sequence[float]) -> np.ndarray:
 
 
 def table(
-    per_predicate: pd.DataFrame, method: str, level_column: str, value: str = "kappa", seed: int = 0,
+    per_predicate: pd.DataFrame,
+    method: str,
+    level_column: str,
+    value: str = "kappa",
+    seed: int = 0,
     baselines: Sequence[str] = BASELINES,
 ) -> dict:
     """Statistics of every (method, level) cell of a per-predicate table (columns
@@ -254,20 +270,29 @@ def table(
     table, with raw p's: no adjustment over a table of every method and level, whose
     size says nothing of a claim; the paper's claims are tested by the declared plan
     (:mod:`plan`, the claims stage)."""
-    wide = per_predicate.pivot_table(index="predicate", columns=[method, level_column], values=value, aggfunc="mean", observed=True)
+    wide = per_predicate.pivot_table(
+        index="predicate", columns=[method, level_column], values=value, aggfunc="mean", observed=True
+    )
     out: dict = {}
     for (name, lvl), column in wide.items():
         label = level(lvl)
         values = column.dropna()
         mean, low, high = mean_interval(values.to_numpy(), seed, (value, name, label))
-        cell = out.setdefault(str(name), {})[label] = {"mean": mean, "ci_low": low, "ci_high": high, "n": int(len(values))}
+        cell = out.setdefault(str(name), {})[label] = {
+            "mean": mean,
+            "ci_low": low,
+            "ci_high": high,
+            "n": int(len(values)),
+        }
         for base in baselines:
             if base == name or (base, lvl) not in wide:
                 continue
             both = pd.concat([column, wide[(base, lvl)]], axis=1).dropna()
             if len(both) < 1:
                 continue
-            cell[f"vs_{base}"] = paired(both.iloc[:, 0].to_numpy(), both.iloc[:, 1].to_numpy(), seed, (value, name, label, base))
+            cell[f"vs_{base}"] = paired(
+                both.iloc[:, 0].to_numpy(), both.iloc[:, 1].to_numpy(), seed, (value, name, label, base)
+            )
     return out
 
 

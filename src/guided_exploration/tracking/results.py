@@ -31,12 +31,22 @@ def results_digest(name: str, metrics: Mapping) -> str:
     (if any) and the metrics themselves."""
     import hashlib
 
-    text = json.dumps({"protocol": name, "experiment": os.environ.get("DVC_EXP_NAME"), "metrics": metrics}, sort_keys=True)
+    text = json.dumps(
+        {"protocol": name, "experiment": os.environ.get("DVC_EXP_NAME"), "metrics": metrics}, sort_keys=True
+    )
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def log_results(name: str, dataset: str | None, metrics: Mapping, keys: tuple[str, ...], label: str,
-                params: Mapping | None = None, artifacts: list[str | Path] = (), root: str | Path | None = None) -> str:
+def log_results(
+    name: str,
+    dataset: str | None,
+    metrics: Mapping,
+    keys: tuple[str, ...],
+    label: str,
+    params: Mapping | None = None,
+    artifacts: list[str | Path] = (),
+    root: str | Path | None = None,
+) -> str:
     """One ``results@<protocol>`` run with a nested run per cell of ``metrics`` (estimator
     x budget, method x N), whether or not DVC ran the stages that made them: logged
     unless a run with the same results (:func:`results_digest`) is already in the store.
@@ -54,7 +64,8 @@ def log_results(name: str, dataset: str | None, metrics: Mapping, keys: tuple[st
             experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
             if experiment is not None:
                 found = MlflowClient(tracking_uri=uri).search_runs(
-                    [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1)
+                    [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1
+                )
                 if found:
                     return "present"
     except Exception as exc:  # noqa: BLE001

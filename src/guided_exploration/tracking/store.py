@@ -202,8 +202,14 @@ class StageRun:
     """The open run of one stage execution. Every method logs or does nothing: after
     the first failure of the store it warns once and the rest of the run is skipped."""
 
-    def __init__(self, client=None, run_id: str | None = None, experiment_id: str | None = None, uri: str = "",
-                 tags: Mapping | None = None):
+    def __init__(
+        self,
+        client=None,
+        run_id: str | None = None,
+        experiment_id: str | None = None,
+        uri: str = "",
+        tags: Mapping | None = None,
+    ):
         self._client, self.run_id, self._experiment_id, self.uri = client, run_id, experiment_id, uri
         self._tags = dict(tags or {})  # the stage's tags, given to its children too
 
@@ -225,7 +231,9 @@ class StageRun:
             self._client = None
             return None
 
-    def _batch(self, run_id: str, params: Mapping | None = None, metrics: Mapping | None = None, tags: Mapping | None = None) -> None:
+    def _batch(
+        self, run_id: str, params: Mapping | None = None, metrics: Mapping | None = None, tags: Mapping | None = None
+    ) -> None:
         from mlflow.entities import Metric, Param, RunTag
 
         now = int(time.time() * 1000)
@@ -337,7 +345,10 @@ def _open(stage: str, dataset: str | None, uri: str, root: Path, fixed_name: boo
 
 @contextlib.contextmanager
 def stage_run(
-    stage: str, params: Mapping | None = None, dataset: str | None = None, root: str | Path | None = None,
+    stage: str,
+    params: Mapping | None = None,
+    dataset: str | None = None,
+    root: str | Path | None = None,
     fixed_name: bool = False,
 ) -> Iterator[StageRun]:
     """An MLflow run for one execution of ``stage``, with ``params`` flattened; the
@@ -375,15 +386,3 @@ def log(record: Tracked, params: Mapping | None = None, root: str | Path | None 
         for child in record.nested:
             run.nested(*child)
         return run.run_id if run.active else None
-
-
-
-
-
-
-
-
-
-
-
-

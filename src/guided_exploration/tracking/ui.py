@@ -36,7 +36,17 @@ def ui_command(uri: str | None = None, port: int = 5000) -> tuple[list[str], dic
     worker and no job runner (this UI only browses runs; each extra process re-imports
     MLflow, which takes seconds)."""
     mlflow = Path(sys.executable).with_name("mlflow")
-    command = [str(mlflow) if mlflow.is_file() else "mlflow", "ui", "--backend-store-uri", uri or tracking_uri(),
-               "--host", "127.0.0.1", "--port", str(port), "--workers", "1"]
+    command = [
+        str(mlflow) if mlflow.is_file() else "mlflow",
+        "ui",
+        "--backend-store-uri",
+        uri or tracking_uri(),
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--workers",
+        "1",
+    ]
     env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true", "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
     return command, env

@@ -53,7 +53,8 @@ def extract(path: Path, n_fft: int = 128, time_bins: int = 10, sample_rate: int 
     if magnitude.shape[1] < time_bins:
         raise DataError(
             path,
-            f"recording of {len(samples)} samples gives {magnitude.shape[1]} DFT frames, fewer than time_bins = {time_bins}",
+            f"recording of {len(samples)} samples gives {magnitude.shape[1]} DFT frames, fewer than time_bins = "
+            f"{time_bins}",
         )
     spans = np.array_split(magnitude, time_bins, axis=1)
     return np.stack([span.mean(axis=1) for span in spans]).reshape(-1)

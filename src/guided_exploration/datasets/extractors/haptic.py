@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from guided_exploration.datasets.features import parse_vector, read_rows
 from guided_exploration.common.errors import DataError
+from guided_exploration.datasets.features import parse_vector, read_rows
 
 POSITION = "position_"  # prefix of the optional joint position columns
 

@@ -6,12 +6,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import ClassVar
+
 import numpy as np
 import pandas as pd
 from sklearn.exceptions import NotFittedError
+
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.registry import registering
-
 
 VALUES = ("paper", "per_second")
 
@@ -91,7 +92,9 @@ def check_estimators(names: list[str], k, epsilon, value) -> None:
     """The estimator config, checked before any work: errors name the parameter."""
     unknown = [n for n in names if n not in ESTIMATORS]
     if unknown:
-        raise DataError("params.yaml", f"estimator.names: unknown estimator {unknown[0]!r}; known: {', '.join(ESTIMATORS)}")
+        raise DataError(
+            "params.yaml", f"estimator.names: unknown estimator {unknown[0]!r}; known: {', '.join(ESTIMATORS)}"
+        )
     if not names:
         raise DataError("params.yaml", "estimator.names is empty")
     if isinstance(k, bool) or not isinstance(k, int) or k < 1:

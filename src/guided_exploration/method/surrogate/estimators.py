@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+
 from guided_exploration.embedding.similarity import top_k_neighbours
 from guided_exploration.method.surrogate.base import (
     SurrogateEstimator,
@@ -13,6 +14,7 @@ from guided_exploration.method.surrogate.base import (
     _check_weights,
     register,
 )
+
 
 @register("uniform")
 class Uniform(SurrogateEstimator):
@@ -63,9 +65,7 @@ class Lex(SurrogateEstimator):
 
 def _check_annotations(estimator: SurrogateEstimator, inputs: SurrogateInputs) -> None:
     if inputs.annotations is None:
-        raise ValueError(
-            f"estimator '{estimator.name}' needs behavior annotations A(p,b) and this dataset has none"
-        )
+        raise ValueError(f"estimator '{estimator.name}' needs behavior annotations A(p,b) and this dataset has none")
     missing = set(inputs.context_behavior) - set(inputs.annotations.columns)
     if missing:
         raise ValueError(f"annotations have no column for behaviors {sorted(missing)}")

@@ -5,10 +5,12 @@ w_{q,c} and the behavior weights and values v(b) (Eq. 3-6), for the budget kind
 from __future__ import annotations
 
 from dataclasses import replace
+
 import pandas as pd
-from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
-from guided_exploration.common.seeding import task_rng
+
 from guided_exploration.common.progress import progress
+from guided_exploration.common.seeding import task_rng
+from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
 from guided_exploration.method.reliability import behavior_kappas
 from guided_exploration.method.surrogate.base import (
     ESTIMATORS,
@@ -71,12 +73,20 @@ def surrogate_values(
     value = fidelity.value(value)
     similarity = fidelity.similarity(similarity)
     if heldout is None and any(ESTIMATORS[e].per_object for e in estimators):
-        raise ValueError("the oracle needs the held-out weights (protocols.budget.contexts.heldout_weights, contexts/heldout.parquet)")
+        raise ValueError(
+            "the oracle needs the held-out weights (protocols.budget.contexts.heldout_weights, "
+            "contexts/heldout.parquet)"
+        )
     context_behavior = setup.context_behavior
     inputs_all = SurrogateInputs.from_tables(
-        setup.ds.contexts, annotations, similarity=similarity, known_weights=wide(weights, EXPLORED),
-        oracle_weights=wide(weights, UNEXPLORED), heldout_weights=_by_object(heldout),
-        norms=modality_norms(setup.ds), behavior_similarity=behavior_similarity,
+        setup.ds.contexts,
+        annotations,
+        similarity=similarity,
+        known_weights=wide(weights, EXPLORED),
+        oracle_weights=wide(weights, UNEXPLORED),
+        heldout_weights=_by_object(heldout),
+        norms=modality_norms(setup.ds),
+        behavior_similarity=behavior_similarity,
     )
     levels = {"context": inputs_all}
     if fidelity.behavior_level:
@@ -86,7 +96,9 @@ def surrogate_values(
             context_behavior=pd.Series(behaviors, index=pd.Index(behaviors, name="context"), name="behavior"),
             known_weights=behavior_kappas(weights[weights["objects"] == EXPLORED], context_behavior, ["predicate"]),
             oracle_weights=behavior_kappas(weights[weights["objects"] == UNEXPLORED], context_behavior, ["predicate"]),
-            heldout_weights=None if heldout is None else behavior_kappas(heldout, context_behavior, ["predicate", "object"]),
+            heldout_weights=None
+            if heldout is None
+            else behavior_kappas(heldout, context_behavior, ["predicate", "object"]),
         )
     seconds = setup.seconds
     # Per (estimator, q, repetition, object): its keys, fallback, and the weights (and
@@ -97,7 +109,9 @@ def surrogate_values(
         for q in setup.test:
             by_contexts = ESTIMATORS[name].behavior_from_contexts
             fitted = {
-                level: build(name, settings).fit(replace(inputs, known_weights=inputs.known_weights.drop(index=q, errors="ignore")))
+                level: build(name, settings).fit(
+                    replace(inputs, known_weights=inputs.known_weights.drop(index=q, errors="ignore"))
+                )
                 for level, inputs in levels.items()
                 if level == "context" or not by_contexts
             }
@@ -110,7 +124,9 @@ def surrogate_values(
                 for o in objects:
                     w = _weights(estimator, q, rng, o)
                     if fidelity.behavior_level and not by_contexts:
-                        wb = behavior_weights(_weights(fitted["behavior"], q, rng, o), levels["behavior"].context_behavior)
+                        wb = behavior_weights(
+                            _weights(fitted["behavior"], q, rng, o), levels["behavior"].context_behavior
+                        )
                     elif by_contexts and fallback and fidelity.behavior_level:
                         # Uniform over the behaviors, as a fallback at the behavior level is.
                         wb = behavior_weights(w * 0.0, context_behavior)
@@ -169,17 +185,22 @@ def behavior_value_table(
                     # Both read q's measured weights from a frame (the estimator that does so is
                     # oracle_upper's): on the explored objects (oracle) or the test ones (upper bound).
                     own = explored if name == "oracle" else test
-                    oracle = make_estimator("oracle_upper").fit(SurrogateInputs(setup.context_behavior, oracle_weights=own))
+                    oracle = make_estimator("oracle_upper").fit(
+                        SurrogateInputs(setup.context_behavior, oracle_weights=own)
+                    )
                     found[name] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
                 else:
                     lexical = "similarity" in ESTIMATORS[name].needs
                     for i, (backend, cosines) in enumerate(similarities.items() if lexical else [(None, None)]):
-                        inputs = SurrogateInputs(setup.context_behavior, known_weights=known, similarity=cosines, **(extras or {}))
+                        inputs = SurrogateInputs(
+                            setup.context_behavior, known_weights=known, similarity=cosines, **(extras or {})
+                        )
                         estimator = build(name, settings).fit(inputs)
                         label = name if i == 0 else f"{name}[{backend}]"
                         found[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
             for label, wb in found.items():
                 v = behavior_values(wb, seconds, settings["epsilon"], settings["value"])
-                cases.append(((label, repetition, q), wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
+                cases.append(
+                    ((label, repetition, q), wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()})
+                )
     return long_table(cases, ("estimator", "repetition", "predicate"), "behavior")
-

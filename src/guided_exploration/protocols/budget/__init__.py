@@ -72,21 +72,35 @@ class BudgetProtocol(Protocol):
         with the ``split`` column and concatenated."""
         if not self.splits:
             return step(self.setup, self.variants, self.seed, *tables)
-        return splits.concat([
-            splits.tagged(step(setup, variants, split.seed, *(splits.part(t, split.index) for t in tables)), split.index)
-            for split, setup, variants in progress(self.splits, desc="splits")
-        ])
+        return splits.concat(
+            [
+                splits.tagged(
+                    step(setup, variants, split.seed, *(splits.part(t, split.index) for t in tables)), split.index
+                )
+                for split, setup, variants in progress(self.splits, desc="splits")
+            ]
+        )
 
     def check(self, config: dict) -> None:
         where = f"protocol.{self.name}"
         check_protocol(config.get("budgets"), config.get("repetitions"), config.get("n_walks"), where)
         paper = config.get("paper_budgets")
         # budgets null: the paper's rule gives the budgets and so the paper's budgets too.
-        if paper is not None and config.get("budgets") and (not isinstance(paper, list) or set(paper) - set(config["budgets"])):
-            raise DataError("params.yaml", f"{where}.paper_budgets must be a list of budgets of {where}.budgets, got {paper!r}")
+        if (
+            paper is not None
+            and config.get("budgets")
+            and (not isinstance(paper, list) or set(paper) - set(config["budgets"]))
+        ):
+            raise DataError(
+                "params.yaml", f"{where}.paper_budgets must be a list of budgets of {where}.budgets, got {paper!r}"
+            )
         splits.check(config.get("splits"), where)
         ablations.check_flags(config, where)
-        ablations.check_ablations(config.get("ablations"), config.get("estimators") or self.params["estimator"]["names"], where)
+        ablations.check_ablations(
+            config.get("ablations"), config.get("estimators") or self.params["estimator"]["names"], where
+        )
         rules = config.get("adaptive") or []
         if not isinstance(rules, list) or set(rules) - set(adaptive.RULES):
-            raise DataError("params.yaml", f"{where}.adaptive must be a list of {', '.join(adaptive.RULES)}, got {rules!r}")
+            raise DataError(
+                "params.yaml", f"{where}.adaptive must be a list of {', '.join(adaptive.RULES)}, got {rules!r}"
+            )

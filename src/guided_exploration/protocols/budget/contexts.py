@@ -7,12 +7,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
-from guided_exploration.protocols.budget.setup import Setup
-from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.datasets import EXPLORED, UNEXPLORED
-from guided_exploration.method.evaluation import heldout_counts
+
 from guided_exploration.common.progress import progress
+from guided_exploration.datasets import EXPLORED, UNEXPLORED
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.evaluation import heldout_counts
 from guided_exploration.method.reliability import COUNTS, label_vector, reliability_counts, with_weights
+from guided_exploration.protocols.budget.setup import Setup
 
 
 # contexts ------------------------------------------------------------------------------
@@ -42,11 +43,13 @@ def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.Dat
     n_objects = len(setup.unexplored)
     frames = []
     for q, counts in zip(setup.test, progress(results, total=len(setup.test), desc="held-out weights")):
-        frame = pd.DataFrame({
-            "predicate": q,
-            "object": np.tile(setup.unexplored, len(contexts)),
-            "context": np.repeat(contexts, n_objects),
-        })
+        frame = pd.DataFrame(
+            {
+                "predicate": q,
+                "object": np.tile(setup.unexplored, len(contexts)),
+                "context": np.repeat(contexts, n_objects),
+            }
+        )
         for i, column in enumerate(COUNTS):
             frame[column] = counts[:, i, :].reshape(-1)
         frames.append(frame)
@@ -56,8 +59,12 @@ def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.Dat
 def run(protocol, jobs: int) -> dict[str, pd.DataFrame]:
     """The contexts stage's tables of a budget protocol: ``reliability`` (:func:`context_weights`)
     and ``heldout`` (:func:`heldout_weights`), on the fixed split or on each seeded one."""
+
     def step(setup, variants, seed):
-        return {"reliability": context_weights(setup, protocol.spec, jobs), "heldout": heldout_weights(setup, protocol.spec, jobs)}
+        return {
+            "reliability": context_weights(setup, protocol.spec, jobs),
+            "heldout": heldout_weights(setup, protocol.spec, jobs),
+        }
 
     return protocol.each_split(step)
 

@@ -7,16 +7,16 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
-from guided_exploration.protocols.budget.setup import BASE, Setup
+
 from guided_exploration.beyond import adaptive
-from guided_exploration.results import scoring
-from guided_exploration.protocols import splits
-from guided_exploration.method.decision import transform_weights
-from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.method.decision import sign
-from guided_exploration.method.evaluation import fold_tables, votes
 from guided_exploration.common.progress import progress
+from guided_exploration.method.classifiers import ClassifierSpec
+from guided_exploration.method.decision import sign, transform_weights
+from guided_exploration.method.evaluation import fold_tables, votes
 from guided_exploration.method.reliability import label_vector
+from guided_exploration.protocols import splits
+from guided_exploration.protocols.budget.setup import BASE, Setup
+from guided_exploration.results import scoring
 
 
 # evaluate ------------------------------------------------------------------------------
@@ -24,7 +24,9 @@ def policy_counts(policies: pd.DataFrame, behaviors: list[str]) -> np.ndarray:
     return policies[[f"n_{b}" for b in behaviors]].to_numpy(np.int64)
 
 
-def _explore_task(tables, graph, spec, counts: np.ndarray, budgets: np.ndarray, context_behavior: np.ndarray) -> adaptive.Explored:
+def _explore_task(
+    tables, graph, spec, counts: np.ndarray, budgets: np.ndarray, context_behavior: np.ndarray
+) -> adaptive.Explored:
     """The adaptive rules on trials ``counts`` [trial, object, behavior] (the training
     policies) of one predicate, from the evaluator's tables."""
     n_trials, n_objects, _ = counts.shape
@@ -51,7 +53,12 @@ KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
 
 
 def evaluate_all(
-    setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True, rules: tuple[str, ...] = (),
+    setup: Setup,
+    policies: pd.DataFrame,
+    spec: ClassifierSpec,
+    jobs: int = 1,
+    majority: bool = True,
+    rules: tuple[str, ...] = (),
     rule_budgets: list[float] | None = None,
 ) -> dict[str, pd.DataFrame]:
     """Decisions for every policy row (one per held-out object), with their ``margin`` (the
@@ -103,12 +110,19 @@ def evaluate_all(
         frames.append(rows[base].drop(columns="variant"))
         variant_frames.append(rows[~base])
         if explored is not None:
-            explored_rows = rows[base] if rule_budgets is None else rows[base & rows["budget"].isin(rule_budgets).to_numpy()]
+            explored_rows = (
+                rows[base] if rule_budgets is None else rows[base & rows["budget"].isin(rule_budgets).to_numpy()]
+            )
             for rule in rules:
-                adaptive_frames.append(explored_rows.drop(columns="variant").assign(
-                    policy=rule, decision=explored.decisions[rule], seconds=explored.seconds[rule].astype(np.float32),
-                    margin=explored.margins[rule].astype(np.float32), unweighted=explored.unweighted,
-                ))
+                adaptive_frames.append(
+                    explored_rows.drop(columns="variant").assign(
+                        policy=rule,
+                        decision=explored.decisions[rule],
+                        seconds=explored.seconds[rule].astype(np.float32),
+                        margin=explored.margins[rule].astype(np.float32),
+                        unweighted=explored.unweighted,
+                    )
+                )
     if majority:
         frames.append(majority_rows(setup, sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())))
     out = {"decisions": pd.concat(frames, ignore_index=True), "variants": pd.concat(variant_frames, ignore_index=True)}
@@ -120,7 +134,9 @@ def evaluate_all(
     return out
 
 
-def evaluate(setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True) -> pd.DataFrame:
+def evaluate(
+    setup: Setup, policies: pd.DataFrame, spec: ClassifierSpec, jobs: int = 1, majority: bool = True
+) -> pd.DataFrame:
     """The protocol's own decisions (:func:`evaluate_all`'s ``decisions``)."""
     return evaluate_all(setup, policies, spec, jobs, majority)["decisions"]
 
@@ -161,10 +177,20 @@ def majority_rows(setup: Setup, budgets: list[float]) -> pd.DataFrame:
         labels = label_vector(setup.ds, q, setup.unexplored)
         decided = scoring.majority_decisions(labels, folds)
         for budget in budgets:
-            frames.append(pd.DataFrame({
-                "estimator": "majority", "budget": float(budget), "predicate": q, "repetition": np.int16(0),
-                "object": setup.unexplored.astype(np.int16), "decision": decided, "margin": np.float32(np.nan), "label": labels,
-            }))
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "estimator": "majority",
+                        "budget": float(budget),
+                        "predicate": q,
+                        "repetition": np.int16(0),
+                        "object": setup.unexplored.astype(np.int16),
+                        "decision": decided,
+                        "margin": np.float32(np.nan),
+                        "label": labels,
+                    }
+                )
+            )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -187,14 +213,20 @@ def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs:
     ``adaptive``) with their per-predicate scores, ``scores`` (per trial) and
     ``per_predicate``; with splits, each predicate's per-split means averaged over the
     splits where it is a test predicate (``splits``: how many)."""
+
     def step(setup, variants, seed, policies):
-        return evaluate_all(setup, policies["policies"], protocol.spec, jobs, rules=protocol.rules,
-                            rule_budgets=protocol.paper_budgets)
+        return evaluate_all(
+            setup, policies["policies"], protocol.spec, jobs, rules=protocol.rules, rule_budgets=protocol.paper_budgets
+        )
 
     results = protocol.each_split(step, {"policies": policies})
 
     def side(setup, variants, seed, results):
-        return {f"{name}_per_predicate": side_per_predicate(results[name], key) for name, key in SIDE_KEYS.items() if name in results}
+        return {
+            f"{name}_per_predicate": side_per_predicate(results[name], key)
+            for name, key in SIDE_KEYS.items()
+            if name in results
+        }
 
     results |= protocol.each_split(side, results)
     decided = results["decisions"]

@@ -7,10 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
-from guided_exploration.protocols.budget.setup import BASE, Setup, check_protocol
-from guided_exploration.method.policies import choose_policies_counted
-from guided_exploration.common.seeding import task_rng
+
 from guided_exploration.common.progress import progress
+from guided_exploration.common.seeding import task_rng
+from guided_exploration.method.policies import choose_policies_counted
+from guided_exploration.protocols.budget.setup import BASE, Setup, check_protocol
 
 
 def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, objects: np.ndarray) -> np.ndarray:
@@ -36,7 +37,13 @@ def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int
 
 
 def sample_policies(
-    setup: Setup, values: pd.DataFrame, budgets: list[float], repetitions: int, n_walks: int, seed: int, jobs: int = 1,
+    setup: Setup,
+    values: pd.DataFrame,
+    budgets: list[float],
+    repetitions: int,
+    n_walks: int,
+    seed: int,
+    jobs: int = 1,
     variant: str = BASE,
 ) -> pd.DataFrame:
     """One policy per (estimator, budget, predicate, repetition, held-out object), each
@@ -55,7 +62,14 @@ def sample_policies(
         for budget in budgets
     ]
     jobs_iter = (
-        delayed(_policy_task)(setup.graph, rows, budget, n_walks, seed, (name, repr(budget), q) if variant == BASE else (variant, name, repr(budget), q))
+        delayed(_policy_task)(
+            setup.graph,
+            rows,
+            budget,
+            n_walks,
+            seed,
+            (name, repr(budget), q) if variant == BASE else (variant, name, repr(budget), q),
+        )
         for name, budget, q, rows in tasks
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
@@ -100,7 +114,9 @@ def run(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame
         tables = [sample_policies(setup, values, protocol.budgets, c["repetitions"], c["n_walks"], seed, jobs)]
         for variant, (variant_setup, budgets) in variants.items():
             mine = values[values["estimator"].isin(protocol.ablation_estimators)]
-            tables.append(sample_policies(variant_setup, mine, budgets, c["repetitions"], c["n_walks"], seed, jobs, variant))
+            tables.append(
+                sample_policies(variant_setup, mine, budgets, c["repetitions"], c["n_walks"], seed, jobs, variant)
+            )
         return {"policies": tables[0] if len(tables) == 1 else categorical(pd.concat(tables, ignore_index=True))}
 
     policies = protocol.each_split(step, surrogate)["policies"]
@@ -112,6 +128,10 @@ def describe(policies: pd.DataFrame) -> tuple[str, dict]:
     policies = policies[policies["variant"] == BASE] if "variant" in policies else policies
     empty = policies.groupby("budget")["seconds"].apply(lambda s: int((s == 0).sum()))
     used = policies.groupby("budget")["seconds"].mean()
-    text = ("\n  mean seconds used: " + ", ".join(f"{b:g} s budget: {s:.1f}" for b, s in used.items())
-            + "; empty policies (budget below every behavior): " + ", ".join(f"{b:g}: {n}" for b, n in empty.items()))
+    text = (
+        "\n  mean seconds used: "
+        + ", ".join(f"{b:g} s budget: {s:.1f}" for b, s in used.items())
+        + "; empty policies (budget below every behavior): "
+        + ", ".join(f"{b:g}: {n}" for b, n in empty.items())
+    )
     return text, {"empty_policies": {f"{b:g}": int(n) for b, n in empty.items()}}

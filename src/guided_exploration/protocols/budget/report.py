@@ -26,7 +26,9 @@ def setting(protocol) -> dict:
 def count_splits(protocol, metrics: dict, per_predicate: pd.DataFrame) -> None:
     """Each metrics cell with the number of splits and of (predicate, split) pairs scored."""
     for (name, budget), part in per_predicate.groupby(["estimator", "budget"], observed=True, sort=False):
-        metrics[str(name)][stats.level(budget)].update(splits=len(protocol.splits), predicate_splits=int(part["splits"].sum()))
+        metrics[str(name)][stats.level(budget)].update(
+            splits=len(protocol.splits), predicate_splits=int(part["splits"].sum())
+        )
 
 
 def run(protocol, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
@@ -38,19 +40,39 @@ def run(protocol, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
     rows = plot_rows(metrics)
     value = p.fidelity.value(p.estimator["value"])
     figures.budget_figures(
-        rows, per_predicate, p.figures, f"{p.name} ({p.dataset_name}, fidelity {p.fidelity.mode}, values '{value}')",
-        p.primary, scoring.METRIC_NAMES[p.primary], p.bands, p.seed, figure8_budgets=p.paper_budgets,
+        rows,
+        per_predicate,
+        p.figures,
+        f"{p.name} ({p.dataset_name}, fidelity {p.fidelity.mode}, values '{value}')",
+        p.primary,
+        scoring.METRIC_NAMES[p.primary],
+        p.bands,
+        p.seed,
+        figure8_budgets=p.paper_budgets,
     )
-    text = summary_markdown(metrics, value, f"{p.name} ({p.dataset_name}, fidelity {p.fidelity.mode})") + p.skipped_markdown()
+    text = (
+        summary_markdown(metrics, value, f"{p.name} ({p.dataset_name}, fidelity {p.fidelity.mode})")
+        + p.skipped_markdown()
+    )
     text += CLAIMS_NOTE
-    extra = {"series": rows, "setting": setting(p), "budgets": p.budgets, "paper_budgets": p.paper_budgets,
-             "skipped": p.skipped}
+    extra = {
+        "series": rows,
+        "setting": setting(p),
+        "budgets": p.budgets,
+        "paper_budgets": p.paper_budgets,
+        "skipped": p.skipped,
+    }
     if p.splits:
         # A split without a test predicate (a short predicates list) is not run.
-        extra["splits"] = {"drawn": p.config["splits"]["count"], "seed": p.config["splits"].get("seed", 0),
-                           "count": len(p.splits),
-                           "test_predicates": {str(s.index): len(setup.test) for s, setup, _ in p.splits}}
-        text += (f"\n{len(p.splits)} seeded O_E / O_U splits (seed {p.config['splits'].get('seed', 0)}); each predicate "
-                 f"averaged over the splits where it is a test predicate: {int(per_predicate['splits'].min())} to "
-                 f"{int(per_predicate['splits'].max())} splits per predicate.\n")
+        extra["splits"] = {
+            "drawn": p.config["splits"]["count"],
+            "seed": p.config["splits"].get("seed", 0),
+            "count": len(p.splits),
+            "test_predicates": {str(s.index): len(setup.test) for s, setup, _ in p.splits},
+        }
+        text += (
+            f"\n{len(p.splits)} seeded O_E / O_U splits (seed {p.config['splits'].get('seed', 0)}); each predicate "
+            f"averaged over the splits where it is a test predicate: {int(per_predicate['splits'].min())} to "
+            f"{int(per_predicate['splits'].max())} splits per predicate.\n"
+        )
     return metrics, extra, text

@@ -5,14 +5,16 @@ flags applied; the paper's budgets and the check of the protocol's numbers."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+
 import numpy as np
 import pandas as pd
+
 from guided_exploration.beyond import ablations
-from guided_exploration.protocols import splits
-from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
 from guided_exploration.common.errors import DataError
-from guided_exploration.protocols.fidelity import Fidelity
+from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset
 from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.protocols import splits
+from guided_exploration.protocols.fidelity import Fidelity
 
 
 @dataclass(frozen=True)
@@ -30,7 +32,11 @@ class Setup:
 
     @classmethod
     def of(
-        cls, ds: Dataset, predicates: list[str] | None = None, fidelity: Fidelity | None = None, where: str = "protocol.exp2",
+        cls,
+        ds: Dataset,
+        predicates: list[str] | None = None,
+        fidelity: Fidelity | None = None,
+        where: str = "protocol.exp2",
         split: splits.Split | None = None,
     ) -> Setup:
         """The fixed split's setup, or with ``split`` that split's: its known and test
@@ -44,7 +50,9 @@ class Setup:
         if predicates:
             unknown = sorted(set(predicates) - set(test if split is None else table["predicate"]))
             if unknown:
-                raise DataError("params.yaml", f"{where}.predicates: {unknown[0]!r} is not a test predicate of {ds.name}")
+                raise DataError(
+                    "params.yaml", f"{where}.predicates: {unknown[0]!r} is not a test predicate of {ds.name}"
+                )
             test = [p for p in test if p in set(predicates)]
         contexts = ds.contexts[ds.contexts["enabled"]]
         fidelity = fidelity or Fidelity()
@@ -55,7 +63,9 @@ class Setup:
             known=list(table.loc[table["known"], "predicate"]),
             test=test,
             context_behavior=contexts.set_index("context")["behavior"],
-            graph=BehaviorGraph.from_tables(fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses),
+            graph=BehaviorGraph.from_tables(
+                fidelity.behaviors(ds.behaviors), ds.transitions, ds.initial_state, ds.max_uses
+            ),
             fidelity=fidelity,
         )
 
@@ -90,7 +100,9 @@ def paper_budgets(seconds) -> list[float]:
 
 def check_protocol(budgets, repetitions, n_walks, where: str = "protocol.exp2") -> None:
     """``budgets`` None: the paper's rule, checked once computed."""
-    if budgets is not None and (not budgets or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and b >= 0 for b in budgets)):
+    if budgets is not None and (
+        not budgets or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and b >= 0 for b in budgets)
+    ):
         raise DataError("params.yaml", f"{where}.budgets must be numbers of seconds >= 0, got {budgets!r}")
     for key, number in (("repetitions", repetitions), ("n_walks", n_walks)):
         if isinstance(number, bool) or not isinstance(number, int) or number < 1:

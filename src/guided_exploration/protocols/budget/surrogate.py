@@ -16,8 +16,17 @@ def run(protocol, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
 
     def step(setup, variants, seed, tables):
         context_weights, values = surrogate_values(
-            setup, tables["reliability"], similarity, protocol.estimators, e["k"], e["epsilon"], e["value"],
-            protocol.config["repetitions"], seed, tables.get("heldout"), behavior_similarity,
+            setup,
+            tables["reliability"],
+            similarity,
+            protocol.estimators,
+            e["k"],
+            e["epsilon"],
+            e["value"],
+            protocol.config["repetitions"],
+            seed,
+            tables.get("heldout"),
+            behavior_similarity,
         )
         return {"context_weights": context_weights, "behavior_values": values}
 

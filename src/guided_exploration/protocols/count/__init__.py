@@ -1,5 +1,6 @@
-"""The ``count`` protocol kind, Experiment 1 (docs/method.md, 36 containers): leave one predicate out; in each repetition the
-known predicates' reliability weights come from 12 explored objects sampled at random;
+"""The ``count`` protocol kind, Experiment 1 (docs/method.md, 36 containers): leave one
+predicate out; in each repetition the known predicates' reliability weights come from 12
+explored objects sampled at random;
 the held-out predicate q is learned on those 12 objects with N distinct behaviors
 (N = 1..|B|, the same N at training and test time) and tested on the other 24.
 
@@ -35,9 +36,22 @@ class CountProtocol(Protocol):
     def __init__(self, name: str, params: dict):
         super().__init__(name, params)
         if self.fidelity.authors:
-            raise DataError("params.yaml", f"protocol.{name}.fidelity: 'authors' is defined for Exp 2 (kind budget) only")
+            raise DataError(
+                "params.yaml", f"protocol.{name}.fidelity: 'authors' is defined for Exp 2 (kind budget) only"
+            )
         c = self.config
-        self.setup = Setup.of(self.ds, c["repetitions"], c["n_explored"], self.seed, c.get("predicates"), c.get("explored_sampling", "stratified"), f"protocol.{name}")
+        self.setup = Setup.of(
+            self.ds,
+            c["repetitions"],
+            c["n_explored"],
+            self.seed,
+            c.get("predicates"),
+            c.get("explored_sampling", "stratified"),
+            f"protocol.{name}",
+        )
         self.counts = c.get("behavior_counts") or list(range(1, len(self.setup.behaviors) + 1))
         if any(not 1 <= n <= len(self.setup.behaviors) for n in self.counts):
-            raise DataError("params.yaml", f"protocol.{name}.behavior_counts must lie in 1..{len(self.setup.behaviors)}, got {self.counts}")
+            raise DataError(
+                "params.yaml",
+                f"protocol.{name}.behavior_counts must lie in 1..{len(self.setup.behaviors)}, got {self.counts}",
+            )

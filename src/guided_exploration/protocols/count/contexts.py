@@ -8,11 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
-from guided_exploration.protocols.count.setup import Setup
+
 from guided_exploration.common import kappa
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.common.progress import progress
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.method.reliability import label_vector, loo_counts_many
+from guided_exploration.protocols.count.setup import Setup
 
 
 def _run_task(cubes: dict[str, np.ndarray], labels: dict[str, np.ndarray], n_explored: int, spec: ClassifierSpec):
@@ -58,11 +59,19 @@ def run_tables(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> tuple[pd.Da
         delayed(_run_task)(cubes, labels, setup.n_explored, spec) for _, _, cubes, labels in tasks
     )
     weight_rows, mean_rows = [], []
-    for (repetition, test, _, _), (weights, test_kappa, means) in zip(tasks, progress(results, total=len(tasks), desc="exp1 runs")):
+    for (repetition, test, _, _), (weights, test_kappa, means) in zip(
+        tasks, progress(results, total=len(tasks), desc="exp1 runs")
+    ):
         for name, table in (("explored", weights), ("test", test_kappa)):
             frame = pd.DataFrame(table, index=setup.predicates, columns=contexts).rename_axis("predicate").reset_index()
-            weight_rows.append(frame.melt(id_vars="predicate", var_name="context", value_name="weight").assign(repetition=repetition, objects=name))
-        p, c, o = np.meshgrid(np.arange(len(setup.predicates)), np.arange(len(contexts)), np.arange(len(test)), indexing="ij")
+            weight_rows.append(
+                frame.melt(id_vars="predicate", var_name="context", value_name="weight").assign(
+                    repetition=repetition, objects=name
+                )
+            )
+        p, c, o = np.meshgrid(
+            np.arange(len(setup.predicates)), np.arange(len(contexts)), np.arange(len(test)), indexing="ij"
+        )
         mean_rows.append(
             pd.DataFrame(
                 {

@@ -4,9 +4,10 @@ predicate, N), drawn with probability proportional to v(b)."""
 from __future__ import annotations
 
 import pandas as pd
-from guided_exploration.protocols.count.setup import Setup
+
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.seeding import task_rng
+from guided_exploration.protocols.count.setup import Setup
 
 
 def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> pd.DataFrame:
@@ -17,12 +18,22 @@ def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> p
     if any(not 1 <= n <= len(behaviors) for n in counts):
         raise DataError("params.yaml", f"behavior_counts must lie in 1..{len(behaviors)}, got {counts}")
     rows = []
-    for (estimator, repetition, predicate), part in values.groupby(["estimator", "repetition", "predicate"], sort=False):
+    for (estimator, repetition, predicate), part in values.groupby(
+        ["estimator", "repetition", "predicate"], sort=False
+    ):
         v = part.set_index("behavior")["value"].reindex(behaviors).to_numpy(float)
         for n in counts:
             rng = task_rng(setup.seed, "exp1-policy", estimator, int(repetition), predicate, int(n))
             chosen = rng.choice(len(behaviors), size=n, replace=False, p=v / v.sum())
-            rows.append({"estimator": estimator, "repetition": int(repetition), "predicate": predicate, "budget": int(n), "behaviors": ",".join(behaviors[i] for i in chosen)})
+            rows.append(
+                {
+                    "estimator": estimator,
+                    "repetition": int(repetition),
+                    "predicate": predicate,
+                    "budget": int(n),
+                    "behaviors": ",".join(behaviors[i] for i in chosen),
+                }
+            )
     return pd.DataFrame(rows)
 
 

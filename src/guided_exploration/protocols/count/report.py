@@ -27,18 +27,38 @@ def run(protocol, per_predicate: pd.DataFrame) -> tuple[dict, dict, str]:
     primary = p.primary
     metrics, panels = count_summary.summary(per_predicate, types, p.seed, primary, p.bands)
     reach = count_summary.reach(metrics, types, threshold)
-    figures.panels(panels, p.figures / "kappa_by_behaviors.png",
-                   f"{p.name} ({p.dataset_name}): {scoring.METRIC_NAMES[primary]} by number of behaviors", "behaviors N",
-                   ylabel=scoring.METRIC_NAMES[primary], bands=p.bands)
+    figures.panels(
+        panels,
+        p.figures / "kappa_by_behaviors.png",
+        f"{p.name} ({p.dataset_name}): {scoring.METRIC_NAMES[primary]} by number of behaviors",
+        "behaviors N",
+        ylabel=scoring.METRIC_NAMES[primary],
+        bands=p.bands,
+    )
     first = per_predicate[per_predicate["budget"] == min(p.counts)]
-    bars = {m: dict(zip(g["predicate"], g[primary])) for m, g in first.groupby("estimator", sort=False)
-            if m == "lex" or m.startswith("lex[") or m == "random"}
-    figures.grouped_bars(bars, p.figures / "kappa_n1.png", f"{p.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(p.counts)}")
+    bars = {
+        m: dict(zip(g["predicate"], g[primary]))
+        for m, g in first.groupby("estimator", sort=False)
+        if m == "lex" or m.startswith("lex[") or m == "random"
+    }
+    figures.grouped_bars(
+        bars,
+        p.figures / "kappa_n1.png",
+        f"{p.name}: {scoring.METRIC_NAMES[primary]} per predicate with N = {min(p.counts)}",
+    )
     rows = count_summary.plot_rows(metrics, types, primary)
     n1 = first.pivot(index="predicate", columns="estimator", values=primary)
     sampling = p.setup.sampling_report()
-    text = count_summary.markdown(f"{p.name} ({p.dataset_name})", primary, metrics, reach, threshold, n1, sampling, types)
+    text = count_summary.markdown(
+        f"{p.name} ({p.dataset_name})", primary, metrics, reach, threshold, n1, sampling, types
+    )
     text += p.skipped_markdown() + CLAIMS_NOTE
-    extra = {"series": rows, "reach": {"threshold": threshold, "smallest_n": reach}, "n1": n1,
-             "setting": setting(p), "sampling": sampling, "skipped": p.skipped}
+    extra = {
+        "series": rows,
+        "reach": {"threshold": threshold, "smallest_n": reach},
+        "n1": n1,
+        "setting": setting(p),
+        "sampling": sampling,
+        "skipped": p.skipped,
+    }
     return metrics, extra, text

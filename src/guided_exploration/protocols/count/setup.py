@@ -6,12 +6,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+
 import numpy as np
 import pandas as pd
-from guided_exploration.datasets import Dataset
+
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.seeding import task_rng
-
+from guided_exploration.datasets import Dataset
 
 # The estimators of ``estimator.names`` read as in Exp 1: lex (the paper's "guided") with
 # each embedding; oracle: q's own weights on the run's explored objects (its training
@@ -41,8 +42,14 @@ class Setup:
 
     @classmethod
     def of(
-        cls, ds: Dataset, repetitions: int, n_explored: int, seed: int, predicates: list[str] | None = None,
-        sampling: str = "stratified", where: str = "protocol.exp1",
+        cls,
+        ds: Dataset,
+        repetitions: int,
+        n_explored: int,
+        seed: int,
+        predicates: list[str] | None = None,
+        sampling: str = "stratified",
+        where: str = "protocol.exp1",
     ) -> Setup:
         names = list(ds.predicates["predicate"])
         if predicates:
@@ -55,7 +62,9 @@ class Setup:
         if repetitions < 1:
             raise DataError("params.yaml", f"{where}.repetitions must be >= 1, got {repetitions}")
         if sampling not in SAMPLINGS:
-            raise DataError("params.yaml", f"{where}.explored_sampling must be one of {', '.join(SAMPLINGS)}, got {sampling!r}")
+            raise DataError(
+                "params.yaml", f"{where}.explored_sampling must be one of {', '.join(SAMPLINGS)}, got {sampling!r}"
+            )
         contexts = ds.contexts[ds.contexts["enabled"]]
         return cls(ds, names, contexts.set_index("context")["behavior"], repetitions, n_explored, seed, sampling)
 
@@ -76,8 +85,14 @@ class Setup:
     def teachable(self, explored: np.ndarray) -> bool:
         """Whether every predicate has >= 2 positive and >= 2 negative labels among
         ``explored`` (the rule of Exp 2's known and test predicates)."""
-        labels = self.ds.labels[self.ds.labels["object"].isin(explored) & self.ds.labels["predicate"].isin(self.predicates)]
-        positives = labels.groupby("predicate")["label"].apply(lambda x: int((x > 0).sum())).reindex(self.predicates, fill_value=0)
+        labels = self.ds.labels[
+            self.ds.labels["object"].isin(explored) & self.ds.labels["predicate"].isin(self.predicates)
+        ]
+        positives = (
+            labels.groupby("predicate")["label"]
+            .apply(lambda x: int((x > 0).sum()))
+            .reindex(self.predicates, fill_value=0)
+        )
         negatives = len(explored) - positives
         return bool(((positives >= MIN_EXAMPLES) & (negatives >= MIN_EXAMPLES)).all())
 
@@ -92,8 +107,11 @@ class Setup:
             explored = np.sort(rng.choice(objects, self.n_explored, replace=False))
             if self.sampling == "random" or self.teachable(explored):
                 return explored, np.setdiff1d(objects, explored), rejected
-        raise DataError("params.yaml", f"protocol.exp1: no {self.n_explored} explored objects in {MAX_DRAWS} draws give every "
-                        f"predicate {MIN_EXAMPLES} positives and {MIN_EXAMPLES} negatives; use explored_sampling: random")
+        raise DataError(
+            "params.yaml",
+            f"protocol.exp1: no {self.n_explored} explored objects in {MAX_DRAWS} draws give every "
+            f"predicate {MIN_EXAMPLES} positives and {MIN_EXAMPLES} negatives; use explored_sampling: random",
+        )
 
     def sampling_report(self) -> dict:
         """How the runs' explored objects were drawn: rejected draws, and under either

@@ -41,5 +41,7 @@ def run(protocol, tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
         "norms": None if ds.modality_norms is None else ds.modality_norms.set_index("word"),
         "behavior_similarity": protocol.behavior_similarity(),
     }
-    values = behavior_value_table(protocol.setup, tables["reliability"], similarities(protocol), protocol.estimators, settings, extras)
+    values = behavior_value_table(
+        protocol.setup, tables["reliability"], similarities(protocol), protocol.estimators, settings, extras
+    )
     return {"behavior_values": values}
