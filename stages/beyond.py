@@ -10,6 +10,7 @@ import argparse
 from pathlib import Path
 
 import pandas as pd
+from _common import params, run
 
 from guided_exploration import protocols
 from guided_exploration.beyond import ablations, priors
@@ -17,8 +18,6 @@ from guided_exploration.beyond import report as beyond
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 
 def main() -> Tracked:
@@ -85,7 +84,7 @@ def main() -> Tracked:
     config_ablations = protocol.config.get("ablations") or {}
     if config_ablations:
         table = ablations.table(
-            beyond.ablation_per_predicate(
+            ablations.ablation_per_predicate(
                 fixed,
                 pd.read_parquet(results / "variants_per_predicate.parquet"),
                 [protocol.reference, *(config_ablations.get("estimator_rows") or []), *protocol.ablation_estimators],

@@ -6,10 +6,10 @@ same for every valid configuration, so passing it reruns nothing downstream."""
 
 from pathlib import Path
 
+from _common import params, run
+
 from guided_exploration.common.io import write_json
 from guided_exploration.config.check import check
-
-from _common import params, run
 
 
 def main() -> None:

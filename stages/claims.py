@@ -5,12 +5,12 @@ by its report stage), into reports/claims.json and reports/claims.md (quoted by 
 import json
 from pathlib import Path
 
+from _common import params, run
+
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.results import claims, plan, stats
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 
 def main() -> Tracked:

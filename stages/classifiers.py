@@ -9,6 +9,8 @@ import argparse
 import time
 from pathlib import Path
 
+from _common import params, run
+
 from guided_exploration import protocols
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
@@ -16,8 +18,6 @@ from guided_exploration.common.parallel import n_jobs
 from guided_exploration.protocols import classifier_study
 from guided_exploration.protocols.budget.setup import Setup
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 
 def main() -> Tracked:

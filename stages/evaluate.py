@@ -3,13 +3,13 @@ and per-predicate scores (Cohen's kappa, the authors' formula, accuracy, F1)."""
 
 import argparse
 
+from _common import params, run
+
 from guided_exploration import protocols
 from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.protocols.budget import evaluate as budget
 from guided_exploration.protocols.count import evaluate as count
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 

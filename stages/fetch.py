@@ -6,11 +6,11 @@ import argparse
 import os
 from pathlib import Path
 
+from _common import params, run
+
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets.sources import MIRROR_ENV, fetch, sources_from_params
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 
 def main() -> Tracked:

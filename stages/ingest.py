@@ -4,12 +4,12 @@ under data/processed/<dataset>/ and its data report under reports/data/."""
 import argparse
 from pathlib import Path
 
+from _common import params, run
+
 from guided_exploration import datasets
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.datasets.report import data_report, markdown
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 
 def main() -> Tracked:

@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 
 import pandas as pd
+from _common import params, run
 
 from guided_exploration import protocols
 from guided_exploration.common.io import atomic_file, write_json, write_text
@@ -12,8 +13,6 @@ from guided_exploration.protocols.budget import report as budget
 from guided_exploration.protocols.count import report as count
 from guided_exploration.results import claims
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 

@@ -3,13 +3,13 @@ w_{q,c} (Eq. 3, 5, 6), behavior weights w_{q,b} and behavior values v(b) (Eq. 4)
 
 import argparse
 
+from _common import params, run
+
 from guided_exploration import protocols
 from guided_exploration.common.io import atomic_dir, write_parquet
 from guided_exploration.protocols.budget import surrogate as budget
 from guided_exploration.protocols.count import surrogate as count
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 STEP = {"budget": budget, "count": count}
 

@@ -5,11 +5,11 @@ ingest@<dataset>. Runs only when that dataset is selected (`-S dataset=synthetic
 import argparse
 from pathlib import Path
 
+from _common import params, run
+
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets import synthetic
 from guided_exploration.tracking import Tracked
-
-from _common import params, run
 
 
 def main() -> Tracked:

@@ -8,9 +8,9 @@ import json
 import os
 from pathlib import Path
 
-from guided_exploration import protocols, tracking
-
 from _common import params, run
+
+from guided_exploration import protocols, tracking
 
 
 def main() -> None:

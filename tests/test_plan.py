@@ -190,11 +190,11 @@ def test_the_console_script_runs_the_same_command(workspace):
 
 
 def test_adaptive_expectation_reads_stage_beyonds_measurement(tmp_path, monkeypatch):
-    from guided_exploration import cli
+    from guided_exploration import advice
 
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(cli.UsageError, match=r"run `dvc repro beyond@exp2`"):
-        cli.adaptive_expectation("exp2", "lex", 108.0)
+    with pytest.raises(advice.UsageError, match=r"run `dvc repro beyond@exp2`"):
+        advice.adaptive_expectation("exp2", "lex", 108.0)
     cell = {"kappa": 0.1, "ci_low": 0.0, "ci_high": 0.2}
     measured = {
         "fixed": {"lex": {"108": {**cell, "seconds_per_object": 101.0}, "212": {**cell, "seconds_per_object": 205.0}}},
@@ -202,8 +202,8 @@ def test_adaptive_expectation_reads_stage_beyonds_measurement(tmp_path, monkeypa
     }
     (tmp_path / "reports" / "exp2").mkdir(parents=True)
     (tmp_path / "reports" / "exp2" / "adaptive.json").write_text(json.dumps(measured))
-    found = cli.adaptive_expectation("exp2", "lex", 200.0)
+    found = advice.adaptive_expectation("exp2", "lex", 200.0)
     assert found["budget"] == 212.0
     assert {p: c["seconds_per_object"] for p, c in found["policies"].items()} == {"fixed": 205.0, "adaptive": 33.0}
-    with pytest.raises(cli.UsageError, match=r"no estimator 'norms'"):
-        cli.adaptive_expectation("exp2", "norms", 108.0)
+    with pytest.raises(advice.UsageError, match=r"no estimator 'norms'"):
+        advice.adaptive_expectation("exp2", "norms", 108.0)

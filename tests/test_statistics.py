@@ -160,11 +160,3 @@ def test_readme_quotes_the_generated_claims_table():
     block = re.search(r"<!-- claims:begin -->\n(.*?)<!-- claims:end -->", readme, re.S)
     assert block, "README.md has no claims block"
     assert block.group(1) == (ROOT / "reports" / "claims.md").read_text()
-
-
-def test_readme_quotes_the_generated_beyond_tables():
-    """The README's "Beyond the paper" tables are reports/exp2/beyond.md as stage beyond wrote it."""
-    readme = (ROOT / "README.md").read_text()
-    block = re.search(r"<!-- beyond:begin -->\n(.*?)<!-- beyond:end -->", readme, re.S)
-    assert block, "README.md has no beyond block"
-    assert block.group(1) == (ROOT / "reports" / "exp2" / "beyond.md").read_text()

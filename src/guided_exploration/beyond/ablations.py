@@ -148,3 +148,10 @@ def markdown(result: dict) -> str:
         + "\n".join(lines)
         + "\n"
     )
+
+
+def ablation_per_predicate(fixed: pd.DataFrame, variants: pd.DataFrame, base_rows: list[str]) -> pd.DataFrame:
+    """The ablation table's input: the protocol's own per-predicate rows of ``base_rows``
+    (variant ``base``) and the variants' per-predicate rows (budget.side_per_predicate)."""
+    own = fixed[fixed["estimator"].isin(base_rows)].assign(variant="base")
+    return own if variants.empty else pd.concat([own, variants], ignore_index=True)

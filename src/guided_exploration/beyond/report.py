@@ -393,10 +393,3 @@ def kappa_vs_seconds(summary: dict, path: Path, title: str) -> None:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.06 / rows, 1, 1))
     save(fig, path, dpi=110)
-
-
-def ablation_per_predicate(fixed: pd.DataFrame, variants: pd.DataFrame, base_rows: list[str]) -> pd.DataFrame:
-    """The ablation table's input: the protocol's own per-predicate rows of ``base_rows``
-    (variant ``base``) and the variants' per-predicate rows (budget.side_per_predicate)."""
-    own = fixed[fixed["estimator"].isin(base_rows)].assign(variant="base")
-    return own if variants.empty else pd.concat([own, variants], ignore_index=True)

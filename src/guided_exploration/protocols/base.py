@@ -120,7 +120,7 @@ class Protocol:
         # (the estimator settings with the estimators this protocol runs, below).
         e = params["estimator"]
         names = self.config.get("estimators") or e["names"]
-        surrogate.check_estimators(names, e["k"], e["epsilon"], e["value"])
+        surrogate.check_estimators(list(dict.fromkeys([*e["names"], *names])), e["k"], e["epsilon"], e["value"])
         self.check(self.config)
         self.spec = ClassifierSpec.from_params(self.config.get("classifier") or {}, where=f"protocol.{name}.classifier")
         self.seed = int(params["seed"])
