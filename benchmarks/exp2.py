@@ -50,6 +50,7 @@ from guided_exploration.protocols.budget import contexts as exp2_contexts
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
 from guided_exploration.protocols.budget import policies as exp2_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
+from guided_exploration.protocols.budget import surrogate as exp2_surrogate
 from guided_exploration.protocols.fidelity import MODES, Fidelity
 from guided_exploration.results import budget_summary as exp2_summary
 
@@ -102,11 +103,18 @@ def full_protocol(
     start = time.perf_counter()
     engine = phases.run("setup", protocols.load, "exp2", params)
     setup = engine.setup
-    tables = phases.run("contexts (weights, held-out weights)", engine.contexts, jobs)
+    tables = phases.run("contexts (weights, held-out weights)", exp2_contexts.run, engine, jobs)
     weights = tables["reliability"]
-    surrogate = phases.run("surrogate_values", engine.surrogate, tables)
-    policies = phases.run("sample_policies", engine.policies, surrogate, jobs)
-    results = phases.run("evaluate (fixed, variants, adaptive)", engine.evaluate_tables, tables, policies, jobs)
+    surrogate = phases.run("surrogate_values", exp2_surrogate.run, engine, tables)
+    policies = phases.run("sample_policies", exp2_policies.run, engine, surrogate, jobs)
+    results = phases.run(
+        "evaluate (fixed, variants, adaptive)",
+        lambda p, j: exp2_evaluate.evaluate_all(
+            setup, p, engine.spec, j, rules=engine.rules, rule_budgets=engine.paper_budgets
+        ),
+        policies,
+        jobs,
+    )
     decided = results["decisions"]
     metrics = phases.run(
         "scores_summary", lambda d: exp2_summary.summary(exp2_evaluate.per_predicate(exp2_evaluate.scores(d))), decided

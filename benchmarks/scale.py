@@ -42,6 +42,10 @@ from guided_exploration.common.io import write_json, write_parquet
 from guided_exploration.common.parallel import n_jobs
 from guided_exploration.datasets import synthetic_features
 from guided_exploration.embedding.similarity import similarity_table
+from guided_exploration.protocols.budget import contexts as budget_contexts
+from guided_exploration.protocols.budget import evaluate as budget_evaluate
+from guided_exploration.protocols.budget import policies as budget_policies
+from guided_exploration.protocols.budget import surrogate as budget_surrogate
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME = "scale"
@@ -108,11 +112,11 @@ def run_point(config: dict, params: dict, point: dict, backend: str, tables: Pat
         engine = protocols.load(NAME, protocol_params(config, params, chosen))
         with backend_of(backend, config["dask"], jobs) as started:
             phases = Phases(memory)
-            contexts = phases.run("contexts", engine.contexts, jobs)
-            surrogate = phases.run("surrogate", engine.surrogate, contexts)
-            policies = phases.run("policies", engine.policies, surrogate, jobs)
-            decided = phases.run("evaluate", engine.evaluate, contexts, policies, jobs)
-            scores = phases.run("scores", engine.scores, decided)
+            contexts = phases.run("contexts", budget_contexts.run, engine, jobs)
+            surrogate = phases.run("surrogate", budget_surrogate.run, engine, contexts)
+            policies = phases.run("policies", budget_policies.run, engine, surrogate, jobs)
+            decided = phases.run("evaluate", budget_evaluate.evaluate, engine.setup, policies, engine.spec, jobs)
+            scores = phases.run("scores", budget_evaluate.scores, decided)
         os.chdir(ROOT)
     memory.stop()
     if tables is not None:

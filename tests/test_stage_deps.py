@@ -73,9 +73,8 @@ def test_an_edit_to_the_policy_sampler_reruns_neither_contexts_nor_surrogate():
 
 
 # The pipeline's steps in order: a package imports only from its own step and earlier ones.
-LAYERS = [
-    "common", "embedding", "datasets", "method", "results", "beyond", "protocols", "tracking", "config", "advice.py", "cli.py",
-]
+LAYERS = ["common", "embedding", "datasets", "method", "results", "beyond", "protocols", "tracking", "config"]
+LAYERS += ["advice.py", "cli.py"]
 
 
 def test_imports_point_one_way_along_the_pipeline():
