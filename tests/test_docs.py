@@ -107,3 +107,18 @@ def test_the_beyond_page_quotes_the_generated_beyond_tables():
     block = re.search(r"<!-- beyond:begin -->\n(.*?)<!-- beyond:end -->", page, re.S)
     assert block, "docs/beyond.md has no beyond block"
     assert block.group(1) == (ROOT / "reports" / "exp2" / "beyond.md").read_text()
+
+
+def test_every_module_path_the_project_names_exists():
+    """A path into the package named in the docs, the config or the code (``src/guided_exploration/...``)
+    points at a module or package that exists."""
+    pattern = re.compile(r"(?:src/)?guided_exploration/[A-Za-z0-9_/]+(?:\.py)?")
+    sources = [ROOT / "README.md", ROOT / "dvc.yaml", ROOT / "Makefile", *(ROOT / "docs").glob("*.md")]
+    sources += [*(ROOT / "conf").rglob("*.yaml"), *(ROOT / "src").rglob("*.py"), *(ROOT / "stages").glob("*.py")]
+    missing = set()
+    for path in sources:
+        for found in pattern.findall(path.read_text()):
+            target = ROOT / "src" / found.removeprefix("src/").rstrip("/")
+            if not target.exists():
+                missing.add(f"{path.relative_to(ROOT)}: {found}")
+    assert not missing, sorted(missing)

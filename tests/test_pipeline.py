@@ -204,9 +204,9 @@ def test_quick_profile_through_dvc_exp_run(repo):
 
 
 def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
-    """Caching that cannot go stale: the committed dvc.lock matches the committed code
-    (no stage's code dependencies changed: commit the lock `make repro` wrote), and an
-    edit to a library module a stage runs makes `dvc status` report that stage changed."""
+    """Caching that cannot go stale and edits that rerun only what they can change: the
+    committed dvc.lock matches the committed code (commit the lock `make repro` wrote), and
+    an edit to a library module makes `dvc status` report exactly the stages that run it."""
     dest = copy_repository(tmp_path / "repo", [])
 
     def changed_deps() -> set[str]:
@@ -222,7 +222,19 @@ def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
         }
 
     assert changed_deps() == set()
-    with (dest / "src" / "guided_exploration" / "policies.py").open("a") as handle:
-        handle.write("\n# an edit\n")
+    # An edit to the policy sampler: the policies stages (and the controls, which sample
+    # policies too), and neither contexts nor surrogate.
+    sampler = dest / "src" / "guided_exploration" / "method" / "policies.py"
+    original = sampler.read_text()
+    sampler.write_text(original + "\n# an edit\n")
     stale = changed_deps()
-    assert {"policies@exp2", "evaluate@exp2", "report@exp1", "contexts@exp2_authors"} <= stale, sorted(stale)
+    assert "policies@exp2" in stale and "policies@exp1" in stale, sorted(stale)
+    assert all(s.startswith("policies@") or s == "controls" for s in stale), sorted(stale)
+    sampler.write_text(original)
+    # An edit to the figures: the report stages only.
+    figures = dest / "src" / "guided_exploration" / "results" / "figures.py"
+    figures.write_text(figures.read_text() + "\n# an edit\n")
+    stale = changed_deps()
+    assert "report@exp2" in stale and all(s.startswith("report@") or s in ("claims", "track") for s in stale), sorted(
+        stale
+    )

@@ -1,5 +1,5 @@
 # @package analysis
-# The declared analysis plan (src/guided_exploration/plan.py; the claims stage puts it to the
+# The declared analysis plan (src/guided_exploration/results/plan.py; the claims stage puts it to the
 # test into reports/claims.json and reports/claims.md). Written before any result was read.
 #
 # Each claim is one confirmatory test on its protocol's units (Exp 2: the test predicates;

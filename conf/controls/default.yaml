@@ -1,5 +1,5 @@
 # @package controls
-# Controls with a known answer (src/guided_exploration/controls.py, stage `controls`):
+# Controls with a known answer (src/guided_exploration/protocols/controls.py, stage `controls`):
 # synthetic Exp 2 datasets through the budget protocol's functions, the plan's claims
 # against uniform (analysis.claims, their margins and alpha) tested on them.
 seed: 0

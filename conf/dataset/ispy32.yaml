@@ -110,10 +110,10 @@ protocol:
     # annotators (norms, text, text+lex) and the authors' unpublished estimator ablations
     # (prior, lex_all), docs/beyond.md.
     estimators: [uniform, lex, ba, ba+lex, norms, text, text+lex, prior, lex_all, oracle, oracle_upper, random]
-    # Test-time policies beside the fixed one (src/guided_exploration/adaptive.py); best_one
+    # Test-time policies beside the fixed one (src/guided_exploration/beyond/adaptive.py); best_one
     # (one observation of the behavior worth most per second) is the baseline of the others.
     adaptive: [adaptive, adaptive_authors, best_one]
-    # The authors' unpublished ablations (src/guided_exploration/ablations.py): each variant
+    # The authors' unpublished ablations (src/guided_exploration/beyond/ablations.py): each variant
     # re-samples the policies of `estimators` with every behavior 1 s (budgets rescaled) or
     # without the state graph; `estimator_rows` are compared with `reference` in the table.
     ablations:
@@ -153,7 +153,7 @@ protocol:
     fidelity: paper
     profiles: {quick: *quick}
 
-  # Exp 2 on repeated seeded O_E / O_U splits of the 32 objects (src/guided_exploration/splits.py):
+  # Exp 2 on repeated seeded O_E / O_U splits of the 32 objects (src/guided_exploration/protocols/splits.py):
   # every stage runs per split; each predicate is scored on every split where it is a test
   # predicate (>= 2 positive and >= 2 negative on that split's O_U) and averaged over them.
   # The paper's estimators with random and the oracles, at the paper's budgets and the tight
@@ -196,7 +196,7 @@ protocol:
 # priors' agreement with the annotations, the ablation table.
 beyond:
   exp2:
-    # The test-time rules' tests (src/guided_exploration/beyond.py), declared before any
+    # The test-time rules' tests (src/guided_exploration/beyond/report.py), declared before any
     # result was read: per rule and estimator, the per-predicate kappa difference averaged
     # over `budgets`; Holm within each family (rule vs fixed: equivalence within +-margin;
     # adaptive rules vs best_one: greater). The margin, 0.05 kappa: under half of the 0.12
@@ -207,7 +207,7 @@ beyond:
       budgets: [108, 212, 316]
       estimators: [uniform, lex, ba, ba+lex]
 
-# The Exp 2 classifier study (stage `classifiers`, src/guided_exploration/classifier_study.py):
+# The Exp 2 classifier study (stage `classifiers`, src/guided_exploration/protocols/classifier_study.py):
 # each candidate classifier (keys as conf/classifier/*.yaml) with each combination of
 # context decisions, chosen on O_E's known predicates only (nested leave-one-object-out);
 # the ceiling on O_U's test predicates (protocol.exp2.predicates) is reported, never used.

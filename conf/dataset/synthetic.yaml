@@ -1,5 +1,5 @@
 # @package _global_
-# Synthetic raw recordings of 18 objects (guided_exploration/synthetic.py), written by
+# Synthetic raw recordings of 18 objects (guided_exploration/datasets/synthetic.py), written by
 # the `synthesize` stage, and the budget protocol `synthetic` on them: the whole method
 # offline, no data fetch, from the main install, in under a minute:
 #   dvc exp run -S dataset=synthetic

@@ -1,5 +1,5 @@
 # @package estimator
-# The surrogate-weight estimators compared (src/guided_exploration/surrogate.py registers
+# The surrogate-weight estimators compared (src/guided_exploration/method/surrogate registers
 # them by name): the paper's four, plus oracle (q's own kappas on its training objects,
 # O_U without the held-out object), oracle_upper (q's own kappas on all of O_U, the
 # held-out object included: an upper bound, not a method) and random (uniform random

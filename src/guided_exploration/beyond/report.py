@@ -231,7 +231,7 @@ def adaptive_markdown(summary: dict, tests: dict) -> str:
         "`fixed` spends the training policy on the test object; `adaptive` and `adaptive_authors` explore it "
         "one behavior at a time and stop once the vote is settled; `best_one` reads one observation of the "
         "behavior with the highest training-fold weight per second, its precondition moves counted "
-        "(src/guided_exploration/adaptive.py). Every rule decides from the classifiers trained with the "
+        "(src/guided_exploration/beyond/adaptive.py). Every rule decides from the classifiers trained with the "
         "training policy on the other objects of the fold.",
         "",
         "Cohen's kappa [95% interval of the mean over predicates]; AUC of the vote margin against the labels "
