@@ -86,7 +86,7 @@ def run_tables(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> tuple[pd.Da
     return pd.concat(weight_rows, ignore_index=True), pd.concat(mean_rows, ignore_index=True)
 
 
-def repetition(protocol, jobs: int) -> dict[str, pd.DataFrame]:
+def run(protocol, jobs: int) -> dict[str, pd.DataFrame]:
     """The contexts stage's tables of a count protocol: ``reliability`` and ``test_means``."""
     weights, means = run_tables(protocol.setup, protocol.spec, jobs)
     return {"reliability": weights, "test_means": means}

@@ -91,7 +91,7 @@ def _majority(
     )
 
 
-def repetition(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
+def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs: int) -> dict[str, pd.DataFrame]:
     """Every table the evaluate stage writes: ``decisions``, ``scores`` (per trial) and
     ``per_predicate`` (with each predicate's type)."""
     decided = evaluate(protocol.setup, tables["reliability"], tables["test_means"], policies)

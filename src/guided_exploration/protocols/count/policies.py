@@ -37,7 +37,7 @@ def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> p
     return pd.DataFrame(rows)
 
 
-def repetition(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
+def run(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
     """The policy table of a count protocol (one process: the draws are cheap)."""
     return sample_behaviors(protocol.setup, surrogate["behavior_values"], protocol.counts)
 
