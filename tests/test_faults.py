@@ -23,7 +23,7 @@ from tests.helpers import make_robot, working_copy
 ROOT = Path(__file__).resolve().parents[1]
 DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLFLOW_TRACKING_URI", "PYTHONPATH")
 # A library edit whose effect shows in ingest's data report (a DVC metric).
-REPORT = Path("src/guided_exploration/report.py")
+REPORT = Path("src/guided_exploration/datasets/report.py")
 UNEDITED, EDITED = '"n_objects": int(len(ds.objects)),', '"n_objects": int(len(ds.objects)) + 1000,'
 
 
@@ -173,6 +173,6 @@ def test_queued_and_temporary_experiments_run_their_own_code(tmp_path):
     assert experiment_metrics(repo, workspace, "queued", data_report)["n_objects"] == 10
     # What the environment alone imports is the edited workspace (as the editable install would).
     imported = run(
-        [sys.executable, "-c", "from guided_exploration import report; print(report.__file__)"], tmp_path, workspace
+        [sys.executable, "-c", "from guided_exploration.datasets import report; print(report.__file__)"], tmp_path, workspace
     )
     assert Path(imported.stdout.strip()) == repo / REPORT and EDITED in (repo / REPORT).read_text()
