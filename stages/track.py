@@ -1,8 +1,11 @@
-"""Stage track: every protocol's results in the MLflow store, one `results@<protocol>`
-run with a nested run per estimator x budget (seconds for kind budget, N behaviors for
-kind count), from reports/<protocol>/metrics.json. It always runs (DVC may have skipped
-the stages that made the results: their outputs matched the lock), and logs nothing
-twice: results already in the store under the same experiment are left as they are."""
+"""Stage track: every protocol's results in the MLflow store, shaped for comparison: one
+MLflow experiment per protocol (`guided-exploration/<protocol>`) with one run per
+estimator whose metrics are logged with the budget as the step (seconds for kind budget,
+N behaviors for kind count), from reports/<protocol>/metrics.json; exp2's test-time
+policies (reports/exp2/adaptive.json) as `guided-exploration/exp2.adaptive`, one run per
+policy · estimator. It always runs (DVC may have skipped the stages that made the
+results: their outputs matched the lock), and logs nothing twice: results already in the
+store under the same DVC experiment are left as they are."""
 
 import json
 import os
@@ -11,11 +14,24 @@ from pathlib import Path
 from _common import params, run
 
 from guided_exploration import protocols, tracking
+from guided_exploration.method.classifiers import ClassifierSpec
+
+
+def described(name: str, config: dict) -> dict:
+    """The tags (and params) a protocol's runs are grouped and filtered by in the UI."""
+    protocol = protocols.protocol_config(name, config)
+    return {
+        "kind": protocol.get("kind"),
+        "fidelity": protocol.get("fidelity") or "paper",
+        "classifier": ClassifierSpec.from_params(protocol.get("classifier") or {}).label(),
+    }
 
 
 def main() -> None:
     config = params()
+    compared = set((config.get("estimator") or {}).get("names") or [])
     counts = {"logged": 0, "present": 0, "not tracked": 0}
+    experiment = f" for experiment {os.environ['DVC_EXP_NAME']}" if os.environ.get("DVC_EXP_NAME") else ""
     for name in config["protocol"]:
         path = Path("reports") / name / "metrics.json"
         if not path.is_file():
@@ -28,8 +44,6 @@ def main() -> None:
             name,
             protocol.get("dataset"),
             metrics,
-            ("estimator", "budget"),
-            protocols.kind_of(name, config).cell_label(),
             params={
                 "protocol": {name: protocol},
                 "estimator": config.get("estimator"),
@@ -37,35 +51,32 @@ def main() -> None:
                 "seed": config.get("seed"),
                 "profile": config.get("profile"),
             },
+            tags=described(name, config),
+            run_tags={e: {"estimator": e, tracking.PAPER_TAG: str(e in compared).lower()} for e in metrics},
             artifacts=[path, Path("reports") / name / "summary.md", *figures],
         )
         counts[outcome] += 1
-        cells = sum(len(v) for v in metrics.values())
-        print(
-            f"{name}: {outcome} ({cells} nested "
-            f"runs){' for experiment ' + os.environ['DVC_EXP_NAME'] if os.environ.get('DVC_EXP_NAME') else ''}"
-        )
-    # Beyond the paper (stage beyond): the test-time policies as `results@<protocol>.adaptive`,
-    # a nested run per policy · estimator x budget.
+        print(f"{name}: {outcome} ({len(metrics)} runs, one per estimator){experiment}")
+    # Beyond the paper (stage beyond): the test-time policies, a run per policy · estimator.
     for name in config.get("beyond") or {}:
         path = Path("reports") / name / "adaptive.json"
         if not path.is_file():
             print(f"{name}: no {path} (run `dvc repro beyond@{name}`)")
             continue
         adaptive = json.loads(path.read_text())
-        metrics = {
-            f"{policy} · {estimator}": cells for policy, by in adaptive.items() for estimator, cells in by.items()
-        }
+        labels = {f"{policy} · {estimator}": (policy, estimator) for policy, by in adaptive.items() for estimator in by}
         outcome = tracking.log_results(
             f"{name}.adaptive",
             protocols.protocol_config(name, config).get("dataset"),
-            metrics,
-            ("estimator", "budget"),
-            protocols.kind_of(name, config).cell_label(),
+            {label: adaptive[policy][estimator] for label, (policy, estimator) in labels.items()},
             params={
                 "beyond": {name: config["beyond"][name]},
                 "seed": config.get("seed"),
                 "profile": config.get("profile"),
+            },
+            tags=described(name, config),
+            run_tags={
+                label: {"policy": policy, "estimator": estimator} for label, (policy, estimator) in labels.items()
             },
             artifacts=[
                 path,
@@ -74,7 +85,7 @@ def main() -> None:
             ],
         )
         counts[outcome] += 1
-        print(f"{name}.adaptive: {outcome} ({sum(len(v) for v in metrics.values())} nested runs)")
+        print(f"{name}.adaptive: {outcome} ({len(labels)} runs, one per policy · estimator){experiment}")
     print("results runs: " + ", ".join(f"{n} {k}" for k, n in counts.items()))
 
 

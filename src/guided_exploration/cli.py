@@ -108,10 +108,14 @@ def run_plan(args: argparse.Namespace) -> dict:
 def run_ui(args: argparse.Namespace) -> None:
     uri = tracking.tracking_uri()
     command, env = tracking.ui_command(uri, args.port)
-    experiment = tracking.experiment_id(uri)
-    page = tracking.runs_page(experiment) if experiment else ""
-    print(f"MLflow UI on http://127.0.0.1:{args.port}/{page} (store {uri}; Ctrl+C stops it)", flush=True)
-    if not experiment:
+    url = f"http://127.0.0.1:{args.port}/"
+    exp2 = tracking.experiment_id(uri, tracking.results_experiment("exp2"))
+    if exp2:
+        page = tracking.chart_page(exp2)
+        print(f"MLflow UI: the paper's estimators on exp2, kappa against the budget: {url}{page}")
+    print(f"every protocol's results (an experiment each) and the stage runs: {url}{tracking.EXPERIMENTS_PAGE}")
+    print(f"(store {uri}; Ctrl+C stops it)", flush=True)
+    if not tracking.experiment_id(uri) and not exp2:
         print("no run tracked yet: `dvc repro` (or `make repro`) tracks every stage it runs", flush=True)
     os.execvpe(command[0], command, env)
 

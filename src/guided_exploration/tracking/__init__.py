@@ -2,11 +2,22 @@
 place and its failures turned into warnings), :mod:`.results` (every protocol's results,
 logged once) and :mod:`.ui` (the page and command of `make ui`)."""
 
-from guided_exploration.tracking.results import DIGEST_TAG, log_results, results_digest
+from guided_exploration.tracking.results import (
+    DIGEST_TAG,
+    DVC_EXPERIMENT_TAG,
+    PAPER_TAG,
+    WORKSPACE,
+    budget_step,
+    log_results,
+    results_digest,
+    results_experiment,
+)
 from guided_exploration.tracking.store import (
     ARTIFACTS,
     EXPERIMENT,
     GIT_COMMIT_TAG,
+    MAX_RUN_METRICS,
+    OMITTED_TAG,
     PARENT_TAG,
     STORE,
     SWITCH,
@@ -22,13 +33,26 @@ from guided_exploration.tracking.store import (
     stage_run,
     tracking_uri,
 )
-from guided_exploration.tracking.ui import experiment_id, runs_page, ui_command
+from guided_exploration.tracking.ui import (
+    EXPERIMENTS_PAGE,
+    PAPER_FILTER,
+    chart_page,
+    experiment_id,
+    runs_page,
+    ui_command,
+)
 
 __all__ = [
     "ARTIFACTS",
     "DIGEST_TAG",
+    "DVC_EXPERIMENT_TAG",
     "EXPERIMENT",
+    "EXPERIMENTS_PAGE",
     "GIT_COMMIT_TAG",
+    "MAX_RUN_METRICS",
+    "OMITTED_TAG",
+    "PAPER_FILTER",
+    "PAPER_TAG",
     "PARENT_TAG",
     "STORE",
     "SWITCH",
@@ -36,6 +60,9 @@ __all__ = [
     "StageRun",
     "Tracked",
     "TrackingWarning",
+    "WORKSPACE",
+    "budget_step",
+    "chart_page",
     "enabled",
     "experiment_id",
     "flatten",
@@ -44,6 +71,7 @@ __all__ = [
     "metric_values",
     "param_values",
     "results_digest",
+    "results_experiment",
     "runs_page",
     "stage_run",
     "tracking_uri",

@@ -1,6 +1,14 @@
-"""The results of every protocol in the MLflow store (stage track): one parent run per
-protocol with a nested run per estimator x budget, logged once: a digest of the metrics
-tags the parent, and results already in the store under the same experiment are left alone."""
+"""The results of every protocol in the MLflow store (stage track), shaped for comparison:
+one MLflow experiment per protocol (``guided-exploration/<protocol>``) holding one run per
+estimator, whose metrics (kappa, its interval's ends, AUC, the authors' kappa, ...) are
+logged with the budget as the step, so that MLflow's line charts draw them against the
+budget with one line per estimator; and a ``results@<protocol>`` run with the protocol's
+artifacts (metrics JSON, summary, figures). Logged once: a digest of the metrics tags
+every run, and results already in the store under the same DVC experiment are left alone.
+
+The step is an integer: a budget in seconds rounded to the nearest second (kind budget),
+N itself (kind count); a budget that is not a whole number of seconds also logs its exact
+value as the metric ``budget`` at that step."""
 
 from __future__ import annotations
 
@@ -11,8 +19,6 @@ from pathlib import Path
 
 from guided_exploration.tracking.store import (
     EXPERIMENT,
-    Nested,
-    Tracked,
     _check_sqlite,
     _one_line,
     _quiet_store_logs,
@@ -24,6 +30,21 @@ from guided_exploration.tracking.store import (
 )
 
 DIGEST_TAG = "results.digest"
+# The DVC experiment a run belongs to: its name under `dvc exp run`, else WORKSPACE.
+DVC_EXPERIMENT_TAG = "dvc.experiment"
+WORKSPACE = "workspace"
+# "true" on the runs of the estimators params.yaml compares (estimator.names), else "false".
+PAPER_TAG = "paper"
+
+
+def results_experiment(name: str) -> str:
+    """The MLflow experiment of a protocol's results: ``guided-exploration/<protocol>``."""
+    return f"{EXPERIMENT}/{name}"
+
+
+def budget_step(budget: str | float) -> int:
+    """The MLflow step of a budget (seconds, or N): the nearest integer."""
+    return int(round(float(budget)))
 
 
 def results_digest(name: str, metrics: Mapping) -> str:
@@ -37,46 +58,84 @@ def results_digest(name: str, metrics: Mapping) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def steps(cells: Mapping) -> dict[int, dict]:
+    """{budget: metrics} as {step: metrics} (see the module's note on steps)."""
+    out: dict[int, dict] = {}
+    for budget, values in cells.items():
+        step = budget_step(budget)
+        if step in out:
+            _warn(f"budgets {budget} and another round to the same step {step}; the later one is logged at it")
+        exact = float(budget)
+        out[step] = dict(values) if exact == step else {**values, "budget": exact}
+    return out
+
+
+def _present(uri: str, experiment_name: str, digest: str) -> bool:
+    from mlflow import MlflowClient
+
+    _quiet_store_logs()
+    client = MlflowClient(tracking_uri=uri)
+    experiment = client.get_experiment_by_name(experiment_name)
+    if experiment is None:
+        return False
+    found = client.search_runs(
+        [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1
+    )
+    return bool(found)
+
+
 def log_results(
     name: str,
     dataset: str | None,
     metrics: Mapping,
-    keys: tuple[str, ...],
-    label: str,
     params: Mapping | None = None,
+    tags: Mapping | None = None,
+    run_tags: Mapping[str, Mapping] | None = None,
     artifacts: list[str | Path] = (),
     root: str | Path | None = None,
 ) -> str:
-    """One ``results@<protocol>`` run with a nested run per cell of ``metrics`` (estimator
-    x budget, method x N), whether or not DVC ran the stages that made them: logged
-    unless a run with the same results (:func:`results_digest`) is already in the store.
-    Returns "logged", "present" or "not tracked"."""
+    """The results of protocol ``name``, ``metrics`` = {run: {budget: {metric: value}}}
+    (a run per estimator, or per policy · estimator), in the experiment
+    :func:`results_experiment`: one run per key of ``metrics``, named after it, with
+    ``params``, the tags ``tags`` and ``run_tags[run]`` (default: estimator = the run's
+    name) as params and tags, and its cells as metric histories over the budget
+    (:func:`steps`); plus a ``results@<name>`` run with ``params`` and ``artifacts``.
+    Logged whether or not DVC ran the stages that made them, unless runs with the same
+    results (:func:`results_digest`) are already in the store. Returns "logged",
+    "present" or "not tracked"."""
     if not enabled():
         return "not tracked"
     digest = results_digest(name, metrics)
     uri = tracking_uri(root)
+    experiment = results_experiment(name)
     try:
         with _store_logs_silenced():
             _check_sqlite(uri)
-            from mlflow import MlflowClient
-
-            _quiet_store_logs()
-            experiment = MlflowClient(tracking_uri=uri).get_experiment_by_name(EXPERIMENT)
-            if experiment is not None:
-                found = MlflowClient(tracking_uri=uri).search_runs(
-                    [experiment.experiment_id], filter_string=f"tags.`{DIGEST_TAG}` = '{digest}'", max_results=1
-                )
-                if found:
-                    return "present"
+            if _present(uri, experiment, digest):
+                return "present"
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot read the store, results of {name} not tracked ({_one_line(exc)}); store {uri}")
         return "not tracked"
-    record = Tracked(f"results@{name}", None, dict(metrics), list(artifacts), Nested.grid(metrics, keys, label), params)
-    with stage_run(record.stage, record.params, None, root, fixed_name=True) as run:
-        run.set_tags({DIGEST_TAG: digest, "protocol": name, "dataset": dataset})
-        run.log_metrics(record.metrics)
-        for path in record.artifacts:
+    exp_name = os.environ.get("DVC_EXP_NAME")
+    shared = {
+        **(tags or {}),
+        "protocol": name,
+        "dataset": dataset,
+        DVC_EXPERIMENT_TAG: exp_name or WORKSPACE,
+        DIGEST_TAG: digest,
+    }
+    shared = {k: str(v) for k, v in shared.items() if v is not None}
+    with stage_run(f"results@{name}", params, dataset, root, fixed_name=True, experiment=experiment) as run:
+        run.set_tags({**shared, "results.runs": len(metrics)})
+        for path in artifacts:
             run.log_artifact(path)
-        for child in record.nested:
-            run.nested(*child)
+        # Created last first: the runs table (newest first) lists them in the order given.
+        for label in reversed(list(metrics)):
+            own = {"estimator": label} if run_tags is None or label not in run_tags else dict(run_tags[label])
+            own = {k: str(v) for k, v in own.items()}
+            run_name = f"{label} ({exp_name})" if exp_name else label
+            described = {k: v for k, v in shared.items() if k not in (DIGEST_TAG, DVC_EXPERIMENT_TAG)}
+            run.sibling(
+                run_name, {**(params or {}), **described, **own}, tags={**shared, **own}, steps=steps(metrics[label])
+            )
         return "logged" if run.active else "not tracked"

@@ -43,6 +43,13 @@ PARENT_TAG = "mlflow.parentRunId"
 # Metric and param names MLflow accepts; anything else (the '+' of ba+lex) becomes '_'.
 _NOT_A_NAME = re.compile(r"[^\w.\- :/]")
 MAX_PARAM_LENGTH = 6000
+# A stage run with more metric keys than this (the report stage: every estimator x budget
+# cell flattened) keeps its top-level ones only; its cells are the results experiments'
+# runs (stage track), one per estimator, and its artifacts.
+MAX_RUN_METRICS = 50
+OMITTED_TAG = "metrics.omitted"
+# MLflow's limits of one log_batch call.
+_BATCH_METRICS, _BATCH_PARAMS = 1000, 100
 SQLITE_TIMEOUT = 5.0  # seconds a writer waits for another one (queued experiments in parallel)
 
 logger = logging.getLogger(__name__)
@@ -232,18 +239,28 @@ class StageRun:
             return None
 
     def _batch(
-        self, run_id: str, params: Mapping | None = None, metrics: Mapping | None = None, tags: Mapping | None = None
+        self,
+        run_id: str,
+        params: Mapping | None = None,
+        metrics: Mapping | None = None,
+        tags: Mapping | None = None,
+        steps: Mapping[int, Mapping] | None = None,
     ) -> None:
+        """Params, tags and ``metrics`` (at step 0) of a run, and ``steps``: {step: metrics}
+        logged as each metric's history, in as many calls as MLflow's batch limits ask."""
         from mlflow.entities import Metric, Param, RunTag
 
         now = int(time.time() * 1000)
-        batch = {
-            "params": [Param(k, v) for k, v in param_values(params or {}).items()],
-            "metrics": [Metric(k, v, now, 0) for k, v in metric_values(metrics or {}).items()],
-            "tags": [RunTag(k, str(v)) for k, v in (tags or {}).items() if v is not None],
-        }
-        if any(batch.values()):
-            self._call("logging", "log_batch", run_id, **batch)
+        history = [(0, metrics or {}), *(steps or {}).items()]
+        points = [Metric(k, v, now, int(step)) for step, values in history for k, v in metric_values(values).items()]
+        params_ = [Param(k, v) for k, v in param_values(params or {}).items()]
+        tags_ = [RunTag(k, str(v)) for k, v in (tags or {}).items() if v is not None]
+        first = True
+        while first or points or params_:
+            batch = {"params": params_[:_BATCH_PARAMS], "metrics": points[:_BATCH_METRICS], "tags": tags_}
+            params_, points, tags_, first = params_[_BATCH_PARAMS:], points[_BATCH_METRICS:], [], False
+            if any(batch.values()):
+                self._call("logging", "log_batch", run_id, **batch)
 
     def log_params(self, params: Mapping) -> None:
         self._batch(self.run_id, params=params)
@@ -268,12 +285,24 @@ class StageRun:
     def nested(self, name: str, params: Mapping, metrics: Mapping) -> str | None:
         """A child run, listed under this one in the UI, with ``params`` also set as
         tags; returns its id."""
-        tags = {**self._tags, PARENT_TAG: self.run_id, **{k: str(v) for k, v in params.items()}}
-        run = self._call(f"starting nested run {name!r}", "create_run", self._experiment_id, tags=tags, run_name=name)
+        return self.sibling(name, params, metrics, {PARENT_TAG: self.run_id, **{k: str(v) for k, v in params.items()}})
+
+    def sibling(
+        self,
+        name: str,
+        params: Mapping,
+        metrics: Mapping | None = None,
+        tags: Mapping | None = None,
+        steps: Mapping[int, Mapping] | None = None,
+    ) -> str | None:
+        """Another run in this run's experiment, with this run's tags and ``tags``,
+        ``params``, ``metrics`` and metric histories ``steps`` ({step: metrics}); returns its id."""
+        tags = {**self._tags, **{k: str(v) for k, v in (tags or {}).items() if v is not None}}
+        run = self._call(f"starting run {name!r}", "create_run", self._experiment_id, tags=tags, run_name=name)
         if run is None:
             return None
-        self._batch(run.info.run_id, params=params, metrics=metrics)
-        self._call("ending nested run", "set_terminated", run.info.run_id, "FINISHED")
+        self._batch(run.info.run_id, params=params, metrics=metrics, steps=steps)
+        self._call(f"ending run {name!r}", "set_terminated", run.info.run_id, "FINISHED")
         return run.info.run_id if self.active else None
 
 
@@ -313,20 +342,27 @@ def _check_sqlite(uri: str) -> None:
         connection.close()
 
 
-def _open(stage: str, dataset: str | None, uri: str, root: Path, fixed_name: bool = False) -> StageRun:
+def _experiment(client, name: str, root: Path):
+    experiment = client.get_experiment_by_name(name)
+    if experiment is None:
+        try:
+            client.create_experiment(name, artifact_location=artifact_location(root))
+        except Exception:
+            if client.get_experiment_by_name(name) is None:  # else another process created it first
+                raise
+        experiment = client.get_experiment_by_name(name)
+    return experiment
+
+
+def _open(
+    stage: str, dataset: str | None, uri: str, root: Path, fixed_name: bool = False, experiment_name: str = EXPERIMENT
+) -> StageRun:
     _check_sqlite(uri)
     from mlflow import MlflowClient
 
     _quiet_store_logs()
     client = MlflowClient(tracking_uri=uri)
-    experiment = client.get_experiment_by_name(EXPERIMENT)
-    if experiment is None:
-        try:
-            client.create_experiment(EXPERIMENT, artifact_location=artifact_location(root))
-        except Exception:
-            if client.get_experiment_by_name(EXPERIMENT) is None:  # else another process created it first
-                raise
-        experiment = client.get_experiment_by_name(EXPERIMENT)
+    experiment = _experiment(client, experiment_name, root)
     dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
     run_name = stage if fixed_name else dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
     if exp_name:
@@ -350,11 +386,12 @@ def stage_run(
     dataset: str | None = None,
     root: str | Path | None = None,
     fixed_name: bool = False,
+    experiment: str = EXPERIMENT,
 ) -> Iterator[StageRun]:
-    """An MLflow run for one execution of ``stage``, with ``params`` flattened; the
-    body's own exceptions pass through (the run is then marked FAILED). The run is named
-    after the DVC stage running it, unless ``fixed_name`` (then ``stage``), plus the DVC
-    experiment's name."""
+    """An MLflow run for one execution of ``stage`` in the MLflow experiment ``experiment``
+    (the stage runs' own by default), with ``params`` flattened; the body's own
+    exceptions pass through (the run is then marked FAILED). The run is named after the
+    DVC stage running it, unless ``fixed_name`` (then ``stage``), plus the DVC experiment's name."""
     if not enabled():
         yield StageRun()
         return
@@ -362,7 +399,7 @@ def stage_run(
     uri = tracking_uri(root)
     try:
         with _store_logs_silenced():
-            run = _open(stage, dataset, uri, root_path, fixed_name)
+            run = _open(stage, dataset, uri, root_path, fixed_name, experiment)
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot open the store, this run is not tracked ({_one_line(exc)}); store {uri}")
         run = StageRun(uri=uri)
@@ -378,9 +415,17 @@ def stage_run(
 
 def log(record: Tracked, params: Mapping | None = None, root: str | Path | None = None) -> str | None:
     """Log a stage's :class:`Tracked` record as one run with its children; returns the
-    run id (None when not tracked)."""
+    run id (None when not tracked). A record with more than :data:`MAX_RUN_METRICS` metric
+    keys logs its top-level ones only, and how many it left out as the tag ``metrics.omitted``."""
+    metrics = metric_values(record.metrics)
+    omitted = 0
+    if len(metrics) > MAX_RUN_METRICS:
+        kept = {k: v for k, v in metrics.items() if "/" not in k}
+        metrics, omitted = kept, len(metrics) - len(kept)
     with stage_run(record.stage, record.params if record.params is not None else params, record.dataset, root) as run:
-        run.log_metrics(record.metrics)
+        if omitted:
+            run.set_tags({OMITTED_TAG: f"{omitted} (see the artifacts, and the results experiments of stage track)"})
+        run.log_metrics(metrics)
         for path in record.artifacts:
             run.log_artifact(path)
         for child in record.nested:
