@@ -1,31 +1,37 @@
-"""The MLflow UI end to end: real runs for the six estimators in a store, `mlflow ui`
-started as `make ui` starts it (on a free loopback port), and Debian's headless
-Chromium, driven by selenium, listing the runs and comparing them. Screenshots land in
-reports/ui/."""
+"""The MLflow UI end to end, on a store the pipeline fills itself: the real `track` stage
+(stages/track.py) on the committed reports (every protocol's metrics.json and exp2's
+adaptive.json) in a scratch copy, then `guided-exploration ui` (what `make ui` runs, on a
+free loopback port) and Debian's headless Chromium, driven by selenium, on the pages it
+prints: the list of experiments (one per protocol) and exp2's chart view of the paper's
+estimators (kappa against the budget, one line per estimator). The screenshots are test
+artifacts under the pytest tmp dir (their paths printed)."""
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
-import urllib.parse
 import urllib.request
 from pathlib import Path
 
 import pytest
+import yaml
 
 from guided_exploration import tracking
-from guided_exploration.tracking import Nested, Tracked
 
 ROOT = Path(__file__).resolve().parents[1]
-SHOTS = ROOT / "reports" / "ui"
 CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
-ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
-BUDGETS = [108, 212, 316]
+PARAMS = yaml.safe_load((ROOT / "params.yaml").read_text())
+PROTOCOLS = list(PARAMS["protocol"])
+PAPER = PARAMS["estimator"]["names"]
+EXP2 = json.loads((ROOT / "reports" / "exp2" / "metrics.json").read_text())
+ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_STAGE", "DVC_EXP_BASELINE_REV", "MLFLOW_TRACKING_URI", tracking.SWITCH)
 
 pytestmark = pytest.mark.skipif(
     not (CHROMIUM and CHROMEDRIVER),
@@ -40,59 +46,72 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def environment() -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ENV}
+    return env | {"PATH": f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"}
+
+
 @pytest.fixture(scope="module")
-def store(tmp_path_factory, monkeypatch_module) -> tuple[str, str]:
-    """A store holding a report run with one nested run per estimator x budget."""
-    root = tmp_path_factory.mktemp("store")
-    monkeypatch_module.chdir(root)
-    metrics = {
-        e: {str(b): {"kappa": round(0.05 * i + b / 2000, 4), "kappa_spread": 0.05} for b in BUDGETS}
-        for i, e in enumerate(ESTIMATORS)
-    }
-    record = Tracked(
-        "report",
-        "ispy32",
-        metrics=metrics,
-        nested=Nested.grid(metrics, ("estimator", "budget"), "{estimator} @ {budget} s"),
+def shots(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("screenshots")
+    print(f"\nscreenshots in {folder}")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory) -> Path:
+    """A scratch copy of the repository's params.yaml and committed reports, tracked by
+    the real `track` stage: its folder (mlflow.db, mlruns/)."""
+    root = tmp_path_factory.mktemp("repo")
+    shutil.copy(ROOT / "params.yaml", root / "params.yaml")
+    (root / "dvc.yaml").write_text("stages: {}\n")
+    shutil.copytree(ROOT / "reports", root / "reports")
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "stages" / "track.py")],
+        cwd=root,
+        env=environment(),
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
-    run_id = tracking.log(record, {"estimator": {"names": ESTIMATORS}}, root=root)
-    assert run_id
-    return tracking.tracking_uri(root), run_id
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert f"results runs: {len(PROTOCOLS) + len(PARAMS.get('beyond') or {})} logged" in result.stdout, result.stdout
+    return root
 
 
 @pytest.fixture(scope="module")
-def monkeypatch_module():
-    with pytest.MonkeyPatch.context() as patch:
-        for name in ("DVC_ROOT", "DVC_EXP_NAME", "DVC_STAGE", "DVC_EXP_BASELINE_REV", tracking.SWITCH):
-            patch.delenv(name, raising=False)
-        yield patch
-
-
-@pytest.fixture(scope="module")
-def server(store):
-    uri, _ = store
+def server(store) -> dict[str, str]:
+    """`guided-exploration ui` in the store's folder: the URLs it prints, by what they show."""
     port = free_port()
-    command, env = tracking.ui_command(uri, port)
-    log = open(Path(uri.removeprefix("sqlite:///")).with_name("server.log"), "w")  # noqa: SIM115
-    process = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    url = f"http://127.0.0.1:{port}"
+    log_path = store / "ui.log"
+    log = open(log_path, "w")  # noqa: SIM115
+    process = subprocess.Popen(
+        [sys.executable, "-m", "guided_exploration.cli", "ui", "--port", str(port)],
+        cwd=store,
+        env=environment(),
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
+    base = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 120
     try:
         while True:
             if process.poll() is not None:
-                raise AssertionError(
-                    f"mlflow ui exited with {process.returncode}: {Path(log.name).read_text()[-2000:]}"
-                )
+                raise AssertionError(f"the ui command exited with {process.returncode}: {log_path.read_text()[-2000:]}")
             try:
-                with urllib.request.urlopen(f"{url}/health", timeout=2) as response:
+                with urllib.request.urlopen(f"{base}/health", timeout=2) as response:
                     if response.status == 200:
                         break
             except OSError:
                 pass
             if time.monotonic() > deadline:
-                raise AssertionError(f"mlflow ui did not answer in 120 s: {Path(log.name).read_text()[-2000:]}")
+                raise AssertionError(f"mlflow ui did not answer in 120 s: {log_path.read_text()[-2000:]}")
             time.sleep(0.5)
-        yield url
+        printed = log_path.read_text()
+        urls = re.findall(rf"{re.escape(base)}/\S*", printed)
+        assert len(urls) == 2, printed
+        yield {"chart": urls[0], "experiments": urls[1], "printed": printed}
     finally:
         os.killpg(process.pid, signal.SIGTERM)  # the server and its uvicorn worker, started in their own group
         try:
@@ -136,25 +155,27 @@ def page_text(driver) -> str:
     return driver.execute_script("return document.body ? document.body.innerText : ''")
 
 
-def wait_for(driver, texts: list[str], timeout: float = 60) -> str:
-    """The page's text once it shows every one of ``texts`` (a screenshot if it never does)."""
+def wait_until(driver, check, what: str, shots: Path, timeout: float = 60):
+    """``check(driver)``'s first truthy value (a screenshot if it never comes)."""
     from selenium.common.exceptions import TimeoutException
     from selenium.webdriver.support.ui import WebDriverWait
 
     try:
-        WebDriverWait(driver, timeout, poll_frequency=0.3).until(lambda d: all(t in page_text(d) for t in texts))
+        return WebDriverWait(driver, timeout, poll_frequency=0.3).until(check)
     except TimeoutException:
-        SHOTS.mkdir(parents=True, exist_ok=True)
-        driver.save_screenshot(str(SHOTS / "failure.png"))
-        missing = [t for t in texts if t not in page_text(driver)]
+        driver.save_screenshot(str(shots / "failure.png"))
         raise AssertionError(
-            f"{driver.current_url} never showed {missing} (reports/ui/failure.png):\n{page_text(driver)[:1500]}"
+            f"{driver.current_url} never showed {what} ({shots / 'failure.png'}):\n{page_text(driver)[:1500]}"
         ) from None
+
+
+def wait_for(driver, texts: list[str], shots: Path, timeout: float = 60) -> str:
+    wait_until(driver, lambda d: all(t in page_text(d) for t in texts), str(texts), shots, timeout)
     return page_text(driver)
 
 
 def close_assistant(driver) -> None:
-    """The assistant side panel hides half the table in a screenshot."""
+    """The assistant side panel hides half the page in a screenshot."""
     from selenium.webdriver.common.by import By
 
     for button in driver.find_elements(By.CSS_SELECTOR, "button[aria-label='Close']"):
@@ -162,51 +183,66 @@ def close_assistant(driver) -> None:
             button.click()
 
 
-def experiment_id(url: str) -> str:
-    query = urllib.parse.urlencode({"experiment_name": tracking.EXPERIMENT})
-    with urllib.request.urlopen(f"{url}/ajax-api/2.0/mlflow/experiments/get-by-name?{query}", timeout=10) as response:
-        return json.load(response)["experiment"]["experiment_id"]
+def test_the_ui_command_prints_the_exp2_chart_view_and_the_experiments(server):
+    assert "compareRunsMode=CHART" in server["chart"] and "searchFilter=tags.paper" in server["chart"]
+    assert server["experiments"].endswith(tracking.EXPERIMENTS_PAGE)
 
 
-def test_the_experiment_page_lists_the_estimators_runs(server, browser):
+def test_the_first_screen_lists_every_protocol(server, browser, shots):
+    browser.get(server["experiments"])
+    names = [tracking.results_experiment(p) for p in PROTOCOLS]
+    wait_for(browser, [*names, tracking.results_experiment("exp2.adaptive")], shots)  # on its first page
+    close_assistant(browser)
+    assert browser.save_screenshot(str(shots / "mlflow_experiments.png"))
+    assert (shots / "mlflow_experiments.png").stat().st_size > 10_000
+
+
+# The chart cards of a metric, by their title, with the x values of each line of its plot.
+CHART_LINES = """
+const title = arguments[0];
+for (const plot of document.querySelectorAll('.js-plotly-plot')) {
+  let card = plot;
+  for (let i = 0; i < 12 && card; i++) {
+    card = card.parentElement;
+    const head = card && card.innerText.split('\\n')[0].trim();
+    if (head === title) {
+      return (plot.data || []).map(t => ({name: t.name, x: t.x, y: t.y}));
+    }
+  }
+}
+return null;
+"""
+
+
+def test_the_exp2_chart_view_draws_kappa_against_the_budget_one_line_per_estimator(server, browser, shots):
     from selenium.webdriver.common.by import By
 
-    browser.get(f"{server}/{tracking.runs_page(experiment_id(server))}")
-    wait_for(browser, ["report@ispy32"])
-    # Nested runs are folded under their parent: unfold them with the button beside its name.
-    for button in browser.find_elements(By.CSS_SELECTOR, '[col-id="attributes.`Run Name`"] button'):
-        button.click()
-    text = wait_for(browser, [f"{e} @ 108 s" for e in ESTIMATORS])
-    for estimator in ESTIMATORS:
-        assert f"{estimator} @ 212 s" in text or f"{estimator} @ 316 s" in text or f"{estimator} @ 108 s" in text
+    browser.get(server["chart"])
+    wait_for(browser, [f"{len(PAPER)} matching runs", *PAPER], shots)
     close_assistant(browser)
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    assert browser.save_screenshot(str(SHOTS / "mlflow_runs.png"))
-    assert (SHOTS / "mlflow_runs.png").stat().st_size > 10_000
-
-
-def test_the_compare_view_puts_the_estimators_side_by_side(server, browser, store):
-    from mlflow import MlflowClient
-    from selenium.webdriver.common.by import By
-
-    uri, parent = store
-    client = MlflowClient(tracking_uri=uri)
-    children = client.search_runs(
-        [experiment_id(server)], f"tags.`mlflow.parentRunId` = '{parent}' and params.budget = '108'"
+    # The metric charts' own search box: a person types kappa to see it first.
+    search = wait_until(
+        browser,
+        lambda d: next(iter(d.find_elements(By.CSS_SELECTOR, "input[placeholder='Search metric charts']")), None),
+        "the metric charts' search box",
+        shots,
     )
-    assert sorted(r.data.params["estimator"] for r in children) == sorted(ESTIMATORS)
-    ids = json.dumps([r.info.run_id for r in children])
-    browser.get(
-        f"{server}/#/compare-runs?runs={urllib.parse.quote(ids)}&experiments={urllib.parse.quote(json.dumps([experiment_id(server)]))}"
+    search.send_keys("kappa")
+    lines = wait_until(
+        browser,
+        lambda d: (found := d.execute_script(CHART_LINES, "kappa")) and len(found) >= len(PAPER) and found,
+        "a kappa chart with a line per estimator",
+        shots,
     )
-    text = wait_for(browser, ["kappa", *(f"{e} @ 108 s" for e in ESTIMATORS)])
-    assert "kappa_spread" in text and "estimator" in text
-    close_assistant(browser)
-    # Fold the plots away: the run names, params and metrics tables, one column per run, fill the screenshot.
-    section = "//*[normalize-space(text())='{}']"
-    browser.find_element(By.XPATH, section.format("Visualizations")).click()
-    browser.execute_script(
-        "arguments[0].scrollIntoView()", browser.find_element(By.XPATH, section.format("Run details"))
-    )
-    SHOTS.mkdir(parents=True, exist_ok=True)
-    assert browser.save_screenshot(str(SHOTS / "mlflow_compare.png"))
+    # MLflow draws each run's line as two traces (the line, its points) with the same data.
+    by_run = {line["name"]: line for line in lines}
+    assert sorted(by_run) == sorted(PAPER)  # one line per estimator, nothing else
+    assert all(line["x"] == by_run[line["name"]]["x"] for line in lines)
+    budgets = sorted(int(b) for b in EXP2["ba"])
+    for line in by_run.values():
+        assert line["x"] == budgets  # the budgets (seconds) on the axis
+        assert line["y"] == pytest.approx([EXP2[line["name"]][str(b)]["kappa"] for b in budgets], abs=1e-6)
+    assert f"{PAPER[0]} (kappa)" in page_text(browser)  # the legend
+    time.sleep(1)  # the plots' transition
+    assert browser.save_screenshot(str(shots / "mlflow_exp2_kappa.png"))
+    assert (shots / "mlflow_exp2_kappa.png").stat().st_size > 10_000
