@@ -351,30 +351,80 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
     assert {"uniform @ 108 s", "ba+lex @ 108 s"} <= set(found)
 
 
+def results_runs(root: Path, protocol: str) -> dict:
+    client = MlflowClient(tracking_uri=tracking.tracking_uri(root))
+    experiment = client.get_experiment_by_name(tracking.results_experiment(protocol))
+    return {r.info.run_name: r for r in client.search_runs([experiment.experiment_id], max_results=1000)}
+
+
 def test_results_are_tracked_once_per_experiment(tmp_path, monkeypatch, empty_store):
-    """log_results (the `track` stage) logs a protocol's results with one nested run per
-    cell; the same results again log nothing, a DVC experiment logs its own."""
+    """log_results (the `track` stage) logs a protocol's results in its own MLflow
+    experiment, one run per estimator with the budget as the step; the same results again
+    log nothing, a DVC experiment logs its own runs beside them."""
     root = store_at(tmp_path / "repo", empty_store)
-    git_repo(root)
+    commit = git_repo(root)
     monkeypatch.chdir(root)
     values = metrics()
-    assert (
-        tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root)
-        == "logged"
-    )
-    assert (
-        tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root)
-        == "present"
-    )
-    found = runs(root)
-    assert len(found) == 1 + len(ESTIMATORS) * 2
-    parent = found["results@exp2"]
-    assert parent.data.tags["protocol"] == "exp2" and parent.data.tags[tracking.DIGEST_TAG]
-    assert found["lex @ 212 s"].data.tags[tracking.PARENT_TAG] == parent.info.run_id
+    tags = {"fidelity": "paper", "classifier": "svc-linear C=1 · eq1", "kind": "budget"}
+    assert tracking.log_results("exp2", "ispy32", values, {"seed": 0}, tags, root=root) == "logged"
+    assert tracking.log_results("exp2", "ispy32", values, {"seed": 0}, tags, root=root) == "present"
+    found = results_runs(root, "exp2")
+    assert sorted(found) == sorted([*ESTIMATORS, "results@exp2"])
+    assert not any(tracking.PARENT_TAG in r.data.tags for r in found.values())  # side by side, not folded
+    client = MlflowClient(tracking_uri=tracking.tracking_uri(root))
+    lex = found["lex"]
+    assert [(m.step, m.value) for m in client.get_metric_history(lex.info.run_id, "kappa")] == [
+        (108, pytest.approx(0.1 + 0.108)),
+        (212, pytest.approx(0.1 + 0.212)),
+    ]
+    assert set(lex.data.metrics) == {"kappa", "n_predicates"}
+    for key in ("protocol", "dataset", "fidelity", "classifier", "estimator"):
+        assert lex.data.tags[key] == lex.data.params[key]
+    assert lex.data.tags["estimator"] == "lex" and lex.data.tags["protocol"] == "exp2"
+    assert lex.data.tags[tracking.DVC_EXPERIMENT_TAG] == tracking.WORKSPACE
+    assert lex.data.tags[tracking.GIT_COMMIT_TAG] == commit and lex.data.tags[tracking.DIGEST_TAG]
+    assert found["results@exp2"].data.metrics == {} and found["results@exp2"].data.params == {"seed": "0"}
+    assert tracking.experiment_id(name=tracking.results_experiment("exp2")) is not None
+
+    # `dvc exp run -n per-second ...`: its own runs, in the same experiment, lined up by estimator.
     monkeypatch.setenv("DVC_EXP_NAME", "per-second")
     monkeypatch.setenv("DVC_STAGE", "track")
-    assert (
-        tracking.log_results("exp2", "ispy32", values, ("estimator", "budget"), "{estimator} @ {budget} s", root=root)
-        == "logged"
-    )
-    assert "results@exp2 (per-second)" in runs(root)
+    assert tracking.log_results("exp2", "ispy32", values, {"seed": 0}, tags, root=root) == "logged"
+    assert tracking.log_results("exp2", "ispy32", values, {"seed": 0}, tags, root=root) == "present"
+    found = results_runs(root, "exp2")
+    variant = found["lex (per-second)"]
+    assert variant.data.tags[tracking.DVC_EXPERIMENT_TAG] == "per-second" and variant.data.tags["dvc.exp_name"]
+    assert variant.data.tags["estimator"] == "lex" and "results@exp2 (per-second)" in found
+    assert len(found) == 2 * (1 + len(ESTIMATORS))
+
+
+def test_fractional_budgets_are_logged_at_the_rounded_second(tmp_path, monkeypatch, empty_store):
+    root = store_at(tmp_path, empty_store)
+    monkeypatch.chdir(root)
+    values = {"ba": {"108.0": {"kappa": 0.1}, "212.4": {"kappa": 0.2}}}
+    assert tracking.log_results("custom", "robot", values, root=root) == "logged"
+    run = results_runs(root, "custom")["ba"]
+    client = MlflowClient(tracking_uri=tracking.tracking_uri(root))
+    assert [(m.step, m.value) for m in client.get_metric_history(run.info.run_id, "kappa")] == [(108, 0.1), (212, 0.2)]
+    assert [(m.step, m.value) for m in client.get_metric_history(run.info.run_id, "budget")] == [(212, 212.4)]
+    assert tracking.budget_step("212.6") == 213
+
+
+def test_a_stage_run_with_a_wall_of_keys_keeps_its_top_level_metrics(tmp_path, monkeypatch, empty_store):
+    """The report stage's record holds every estimator x budget cell: its run keeps the
+    top-level metrics only (the cells are the results experiments' runs)."""
+    root = store_at(tmp_path, empty_store)
+    monkeypatch.chdir(root)
+    cells = {e: {str(b): {"kappa": 0.1, "auc": 0.5} for b in range(20)} for e in ESTIMATORS}
+    tracking.log(Tracked("report", "ispy32", {"n_rows": 3, **cells}), root=root)
+    run = runs(root)["report@ispy32"]
+    assert run.data.metrics == {"n_rows": 3}
+    assert run.data.tags[tracking.OMITTED_TAG].startswith(f"{len(ESTIMATORS) * 20 * 2} ")
+
+
+def test_the_ui_pages(tmp_path, empty_store):
+    assert tracking.experiment_id(tracking.tracking_uri(tmp_path)) is None  # nothing tracked yet
+    page = tracking.chart_page("7")
+    assert page.startswith("#/experiments/7/runs?workflowType=machine_learning&compareRunsMode=CHART&")
+    assert "searchFilter=tags.paper%20%3D%20%27true%27" in page
+    assert tracking.chart_page("7", None).endswith("orderByAsc=false")
