@@ -1,5 +1,5 @@
 """MLflow tracking of the pipeline: :mod:`.store` (one run per stage execution, the store's
-place and its failures turned into warnings), :mod:`.results` (every protocol's results,
+place), :mod:`.failures` (a failing store told in one warning), :mod:`.results` (every protocol's results,
 logged once) and :mod:`.ui` (the page and command of `make ui`)."""
 
 from guided_exploration.tracking.results import (

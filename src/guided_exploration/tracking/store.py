@@ -23,11 +23,18 @@ import re
 import sqlite3
 import subprocess
 import time
-import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
+
+from guided_exploration.tracking.failures import (  # noqa: F401 - the names tracking.store has always had
+    TrackingWarning,
+    _one_line,
+    _quiet_store_logs,
+    _store_logs_silenced,
+    _warn,
+)
 
 # Telemetry off, for this process and what it starts (`mlflow ui`, whose server also
 # turns the UI's own telemetry off when it sees this).
@@ -53,10 +60,6 @@ _BATCH_METRICS, _BATCH_PARAMS = 1000, 100
 SQLITE_TIMEOUT = 5.0  # seconds a writer waits for another one (queued experiments in parallel)
 
 logger = logging.getLogger(__name__)
-
-
-class TrackingWarning(UserWarning):
-    """The run could not be (fully) tracked; the stage's outputs are unaffected."""
 
 
 class Nested(NamedTuple):
@@ -175,36 +178,6 @@ def git_commit(root: Path) -> str | None:
     return (result.stdout.strip() or None) if result.returncode == 0 else None
 
 
-def _one_line(exc: BaseException) -> str:
-    """The cause of a store failure in one line: the error at the bottom of the chain
-    (MLflow wraps SQLAlchemy, which wraps sqlite3: 'attempt to write a readonly
-    database', 'database is locked', 'file is not a database'), not a wrapper's advice."""
-    chain = [exc]
-    while (inner := chain[-1].__cause__ or chain[-1].__context__) is not None and inner not in chain:
-        chain.append(inner)
-    root = next((e for e in reversed(chain) if isinstance(e, (sqlite3.Error, OSError))), chain[-1])
-    text = str(root).strip().splitlines()
-    return f"{type(root).__name__}: {text[0][:300] if text else ''}"
-
-
-# Loggers that print a failing store's traceback (MLflow's session wrapper logs every
-# SQLAlchemy error with its stack): the failure is told once, by the TrackingWarning.
-_STORE_LOGGERS = ("sqlalchemy", "alembic", "mlflow.store")
-
-
-@contextlib.contextmanager
-def _store_logs_silenced() -> Iterator[None]:
-    loggers = [logging.getLogger(name) for name in _STORE_LOGGERS]
-    levels = [named.level for named in loggers]
-    for named in loggers:
-        named.setLevel(logging.CRITICAL + 1)
-    try:
-        yield
-    finally:
-        for named, level in zip(loggers, levels):
-            named.setLevel(level)
-
-
 class StageRun:
     """The open run of one stage execution. Every method logs or does nothing: after
     the first failure of the store it warns once and the rest of the run is skipped."""
@@ -313,17 +286,6 @@ def _artifact_path(path: Path) -> str | None:
         relative = Path(path.name)
     folder = relative if path.is_dir() else relative.parent
     return None if folder == Path(".") else folder.as_posix()
-
-
-def _warn(message: str) -> None:
-    # One line on stderr: no source line to show (the cause is the store, not the code).
-    warnings.warn_explicit(f"MLflow tracking: {message}", TrackingWarning, "guided_exploration/tracking/store.py", 0)
-
-
-def _quiet_store_logs() -> None:
-    # The store's first use logs its schema migrations at INFO; stage logs stay readable.
-    for name in ("alembic", "mlflow"):
-        logging.getLogger(name).setLevel(logging.WARNING)
 
 
 def _check_sqlite(uri: str) -> None:
