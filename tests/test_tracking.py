@@ -384,7 +384,9 @@ def test_results_are_tracked_once_per_experiment(tmp_path, monkeypatch, empty_st
     assert lex.data.tags[tracking.DVC_EXPERIMENT_TAG] == tracking.WORKSPACE
     assert lex.data.tags[tracking.GIT_COMMIT_TAG] == commit and lex.data.tags[tracking.DIGEST_TAG]
     assert found["results@exp2"].data.metrics == {} and found["results@exp2"].data.params == {"seed": "0"}
-    assert tracking.experiment_id(name=tracking.results_experiment("exp2")) is not None
+    exp2 = tracking.experiment_id(name=tracking.results_experiment("exp2"))
+    view = json.loads(client.get_experiment(exp2).tags[tracking.VIEW_TAG])  # the chart view `make ui` prints
+    assert view["searchFilter"] == tracking.PAPER_FILTER and view["chartsSearchFilter"] == "kappa"
 
     # `dvc exp run -n per-second ...`: its own runs, in the same experiment, lined up by estimator.
     monkeypatch.setenv("DVC_EXP_NAME", "per-second")
@@ -424,6 +426,9 @@ def test_a_stage_run_with_a_wall_of_keys_keeps_its_top_level_metrics(tmp_path, m
 
 def test_the_ui_pages(tmp_path, empty_store):
     assert tracking.experiment_id(tracking.tracking_uri(tmp_path)) is None  # nothing tracked yet
+    assert tracking.view_page("7").endswith(
+        "/runs?workflowType=machine_learning&compareRunsMode=CHART&viewStateShareKey=paper"
+    )
     page = tracking.chart_page("7")
     assert page.startswith("#/experiments/7/runs?workflowType=machine_learning&compareRunsMode=CHART&")
     assert "searchFilter=tags.paper%20%3D%20%27true%27" in page

@@ -3,7 +3,7 @@
 adaptive.json) in a scratch copy, then `guided-exploration ui` (what `make ui` runs, on a
 free loopback port) and Debian's headless Chromium, driven by selenium, on the pages it
 prints: the list of experiments (one per protocol) and exp2's chart view of the paper's
-estimators (kappa against the budget, one line per estimator). The screenshots are test
+estimators as the track stage saved it (kappa against the budget, one line per estimator). The screenshots are test
 artifacts under the pytest tmp dir (their paths printed)."""
 
 from __future__ import annotations
@@ -184,7 +184,7 @@ def close_assistant(driver) -> None:
 
 
 def test_the_ui_command_prints_the_exp2_chart_view_and_the_experiments(server):
-    assert "compareRunsMode=CHART" in server["chart"] and "searchFilter=tags.paper" in server["chart"]
+    assert "compareRunsMode=CHART" in server["chart"] and f"viewStateShareKey={tracking.VIEW}" in server["chart"]
     assert server["experiments"].endswith(tracking.EXPERIMENTS_PAGE)
 
 
@@ -218,16 +218,16 @@ def test_the_exp2_chart_view_draws_kappa_against_the_budget_one_line_per_estimat
     from selenium.webdriver.common.by import By
 
     browser.get(server["chart"])
+    # The view the track stage saved: the paper's estimators only, every run drawn, the kappa charts first.
     wait_for(browser, [f"{len(PAPER)} matching runs", *PAPER], shots)
     close_assistant(browser)
-    # The metric charts' own search box: a person types kappa to see it first.
     search = wait_until(
         browser,
         lambda d: next(iter(d.find_elements(By.CSS_SELECTOR, "input[placeholder='Search metric charts']")), None),
         "the metric charts' search box",
         shots,
     )
-    search.send_keys("kappa")
+    assert search.get_attribute("value") == "kappa"
     lines = wait_until(
         browser,
         lambda d: (found := d.execute_script(CHART_LINES, "kappa")) and len(found) >= len(PAPER) and found,

@@ -111,7 +111,7 @@ def run_ui(args: argparse.Namespace) -> None:
     url = f"http://127.0.0.1:{args.port}/"
     exp2 = tracking.experiment_id(uri, tracking.results_experiment("exp2"))
     if exp2:
-        page = tracking.chart_page(exp2)
+        page = tracking.view_page(exp2)
         print(f"MLflow UI: the paper's estimators on exp2, kappa against the budget: {url}{page}")
     print(f"every protocol's results (an experiment each) and the stage runs: {url}{tracking.EXPERIMENTS_PAGE}")
     print(f"(store {uri}; Ctrl+C stops it)", flush=True)

@@ -5,7 +5,11 @@ logged once) and :mod:`.ui` (the page and command of `make ui`)."""
 from guided_exploration.tracking.results import (
     DIGEST_TAG,
     DVC_EXPERIMENT_TAG,
+    PAPER_FILTER,
     PAPER_TAG,
+    VIEW,
+    VIEW_STATE,
+    VIEW_TAG,
     WORKSPACE,
     budget_step,
     log_results,
@@ -35,11 +39,11 @@ from guided_exploration.tracking.store import (
 )
 from guided_exploration.tracking.ui import (
     EXPERIMENTS_PAGE,
-    PAPER_FILTER,
     chart_page,
     experiment_id,
     runs_page,
     ui_command,
+    view_page,
 )
 
 __all__ = [
@@ -60,6 +64,9 @@ __all__ = [
     "StageRun",
     "Tracked",
     "TrackingWarning",
+    "VIEW",
+    "VIEW_STATE",
+    "VIEW_TAG",
     "WORKSPACE",
     "budget_step",
     "chart_page",
@@ -76,4 +83,5 @@ __all__ = [
     "stage_run",
     "tracking_uri",
     "ui_command",
+    "view_page",
 ]

@@ -35,6 +35,18 @@ DVC_EXPERIMENT_TAG = "dvc.experiment"
 WORKSPACE = "workspace"
 # "true" on the runs of the estimators params.yaml compares (estimator.names), else "false".
 PAPER_TAG = "paper"
+PAPER_FILTER = f"tags.{PAPER_TAG} = 'true'"
+# A view of each results experiment the UI opens by its key (MLflow's shared views, an
+# experiment tag): the paper's estimators, every run drawn, the kappa charts first.
+VIEW = "paper"
+VIEW_TAG = f"mlflow.sharedViewState.{VIEW}"
+VIEW_STATE = {
+    "searchFilter": PAPER_FILTER,
+    "orderByKey": "attributes.start_time",
+    "orderByAsc": False,
+    "runsHiddenMode": "SHOW_ALL",
+    "chartsSearchFilter": "kappa",
+}
 
 
 def results_experiment(name: str) -> str:
@@ -127,6 +139,7 @@ def log_results(
     shared = {k: str(v) for k, v in shared.items() if v is not None}
     with stage_run(f"results@{name}", params, dataset, root, fixed_name=True, experiment=experiment) as run:
         run.set_tags({**shared, "results.runs": len(metrics)})
+        run._call("setting the view", "set_experiment_tag", run._experiment_id, VIEW_TAG, json.dumps(VIEW_STATE))
         for path in artifacts:
             run.log_artifact(path)
         # Created last first: the runs table (newest first) lists them in the order given.

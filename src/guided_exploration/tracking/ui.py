@@ -9,11 +9,8 @@ import sys
 import urllib.parse
 from pathlib import Path
 
-from guided_exploration.tracking.results import PAPER_TAG
+from guided_exploration.tracking.results import PAPER_FILTER, VIEW
 from guided_exploration.tracking.store import EXPERIMENT, _quiet_store_logs, tracking_uri
-
-# The runs of the estimators params.yaml compares (estimator.names: the paper's and its baselines).
-PAPER_FILTER = f"tags.{PAPER_TAG} = 'true'"
 
 
 def experiment_id(uri: str | None = None, name: str = EXPERIMENT) -> str | None:
@@ -39,6 +36,12 @@ def runs_page(experiment_id: str) -> str:
 
 
 EXPERIMENTS_PAGE = "#/experiments"  # the list of experiments: the stage runs' and one per protocol
+
+
+def view_page(experiment_id: str) -> str:
+    """A results experiment's chart view as the track stage saved it (``results.VIEW_STATE``):
+    the paper's estimators, one line per run against the budget, the kappa charts first."""
+    return f"{runs_page(experiment_id)}&compareRunsMode=CHART&viewStateShareKey={VIEW}"
 
 
 def chart_page(experiment_id: str, search_filter: str | None = PAPER_FILTER) -> str:
