@@ -173,6 +173,8 @@ def test_queued_and_temporary_experiments_run_their_own_code(tmp_path):
     assert experiment_metrics(repo, workspace, "queued", data_report)["n_objects"] == 10
     # What the environment alone imports is the edited workspace (as the editable install would).
     imported = run(
-        [sys.executable, "-c", "from guided_exploration.datasets import report; print(report.__file__)"], tmp_path, workspace
+        [sys.executable, "-c", "from guided_exploration.datasets import report; print(report.__file__)"],
+        tmp_path,
+        workspace,
     )
     assert Path(imported.stdout.strip()) == repo / REPORT and EDITED in (repo / REPORT).read_text()

@@ -110,7 +110,8 @@ def markdown(report: dict) -> str:
     lines = [
         "# Controls with a known answer",
         "",
-        f"Synthetic Exp 2 datasets (src/guided_exploration/protocols/controls.py) through the budget protocol's own functions at "
+        "Synthetic Exp 2 datasets (src/guided_exploration/protocols/controls.py) through the budget protocol's "
+        f"own functions at "
         f"{budgets} s, {s['objects']} objects ({s['objects'] // 2} held out), {s['trials']} observation per object and "
         f"behavior, {s['words_per_dataset']} test words a dataset, {s['repetitions']} repetitions. The plan's claims "
         f"against uniform are tested on them (each word's kappa difference averaged over the budgets, one Wilcoxon "
