@@ -215,7 +215,7 @@ def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
             stage
             for stage, entries in status.items()
             if any(
-                "changed deps" in e and "src/guided_exploration" in e["changed deps"]
+                "changed deps" in e and any(path.startswith("src/guided_exploration") for path in e["changed deps"])
                 for e in entries
                 if isinstance(e, dict)
             )
