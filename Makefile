@@ -43,9 +43,10 @@ lint: $(STAMP)  ## ruff: the lint rules and the format of pyproject.toml, and dv
 test: $(EXTRAS_STAMP) lint  ## lint, then the test suite on the real data (set GUIDED_EXPLORATION_DATA to a mirror)
 	$(BIN)/python -m pytest
 
-bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator (reports/bench.json)
+bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator, and every stage of a fresh clone's repro by kind (reports/bench.json)
 	$(BIN)/dvc repro embed
 	$(BIN)/python benchmarks/exp2.py
+	$(BIN)/python benchmarks/pipeline.py
 
 bench-scale: $(EXTRAS_STAMP)  ## the cost curve on synthetic data: 32-256 objects, 80-640 predicates, a Dask run (reports/bench_scale.json)
 	$(BIN)/python benchmarks/scale.py

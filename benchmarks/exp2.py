@@ -371,6 +371,10 @@ def main() -> int:
         "peak_memory_mib": TARGET_MIB,
         "subset_speedup": TARGET_SPEEDUP,
     }
+    # The whole pipeline's section (benchmarks/pipeline.py, the second part of make bench) is kept.
+    previous = json.loads(Path(args.out).read_text()) if Path(args.out).is_file() else {}
+    if "pipeline" in previous:
+        report["pipeline"] = previous["pipeline"]
     write_json(report, Path(args.out))
     print(json.dumps({k: v for k, v in report.items() if not isinstance(v, dict)}, indent=2))
     print()
