@@ -13,6 +13,7 @@ stages:
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -25,11 +26,11 @@ stages:
         - src/guided_exploration/datasets/ispy32.py
         - src/guided_exploration/datasets/raw.py
         - src/guided_exploration/datasets/sources.py
-        - src/guided_exploration/tracking
         - data/manifests/${key}.sha256
       params:
         - sources.${key}
       outs:
+        - data/processed/records/fetch@${key}.json  # its tracking record (stage track logs it)
         - data/raw/${key}
 
   # The configuration, before any data is read: clear errors instead of missing paths.
@@ -74,7 +75,6 @@ stages:
       - src/guided_exploration/results/__init__.py
       - src/guided_exploration/results/plan.py
       - src/guided_exploration/results/stats.py
-      - src/guided_exploration/tracking
     params:
       - dataset
       - protocol
@@ -98,6 +98,7 @@ stages:
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -110,12 +111,12 @@ stages:
         - src/guided_exploration/datasets/ispy32.py
         - src/guided_exploration/datasets/raw.py
         - src/guided_exploration/datasets/report.py
-        - src/guided_exploration/tracking
         - data/processed/checked.json
         - ${item.path}
       params:
         - dataset.${key}
       outs:
+        - data/processed/records/ingest@${key}.json  # its tracking record (stage track logs it)
         - data/processed/${key}
         - reports/data/${key}.md:
             cache: false
@@ -137,6 +138,7 @@ stages:
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/plotting.py
         - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -152,13 +154,13 @@ stages:
         - src/guided_exploration/embedding/projection.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/embedding/vectors.py
-        - src/guided_exploration/tracking
         - data/processed/${key}
       params:
         - embedding
         - seed
         - dataset.${key}  # its behavior descriptions, when it has some
       outs:
+        - data/processed/records/embed@${key}.json  # its tracking record (stage track logs it)
         - data/processed/embedding/${key}
       plots:
         - reports/figures/${key}_embedding_mds.png:
@@ -214,7 +216,6 @@ stages:
         - src/guided_exploration/protocols/splits.py
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/checked.json
         - data/processed/${item.dataset}
         - data/processed/embedding/${item.dataset}
@@ -223,6 +224,7 @@ stages:
         - profile
         - seed
       outs:
+        - data/processed/records/contexts@${key}.json  # its tracking record (stage track logs it)
         - data/processed/protocols/${key}/contexts
       plots:
         - reports/${key}/sensorimotor_mds.png:
@@ -273,7 +275,6 @@ stages:
         - src/guided_exploration/protocols/splits.py
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/contexts
         - data/processed/embedding/${item.dataset}
       params:
@@ -282,6 +283,7 @@ stages:
         - profile
         - seed
       outs:
+        - data/processed/records/surrogate@${key}.json  # its tracking record (stage track logs it)
         - data/processed/protocols/${key}/surrogate
 
   policies:
@@ -328,13 +330,13 @@ stages:
         - src/guided_exploration/protocols/splits.py
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/surrogate
       params:
         - protocol.${key}
         - profile
         - seed
       outs:
+        - data/processed/records/policies@${key}.json  # its tracking record (stage track logs it)
         - data/processed/protocols/${key}/policies.parquet
 
   evaluate:
@@ -383,13 +385,13 @@ stages:
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/scoring.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/contexts
         - data/processed/protocols/${key}/policies.parquet
       params:
         - protocol.${key}
         - profile
       outs:
+        - data/processed/records/evaluate@${key}.json  # its tracking record (stage track logs it)
         - data/processed/protocols/${key}/results
 
   report:
@@ -433,7 +435,6 @@ stages:
         - src/guided_exploration/protocols/fidelity.py
         - src/guided_exploration/protocols/splits.py
         - src/guided_exploration/results
-        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/results
         - reports/${key}/contexts.json  # a side analysis skipped is said in summary.md
       params:
@@ -442,6 +443,7 @@ stages:
         - profile
         - seed
       outs:
+        - data/processed/records/report@${key}.json  # its tracking record (stage track logs it)
         - reports/${key}/summary.md:
             cache: false
         - reports/verdicts/${key}.json:
@@ -471,6 +473,7 @@ stages:
       - src/guided_exploration/common/__init__.py
       - src/guided_exploration/common/errors.py
       - src/guided_exploration/common/io.py
+      - src/guided_exploration/common/records.py
       - src/guided_exploration/common/seeding.py
       - src/guided_exploration/method/__init__.py
       - src/guided_exploration/method/classifiers.py
@@ -478,12 +481,12 @@ stages:
       - src/guided_exploration/results/claims.py
       - src/guided_exploration/results/plan.py
       - src/guided_exploration/results/stats.py
-      - src/guided_exploration/tracking
       - reports/verdicts
     params:
       - analysis
       - protocol  # which protocols' tables it reads
     outs:
+      - data/processed/records/claims.json  # its tracking record (stage track logs it)
       - reports/claims.md:
           cache: false
     metrics:
@@ -535,13 +538,13 @@ stages:
       - src/guided_exploration/results/plan.py
       - src/guided_exploration/results/scoring.py
       - src/guided_exploration/results/stats.py
-      - src/guided_exploration/tracking
     params:
       - controls
       - analysis
       - estimator
       - profile
     outs:
+      - data/processed/records/controls.json  # its tracking record (stage track logs it)
       - reports/controls.md:
           cache: false
     metrics:
@@ -639,7 +642,6 @@ stages:
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/plan.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/protocols/${key}/results
         - data/processed/protocols/${key}/surrogate
         - data/processed/protocols/${key}/policies.parquet
@@ -650,6 +652,7 @@ stages:
         - profile
         - seed
       outs:
+        - data/processed/records/beyond@${key}.json  # its tracking record (stage track logs it)
         - reports/${key}/beyond.md:
             cache: false
         - reports/verdicts/${key}.beyond.json:
@@ -712,13 +715,13 @@ stages:
         - src/guided_exploration/protocols/splits.py
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/${item.dataset}
       params:
         - classifier_study.${key}
         - protocol.${key}.dataset
         - protocol.${key}.predicates
       outs:
+        - data/processed/records/classifiers@${key}.json  # its tracking record (stage track logs it)
         - reports/${key}/classifiers.md:
             cache: false
       plots:
@@ -742,6 +745,7 @@ stages:
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -754,8 +758,8 @@ stages:
         - src/guided_exploration/datasets/ispy32.py
         - src/guided_exploration/datasets/raw.py
         - src/guided_exploration/datasets/synthetic.py
-        - src/guided_exploration/tracking
       params:
         - dataset.${key}.generator
       outs:
+        - data/processed/records/synthesize@${key}.json  # its tracking record (stage track logs it)
         - ${item.path}

@@ -1,15 +1,20 @@
 """What every stage script shares: reading params.yaml, turning bad input into a clear
-message and a non-zero exit, and tracking the run in MLflow once the outputs are written."""
+message and a non-zero exit, and writing the stage's tracking record once its outputs are
+written (data/processed/records/<stage>.json, a DVC output of the stage: stage track logs it
+into MLflow, so that no other stage imports MLflow or opens its store)."""
 
 from __future__ import annotations
 
 import logging
 import os
 import sys
+import time
 from collections.abc import Callable
 from pathlib import Path
 
 import yaml
+
+STARTED = time.perf_counter()  # about when the stage's process started (its first import)
 
 # A stage runs the library of the tree it runs in: a queued or --temp experiment runs in
 # a copy of the repository (.dvc/tmp/exps/...) whose src/ is its own snapshot, while the
@@ -24,7 +29,7 @@ import guided_exploration  # noqa: E402
 if not Path(guided_exploration.__file__).resolve().is_relative_to(SRC):
     raise ImportError(f"guided_exploration imported from {guided_exploration.__file__}, not from {SRC}")
 
-from guided_exploration import tracking  # noqa: E402
+from guided_exploration.common import records  # noqa: E402
 from guided_exploration.common.errors import DataError  # noqa: E402
 
 PARAMS = Path("params.yaml")
@@ -34,15 +39,31 @@ def params(path: str | Path = PARAMS) -> dict:
     return yaml.safe_load(Path(path).read_text())
 
 
-def run(main: Callable[[], tracking.Tracked | None]) -> None:
-    """Run a stage's ``main``; when it returns a :class:`~guided_exploration.tracking.Tracked`
-    record, log it (with the whole params.yaml unless the record names its params)
-    after ``main`` has written every output, so a tracking failure only warns."""
+def cpu_seconds() -> float:
+    """CPU seconds of this process and of the children it has waited for (its workers)."""
+    used = os.times()
+    return used.user + used.system + used.children_user + used.children_system
+
+
+def run(main: Callable[[], records.Tracked | None]) -> None:
+    """Run a stage's ``main``; when it returns a :class:`~guided_exploration.common.records.Tracked`
+    record, write it with the whole params.yaml (unless the record names its params) and the
+    stage's wall and CPU seconds, after ``main`` has written every output, to
+    data/processed/records/<stage>.json: <stage> is the DVC stage, the script's name and
+    its first argument (dvc.yaml declares that file an output of the stage)."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     try:
         record = main()
     except DataError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
-    if isinstance(record, tracking.Tracked):
-        tracking.log(record, params() if PARAMS.is_file() else None)
+    if isinstance(record, records.Tracked):
+        stage = records.stage_name(sys.argv[0], sys.argv[1] if len(sys.argv) > 1 else None)
+        records.write(
+            record,
+            records.record_path(stage),
+            params() if PARAMS.is_file() else None,
+            time.perf_counter() - STARTED,
+            cpu_seconds(),
+            os.environ.get("DVC_STAGE") or stage,
+        )

@@ -17,7 +17,7 @@ from guided_exploration.beyond import ablations, priors
 from guided_exploration.beyond import report as beyond
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
-from guided_exploration.tracking import Tracked
+from guided_exploration.common.records import Tracked
 
 
 def main() -> Tracked:

@@ -9,8 +9,8 @@ from _common import params, run
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
+from guided_exploration.common.records import Tracked
 from guided_exploration.results import claims, plan, stats
-from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:

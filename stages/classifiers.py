@@ -15,9 +15,9 @@ from guided_exploration import protocols
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.records import Tracked
 from guided_exploration.protocols import classifier_study
 from guided_exploration.protocols.budget.setup import Setup
-from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:

@@ -10,10 +10,10 @@ from _common import params, run
 
 from guided_exploration import protocols
 from guided_exploration.common.io import atomic_dir, write_json, write_parquet
+from guided_exploration.common.records import Tracked
 from guided_exploration.embedding.structure import figure1
 from guided_exploration.protocols.budget import contexts as budget
 from guided_exploration.protocols.count import contexts as count
-from guided_exploration.tracking import Tracked
 
 STEP = {"budget": budget, "count": count}
 

@@ -12,8 +12,8 @@ from _common import params, run
 
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.records import Tracked
 from guided_exploration.protocols import controls, controls_report
-from guided_exploration.tracking import Tracked
 
 REPORT, TEXT, FIGURE = (
     Path("reports/controls.json"),

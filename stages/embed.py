@@ -12,9 +12,9 @@ from _common import params, run
 
 from guided_exploration import datasets
 from guided_exploration.common.io import atomic_dir, write_json, write_parquet
+from guided_exploration.common.records import Tracked
 from guided_exploration.embedding import projection, similarity
 from guided_exploration.embedding import vectors as embeddings
-from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:

@@ -7,9 +7,9 @@ from _common import params, run
 
 from guided_exploration import protocols
 from guided_exploration.common.io import atomic_dir, write_parquet
+from guided_exploration.common.records import Tracked
 from guided_exploration.protocols.budget import evaluate as budget
 from guided_exploration.protocols.count import evaluate as count
-from guided_exploration.tracking import Tracked
 
 STEP = {"budget": budget, "count": count}
 

@@ -9,8 +9,8 @@ from pathlib import Path
 from _common import params, run
 
 from guided_exploration.common.errors import DataError
+from guided_exploration.common.records import Tracked
 from guided_exploration.datasets.sources import MIRROR_ENV, fetch, sources_from_params
-from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:

@@ -8,8 +8,8 @@ from _common import params, run
 
 from guided_exploration import datasets
 from guided_exploration.common.io import write_json, write_text
+from guided_exploration.common.records import Tracked
 from guided_exploration.datasets.report import data_report, markdown
-from guided_exploration.tracking import Tracked
 
 
 def main() -> Tracked:

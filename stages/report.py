@@ -9,10 +9,10 @@ from _common import params, run
 
 from guided_exploration import protocols
 from guided_exploration.common.io import atomic_file, write_json, write_text
+from guided_exploration.common.records import Tracked
 from guided_exploration.protocols.budget import report as budget
 from guided_exploration.protocols.count import report as count
 from guided_exploration.results import claims
-from guided_exploration.tracking import Tracked
 
 STEP = {"budget": budget, "count": count}
 

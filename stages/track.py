@@ -1,11 +1,13 @@
-"""Stage track: every protocol's results in the MLflow store, shaped for comparison: one
-MLflow experiment per protocol (`guided-exploration/<protocol>`) with one run per
-estimator whose metrics are logged with the budget as the step (seconds for kind budget,
-N behaviors for kind count), from reports/<protocol>/metrics.json; exp2's test-time
-policies (reports/exp2/adaptive.json) as `guided-exploration/exp2.adaptive`, one run per
-policy · estimator. It always runs (DVC may have skipped the stages that made the
-results: their outputs matched the lock), and logs nothing twice: results already in the
-store under the same DVC experiment are left as they are."""
+"""Stage track: the MLflow store filled from what the pipeline produced. First the stages'
+runs, from the tracking record each stage wrote (data/processed/records/<stage>.json, an
+output of that stage); then every protocol's results, shaped for comparison: one MLflow
+experiment per protocol (`guided-exploration/<protocol>`) with one run per estimator whose
+metrics are logged with the budget as the step (seconds for kind budget, N behaviors for
+kind count), from reports/<protocol>/metrics.json; exp2's test-time policies
+(reports/exp2/adaptive.json) as `guided-exploration/exp2.adaptive`, one run per policy ·
+estimator. It always runs (DVC may have skipped the stages that made the records and the
+results: their outputs matched the lock), and logs nothing twice: a record already in the
+store is left as it is, and so are results already in the store under the same DVC experiment."""
 
 import json
 import os
@@ -14,6 +16,7 @@ from pathlib import Path
 from _common import params, run
 
 from guided_exploration import protocols, tracking
+from guided_exploration.common import records
 from guided_exploration.method.classifiers import ClassifierSpec
 
 
@@ -28,11 +31,13 @@ def described(name: str, config: dict) -> dict:
 
 
 def main() -> None:
+    stage_runs = tracking.log_records(records.present())
+    print("stage runs: " + ", ".join(f"{n} {k}" for k, n in stage_runs.items()))
     config = params()
     compared = set((config.get("estimator") or {}).get("names") or [])
     counts = {"logged": 0, "present": 0, "not tracked": 0}
     experiment = f" for experiment {os.environ['DVC_EXP_NAME']}" if os.environ.get("DVC_EXP_NAME") else ""
-    for name in config["protocol"]:
+    for name in config.get("protocol") or {}:
         path = Path("reports") / name / "metrics.json"
         if not path.is_file():
             print(f"{name}: no {path} (run `dvc repro report@{name}`)")

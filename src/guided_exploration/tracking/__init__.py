@@ -1,6 +1,7 @@
 """MLflow tracking of the pipeline: :mod:`.store` (one run per stage execution, the store's
-place), :mod:`.failures` (a failing store told in one warning), :mod:`.results` (every protocol's results,
-logged once) and :mod:`.ui` (the page and command of `make ui`)."""
+place), :mod:`.failures` (a failing store told in one warning), :mod:`.stage_runs` (the stages'
+records logged once, by stage track), :mod:`.results` (every protocol's results, logged once)
+and :mod:`.ui` (the page and command of `make ui`)."""
 
 from guided_exploration.tracking.results import (
     DIGEST_TAG,
@@ -16,6 +17,7 @@ from guided_exploration.tracking.results import (
     results_digest,
     results_experiment,
 )
+from guided_exploration.tracking.stage_runs import RECORD_DIGEST_TAG, log_record, log_records, record_digest
 from guided_exploration.tracking.store import (
     ARTIFACTS,
     EXPERIMENT,
@@ -58,6 +60,7 @@ __all__ = [
     "PAPER_FILTER",
     "PAPER_TAG",
     "PARENT_TAG",
+    "RECORD_DIGEST_TAG",
     "STORE",
     "SWITCH",
     "Nested",
@@ -74,9 +77,12 @@ __all__ = [
     "experiment_id",
     "flatten",
     "log",
+    "log_record",
+    "log_records",
     "log_results",
     "metric_values",
     "param_values",
+    "record_digest",
     "results_digest",
     "results_experiment",
     "runs_page",

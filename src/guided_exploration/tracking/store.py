@@ -24,10 +24,9 @@ import sqlite3
 import subprocess
 import time
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
 
+from guided_exploration.common.records import Nested, Tracked  # noqa: F401 - the names tracking.store has always had
 from guided_exploration.tracking.failures import (  # noqa: F401 - the names tracking.store has always had
     TrackingWarning,
     _one_line,
@@ -60,50 +59,6 @@ _BATCH_METRICS, _BATCH_PARAMS = 1000, 100
 SQLITE_TIMEOUT = 5.0  # seconds a writer waits for another one (queued experiments in parallel)
 
 logger = logging.getLogger(__name__)
-
-
-class Nested(NamedTuple):
-    """A child run: ``name`` as listed in the UI, its ``params`` (also set as tags, to
-    filter on, e.g. ``tags.estimator = 'lex'``) and its ``metrics``. A plain
-    ``(name, params, metrics)`` tuple does as well."""
-
-    name: str
-    params: dict
-    metrics: dict
-
-    @classmethod
-    def grid(cls, metrics: Mapping, keys: tuple[str, ...], name: str) -> list[Nested]:
-        """One child per cell of a nested metrics dict whose first ``len(keys)`` levels
-        are named ``keys``: ``grid(m, ("estimator", "budget"), "{estimator} @ {budget} s")``
-        on ``{"lex": {"108": {"kappa": ...}}}`` gives "lex @ 108 s" with params
-        estimator=lex, budget=108 and metrics kappa, ..."""
-
-        def walk(level: Mapping, path: tuple) -> Iterator[Nested]:
-            if len(path) == len(keys):
-                params = dict(zip(keys, path))
-                yield cls(name.format(**params), params, dict(level))
-                return
-            for key, inner in level.items():
-                yield from walk(inner, (*path, str(key)))
-
-        return list(walk(metrics, ()))
-
-
-@dataclass
-class Tracked:
-    """What a stage's ``main()`` returns for ``stages/_common.run`` to log, once its
-    outputs are written: ``metrics`` (nested dicts are flattened with '/', non-numbers
-    are dropped), ``artifacts`` (files or folders, e.g. the metrics JSON and figures;
-    missing ones are skipped), ``nested`` child runs, and ``params`` (None: those
-    given to :func:`log`; stages/_common.run gives the whole params.yaml). Params are
-    flattened with '.'."""
-
-    stage: str
-    dataset: str | None = None
-    metrics: dict = field(default_factory=dict)
-    artifacts: list[str | Path] = field(default_factory=list)
-    nested: list[Nested | tuple[str, dict, dict]] = field(default_factory=list)
-    params: dict | None = None
 
 
 def enabled() -> bool:
@@ -317,7 +272,13 @@ def _experiment(client, name: str, root: Path):
 
 
 def _open(
-    stage: str, dataset: str | None, uri: str, root: Path, fixed_name: bool = False, experiment_name: str = EXPERIMENT
+    stage: str,
+    dataset: str | None,
+    uri: str,
+    root: Path,
+    fixed_name: bool = False,
+    experiment_name: str = EXPERIMENT,
+    context: Mapping | None = None,
 ) -> StageRun:
     _check_sqlite(uri)
     from mlflow import MlflowClient
@@ -325,7 +286,11 @@ def _open(
     _quiet_store_logs()
     client = MlflowClient(tracking_uri=uri)
     experiment = _experiment(client, experiment_name, root)
-    dvc_stage, exp_name = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME")
+    if context is None:  # this process's own DVC context
+        dvc_stage, exp_name, commit = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME"), git_commit(root)
+    else:  # the one a stage ran in (its record): the stage, its DVC experiment, its baseline commit
+        dvc_stage, exp_name = context.get("stage"), context.get("exp_name")
+        commit = context.get("baseline_rev") or git_commit(root)
     run_name = stage if fixed_name else dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
     if exp_name:
         run_name = f"{run_name} ({exp_name})"
@@ -334,7 +299,8 @@ def _open(
         "dataset": dataset,
         "dvc.stage": dvc_stage,
         "dvc.exp_name": exp_name,
-        GIT_COMMIT_TAG: git_commit(root),
+        GIT_COMMIT_TAG: commit,
+        **((context or {}).get("tags") or {}),
     }
     tags = {k: str(v) for k, v in tags.items() if v is not None}
     run = client.create_run(experiment.experiment_id, run_name=run_name, tags=tags)
@@ -349,11 +315,14 @@ def stage_run(
     root: str | Path | None = None,
     fixed_name: bool = False,
     experiment: str = EXPERIMENT,
+    context: Mapping | None = None,
 ) -> Iterator[StageRun]:
     """An MLflow run for one execution of ``stage`` in the MLflow experiment ``experiment``
     (the stage runs' own by default), with ``params`` flattened; the body's own
     exceptions pass through (the run is then marked FAILED). The run is named after the
-    DVC stage running it, unless ``fixed_name`` (then ``stage``), plus the DVC experiment's name."""
+    DVC stage running it, unless ``fixed_name`` (then ``stage``), plus the DVC experiment's name;
+    ``context`` ({stage, exp_name, baseline_rev, tags}) names the DVC context of another process
+    (a stage's record) in place of this one's."""
     if not enabled():
         yield StageRun()
         return
@@ -361,7 +330,7 @@ def stage_run(
     uri = tracking_uri(root)
     try:
         with _store_logs_silenced():
-            run = _open(stage, dataset, uri, root_path, fixed_name, experiment)
+            run = _open(stage, dataset, uri, root_path, fixed_name, experiment, context)
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot open the store, this run is not tracked ({_one_line(exc)}); store {uri}")
         run = StageRun(uri=uri)
@@ -375,16 +344,20 @@ def stage_run(
     run._call("ending the run", "set_terminated", run.run_id, "FINISHED")
 
 
-def log(record: Tracked, params: Mapping | None = None, root: str | Path | None = None) -> str | None:
+def log(
+    record: Tracked, params: Mapping | None = None, root: str | Path | None = None, context: Mapping | None = None
+) -> str | None:
     """Log a stage's :class:`Tracked` record as one run with its children; returns the
     run id (None when not tracked). A record with more than :data:`MAX_RUN_METRICS` metric
-    keys logs its top-level ones only, and how many it left out as the tag ``metrics.omitted``."""
+    keys logs its top-level ones only, and how many it left out as the tag ``metrics.omitted``.
+    ``context``: the DVC context the stage ran in (see :func:`stage_run`), when another process logs it."""
     metrics = metric_values(record.metrics)
     omitted = 0
     if len(metrics) > MAX_RUN_METRICS:
         kept = {k: v for k, v in metrics.items() if "/" not in k}
         metrics, omitted = kept, len(metrics) - len(kept)
-    with stage_run(record.stage, record.params if record.params is not None else params, record.dataset, root) as run:
+    given = record.params if record.params is not None else params
+    with stage_run(record.stage, given, record.dataset, root, context=context) as run:
         if omitted:
             run.set_tags({OMITTED_TAG: f"{omitted} (see the artifacts, and the results experiments of stage track)"})
         run.log_metrics(metrics)
