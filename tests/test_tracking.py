@@ -1,6 +1,7 @@
-"""MLflow tracking: a stage's Tracked record logged by stages/_common.run into a real
-SQLite store (parent run, params, tags, artifacts, nested runs), a store that is
-locked or cannot be written (a warning, the outputs kept), and a real `dvc exp run`."""
+"""MLflow tracking: a stage's Tracked record written by stages/_common.run (its record file,
+data/processed/records/<stage>.json) and logged by the track stage into a real SQLite store
+(parent run, params, tags, artifacts, nested runs), once; a store that is locked or cannot be
+written (a warning, the outputs kept), and a real `dvc exp run`."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import pytest
 from mlflow import MlflowClient
 
 from guided_exploration import tracking
+from guided_exploration.common import records
 from guided_exploration.tracking import Nested, Tracked, TrackingWarning
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,6 +32,12 @@ DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLF
 def outside_dvc(monkeypatch):
     for name in DVC_ENV:
         monkeypatch.delenv(name, raising=False)
+    monkeypatch.setattr(sys, "argv", ["stages/report.py", "exp2"])  # the stage _common.run runs as
+
+
+def track(root: Path | None = None) -> dict[str, int]:
+    """What stage track does first: log the stages' records."""
+    return tracking.log_records(records.present(), root=root)
 
 
 @pytest.fixture(scope="module")
@@ -97,10 +105,16 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
         "estimator:\n  names: [uniform, lex, ba, ba+lex]\n  k: 3\nprotocol:\n  exp2: {budgets: [108, 212]}\n"
     )
     _common.run(fake_stage)
+    client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
+    assert client.get_experiment_by_name(tracking.EXPERIMENT) is None  # the stage itself logs nothing
+    record = records.read(tmp_path / "repo" / "data/processed/records/report@exp2.json")
+    assert record["stage"] == "report" and record["dvc"]["stage"] == "report@exp2"
+    assert 0 <= record["seconds"]["wall"] and 0 < record["seconds"]["cpu"]
+    assert track() == {"logged": 1, "present": 0, "not tracked": 0}
 
     found = runs(tmp_path / "repo")
     assert (tmp_path / "repo" / "mlflow.db").is_file()
-    parent = found["report@ispy32"]
+    parent = found["report@exp2"]
     assert parent.info.status == "FINISHED"
     assert parent.data.params == {
         "estimator.names": '["uniform", "lex", "ba", "ba+lex"]',
@@ -110,6 +124,9 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert parent.data.tags["stage"] == "report" and parent.data.tags["dataset"] == "ispy32"
     assert parent.data.tags["mlflow.source.git.commit"] == commit
     assert parent.data.metrics["ba_lex/212/kappa"] == pytest.approx(0.3 + 0.212)  # '+' is not allowed in a name
+    assert parent.data.metrics["wall_seconds"] == record["seconds"]["wall"]
+    assert parent.data.metrics["cpu_seconds"] == record["seconds"]["cpu"]
+    assert parent.data.tags[tracking.RECORD_DIGEST_TAG] == tracking.record_digest(record)
     client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
     logged = {a.path for a in client.list_artifacts(parent.info.run_id, "reports/exp2")}
     assert logged == {"reports/exp2/metrics.json", "reports/exp2/figure.png"}
@@ -128,6 +145,9 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert child.data.params == {"estimator": "ba+lex", "budget": "108"} and child.data.tags["estimator"] == "ba+lex"
     assert child.data.metrics == {"kappa": pytest.approx(0.3 + 0.108), "n_predicates": 48}
     assert child.data.tags["mlflow.source.git.commit"] == commit and child.info.status == "FINISHED"
+    # Stage track again (DVC skipped the stage: its record is the same): nothing logged twice.
+    assert track() == {"logged": 0, "present": 1, "not tracked": 0}
+    assert len(runs(tmp_path / "repo")) == len(found)
 
 
 def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch, empty_store):
@@ -149,6 +169,41 @@ def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_pa
     assert run.data.tags["mlflow.source.git.commit"] == "0" * 40
 
 
+def test_a_record_is_logged_under_the_dvc_context_its_stage_ran_in(tmp_path, monkeypatch, empty_store):
+    """The stage ran under `dvc exp run -n sunny-dune`; stage track logs its record later,
+    in another experiment that skipped the stage: the run is the stage's, named as it ran."""
+    store_at(tmp_path / "repo", empty_store)
+    monkeypatch.chdir(tmp_path / "repo")
+    (tmp_path / "repo" / "dvc.yaml").write_text("stages: {}\n")
+    for name, value in (
+        ("DVC_EXP_NAME", "sunny-dune"),
+        ("DVC_EXP_BASELINE_REV", "0" * 40),
+        ("DVC_STAGE", "report@exp2"),
+    ):
+        monkeypatch.setenv(name, value)
+    _common.run(fake_stage)
+    monkeypatch.setenv("DVC_EXP_NAME", "later")
+    monkeypatch.setenv("DVC_EXP_BASELINE_REV", "1" * 40)
+    monkeypatch.setenv("DVC_STAGE", "track")
+    assert track() == {"logged": 1, "present": 0, "not tracked": 0}
+    run = runs(tmp_path / "repo")["report@exp2 (sunny-dune)"]
+    assert run.data.tags["dvc.exp_name"] == "sunny-dune" and run.data.tags["dvc.stage"] == "report@exp2"
+    assert run.data.tags["mlflow.source.git.commit"] == "0" * 40
+    assert track() == {"logged": 0, "present": 1, "not tracked": 0}
+
+
+def test_a_record_that_cannot_be_read_warns_and_the_others_are_logged(tmp_path, monkeypatch, empty_store):
+    store_at(tmp_path, empty_store)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "dvc.yaml").write_text("stages: {}\n")
+    _common.run(fake_stage)
+    broken = records.record_path("ingest@custom")
+    broken.write_text("{not json")
+    with pytest.warns(TrackingWarning, match="ingest@custom.json: not a readable tracking record"):
+        assert track() == {"logged": 1, "present": 0, "not tracked": 1}
+    assert "report@exp2" in runs(tmp_path)
+
+
 @pytest.mark.parametrize("case", ["directory", "locked"])
 def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, monkeypatch, case):
     monkeypatch.chdir(tmp_path)
@@ -161,8 +216,9 @@ def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, mo
         lock.execute("BEGIN EXCLUSIVE")  # another writer holds the store
     (tmp_path / "dvc.yaml").write_text("stages: {}\n")
     try:
-        with pytest.warns(TrackingWarning, match="cannot open the store") as caught:
-            _common.run(fake_stage)
+        _common.run(fake_stage)
+        with pytest.warns(TrackingWarning, match="cannot read the store") as caught:
+            assert track() == {"logged": 0, "present": 0, "not tracked": 1}
     finally:
         if lock is not None:
             lock.close()
@@ -194,8 +250,9 @@ def read_only(path: Path) -> list[str]:
     ],
 )
 def test_a_store_failure_is_one_line_naming_its_cause(tmp_path, empty_store, case, cause):
-    """The real ingest stage on a small robot with a store it cannot use: exit 0, the
-    outputs written, and on stderr one tracking line with sqlite's own words, no traceback."""
+    """The real ingest stage on a small robot, then the real track stage with a store it
+    cannot use: exit 0, the outputs written (ingest never opens the store), and on track's
+    stderr one tracking line with sqlite's own words, no traceback."""
     from tests.test_faults import environment, make_robot, stage_folder
 
     work = stage_folder(tmp_path / "work", make_robot(tmp_path / "robot"))
@@ -216,17 +273,22 @@ def test_a_store_failure_is_one_line_naming_its_cause(tmp_path, empty_store, cas
         env["MLFLOW_TRACKING_URI"] = f"sqlite:///{tmp_path / 'store' / tracking.STORE}"
         prefix = read_only(tmp_path / "store")
     try:
-        result = subprocess.run(
-            [*prefix, sys.executable, str(ROOT / "stages" / "ingest.py"), "custom"],
-            cwd=work,
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=300,
+        ingested, result = (
+            subprocess.run(
+                [*prefix, sys.executable, str(ROOT / "stages" / script), *args],
+                cwd=work,
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=300,
+            )
+            for script, args in (("ingest.py", ["custom"]), ("track.py", []))
         )
     finally:
         if lock is not None:
             lock.close()
+    assert ingested.returncode == 0 and "MLflow" not in ingested.stderr, ingested.stderr
+    assert (work / "data/processed/records/ingest@custom.json").is_file()
     assert result.returncode == 0, result.stderr
     lines = result.stderr.splitlines()
     told = [line for line in lines if "MLflow tracking" in line]
@@ -262,6 +324,8 @@ def test_tracking_can_be_turned_off(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv(tracking.SWITCH, "0")
     _common.run(fake_stage)
+    assert records.record_path("report@exp2").is_file()  # a declared output, written all the same
+    assert track() == {"logged": 0, "present": 0, "not tracked": 1}
     assert not (tmp_path / "mlflow.db").exists() and (tmp_path / "reports/exp2/metrics.json").is_file()
 
 
@@ -307,14 +371,16 @@ def test_the_telemetry_is_off():
 
 @pytest.mark.slow
 def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, empty_store):
-    """A real `dvc exp run --temp -S ...` of a one-stage pipeline whose stage returns a Tracked."""
+    """A real `dvc exp run --temp -S ...` of a pipeline whose stage returns a Tracked, and
+    the track stage, which logs its record into the repository's store."""
     repo = store_at(tmp_path / "repo", empty_store)
     (repo / "stages").mkdir(parents=True)
-    shutil.copy(ROOT / "stages" / "_common.py", repo / "stages" / "_common.py")
+    for script in ("_common.py", "track.py"):
+        shutil.copy(ROOT / "stages" / script, repo / "stages" / script)
     shutil.copytree(ROOT / "src" / "guided_exploration", repo / "src" / "guided_exploration")  # _common runs its tree's
     (repo / "stages" / "fake.py").write_text(
         "import json\nfrom pathlib import Path\nfrom _common import params, run\n"
-        "from guided_exploration.tracking import Nested, Tracked\n\n"
+        "from guided_exploration.common.records import Nested, Tracked\n\n"
         "def main():\n"
         "    k = params()['estimator']['k']\n"
         "    metrics = {e: {'108': {'kappa': k / 10}} for e in ('uniform', 'ba+lex')}\n"
@@ -326,7 +392,9 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
     (repo / "params.yaml").write_text("estimator:\n  k: 3\n")
     (repo / "dvc.yaml").write_text(
         "stages:\n  fake:\n    cmd: python stages/fake.py\n    deps: [stages/fake.py]\n    params: [estimator]\n"
-        "    metrics:\n      - metrics.json:\n          cache: false\n"
+        "    outs: [data/processed/records/fake.json]\n    metrics:\n      - metrics.json:\n          cache: false\n"
+        "  track:\n    cmd: python stages/track.py\n    always_changed: true\n"
+        "    deps: [data/processed/records/fake.json]\n"
     )
     (repo / ".gitignore").write_text("/mlflow.db\n/mlruns/\n")
     env = {k: v for k, v in os.environ.items() if k not in DVC_ENV}
@@ -343,7 +411,8 @@ def test_dvc_exp_run_in_a_temporary_copy_logs_to_the_repository_store(tmp_path, 
     head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True).stdout.strip()
     found = runs(repo)
     parent = found["fake (k-five)"]
-    assert parent.data.params == {"estimator.k": "5"} and parent.data.metrics == {
+    assert parent.data.params == {"estimator.k": "5"}
+    assert {k: v for k, v in parent.data.metrics.items() if not k.endswith("_seconds")} == {
         "uniform/108/kappa": 0.5,
         "ba_lex/108/kappa": 0.5,
     }
@@ -418,9 +487,10 @@ def test_a_stage_run_with_a_wall_of_keys_keeps_its_top_level_metrics(tmp_path, m
     root = store_at(tmp_path, empty_store)
     monkeypatch.chdir(root)
     cells = {e: {str(b): {"kappa": 0.1, "auc": 0.5} for b in range(20)} for e in ESTIMATORS}
-    tracking.log(Tracked("report", "ispy32", {"n_rows": 3, **cells}), root=root)
-    run = runs(root)["report@ispy32"]
-    assert run.data.metrics == {"n_rows": 3}
+    _common.run(lambda: Tracked("report", "ispy32", {"n_rows": 3, **cells}))
+    track(root)
+    run = runs(root)["report@exp2"]
+    assert set(run.data.metrics) == {"n_rows", "wall_seconds", "cpu_seconds"}
     assert run.data.tags[tracking.OMITTED_TAG].startswith(f"{len(ESTIMATORS) * 20 * 2} ")
 
 

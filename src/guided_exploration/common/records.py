@@ -139,12 +139,12 @@ def read(path: str | Path) -> dict:
     try:
         data = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
-        raise DataError(f"{path}: not a readable tracking record ({exc})") from exc
+        raise DataError(path, f"not a readable tracking record ({exc})") from exc
     if not isinstance(data, dict):
-        raise DataError(f"{path}: not a tracking record (a JSON object expected, got {type(data).__name__})")
+        raise DataError(path, f"not a tracking record (a JSON object expected, got {type(data).__name__})")
     missing = [k for k in ("stage", "metrics", "params", "artifacts", "nested", "seconds") if k not in data]
     if missing:
-        raise DataError(f"{path}: not a tracking record (missing {', '.join(missing)})")
+        raise DataError(path, f"not a tracking record (missing {', '.join(missing)})")
     return data
 
 
