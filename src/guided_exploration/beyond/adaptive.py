@@ -54,7 +54,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.sparse.csgraph import shortest_path
 
 from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph, multiset_codes
 
@@ -119,6 +118,8 @@ class Explored:
 def reach_seconds(graph: BehaviorGraph) -> np.ndarray:
     """[behavior] the seconds of the cheapest walk from the initial state that ends with
     b: t(b) plus the precondition moves it needs (inf if no walk reaches it)."""
+    from scipy.sparse.csgraph import shortest_path
+
     n_s = len(graph.states)
     step = np.full((n_s, n_s), np.inf)
     for s, b in zip(*np.nonzero(graph._available)):

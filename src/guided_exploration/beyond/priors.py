@@ -37,7 +37,6 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import stats as scipy_stats
 
 from guided_exploration.method.surrogate import ESTIMATORS
 from guided_exploration.results import stats
@@ -61,6 +60,8 @@ def _constant(values: np.ndarray) -> bool:
 def predicate_agreement(weights: pd.Series, scores: pd.Series) -> dict:
     """One predicate: ``spearman`` (None when undefined), ``top_behavior`` (the tied top
     behaviors joined by ",") and ``top_marked`` (the share of them with A > 0)."""
+    from scipy import stats as scipy_stats
+
     behaviors = list(weights.index)
     w = weights.to_numpy(dtype=float)
     a = scores.reindex(behaviors).to_numpy(dtype=float)

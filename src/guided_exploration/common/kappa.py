@@ -9,7 +9,6 @@ wants a reliability weight clips at 0 itself."""
 from __future__ import annotations
 
 import numpy as np
-from sklearn.metrics import cohen_kappa_score
 
 
 def _positive(y, name: str) -> np.ndarray:
@@ -40,6 +39,8 @@ def cohen_kappa(y_true, y_pred) -> float:
     guarantees for every kappa the pipeline reports. A constant prediction that is
     wrong somewhere is not degenerate: it scores 0 (e.g. a constant "no" on 12
     negatives and 4 positives)."""
+    from sklearn.metrics import cohen_kappa_score
+
     t, p = _pair(y_true, y_pred)
     if (t == p).all() and (t == t[0]).all():
         return 1.0

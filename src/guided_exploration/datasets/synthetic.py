@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 from PIL import Image
-from scipy.io import wavfile
 
 from guided_exploration.common.io import atomic_dir
 from guided_exploration.datasets import EXPLORED, UNEXPLORED
@@ -252,6 +251,8 @@ def write_trial(
     cloud_points: int,
     noise: float,
 ) -> None:
+    from scipy.io import wavfile
+
     folder.mkdir(parents=True)
     for name in BEHAVIORS[behavior][3]:
         if name == "image.png":

@@ -12,12 +12,16 @@ behaviors whose contexts sense it."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
-from gensim.models import KeyedVectors
 
 from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset, Observations, context_name
 from guided_exploration.embedding.similarity import poscos_matrix
+
+if TYPE_CHECKING:
+    from gensim.models import KeyedVectors  # gensim is imported where it is used: it takes a second
 
 # ispy32's behaviors: t(b) in seconds (action_costs.txt, the column the dataset uses),
 # from state, to state (Figure 7), and the modalities each senses; grasp/finger is off.
@@ -72,6 +76,8 @@ def generate_with_vectors(
 ) -> tuple[Dataset, KeyedVectors]:
     """:func:`generate` with the word vectors themselves, for callers that add words of
     their own (controls.py) and compute poscos over all of them."""
+    from gensim.models import KeyedVectors
+
     if n_objects < 8 or n_predicates < 1:
         raise ValueError(f"need n_objects >= 8 and n_predicates >= 1, got {n_objects} and {n_predicates}")
     rng = np.random.default_rng([seed, n_objects, n_predicates])

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from sklearn.manifold import MDS
 
 from guided_exploration.common.plotting import pyplot, save
 
@@ -15,6 +14,8 @@ from guided_exploration.common.plotting import pyplot, save
 def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
     """Metric MDS of a square symmetric distance frame into 2-D: columns x, y indexed by
     its labels. Rows and columns with a missing distance are left out."""
+    from sklearn.manifold import MDS
+
     distances = distances.dropna(how="all").dropna(axis=1, how="all")
     labels = [p for p in distances.index if p in distances.columns]
     d = distances.loc[labels, labels].to_numpy(dtype=float)

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.spatial.distance import pdist, squareform
-from scipy.stats import spearmanr
 
 from guided_exploration.embedding import projection
 
@@ -18,6 +16,9 @@ def mantel(a: pd.DataFrame, b: pd.DataFrame, permutations: int = 999, seed: int 
     """Spearman's rho between the upper triangles of distance frames ``a`` and ``b`` over
     their common labels, and the one-sided permutation p-value (labels of ``b`` shuffled).
     With fewer than :data:`MIN_LABELS` labels the test is not run: ``skipped`` says why."""
+    from scipy.spatial.distance import squareform
+    from scipy.stats import spearmanr
+
     common = [p for p in a.index if p in b.index]
     # A predicate with no word vector has no distances: it is left out of both.
     labels = [p for p in common if a.loc[p, common].drop(p).notna().any()]
@@ -49,6 +50,8 @@ def figure1(known: pd.DataFrame, similarity: pd.DataFrame, path, title: str, typ
     """Figure 1b: MDS of the predicates' vectors of context kappas (``known``, predicate x
     context; Euclidean) drawn to ``path``, and the structure it shares with the word
     embedding (``similarity``, poscos): Spearman and Mantel p (:func:`mantel`)."""
+    from scipy.spatial.distance import pdist, squareform
+
     distances = pd.DataFrame(squareform(pdist(known.to_numpy())), index=known.index, columns=known.index)
     coords = projection.mds(distances, seed=seed)
     projection.plot(coords, path, title, types)

@@ -21,14 +21,16 @@ import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
-from gensim.models import KeyedVectors
-from gensim.utils import open as open_maybe_compressed
 
 from guided_exploration.common.errors import DataError
+
+if TYPE_CHECKING:
+    from gensim.models import KeyedVectors  # gensim is imported where it is used: it takes a second
 
 FOUND, FALLBACK, MISSING = "found", "fallback", "missing"
 STATUSES = (FOUND, FALLBACK, MISSING)
@@ -48,6 +50,8 @@ def load_backend(config: dict, words: Sequence[str] | None = None) -> KeyedVecto
 def keyed_vectors(keys: Sequence[str], vectors: np.ndarray) -> KeyedVectors:
     """KeyedVectors over ``keys`` that uses ``vectors`` as it is (no copy, so a
     memory-mapped array stays on disk)."""
+    from gensim.models import KeyedVectors
+
     kv = KeyedVectors(vectors.shape[1], count=0, dtype=vectors.dtype)
     kv.index_to_key = list(keys)
     kv.key_to_index = {key: i for i, key in enumerate(kv.index_to_key)}
@@ -87,6 +91,8 @@ def sniff_format(path: Path) -> str:
     """word2vec_binary, word2vec_text or glove_text, from the file's first bytes: a
     word2vec file opens with a "count dimension" line, a binary one continues with
     bytes that are not text."""
+    from gensim.utils import open as open_maybe_compressed
+
     with open_maybe_compressed(str(path), "rb") as handle:
         head = handle.read(1 << 16)
     first, _, rest = head.partition(b"\n")
@@ -105,6 +111,8 @@ def sniff_format(path: Path) -> str:
 def load_vectors_file(path: str | Path, file_format: str = "auto", limit: int | None = None) -> KeyedVectors:
     """A word2vec binary or text file, or a GloVe text file (no header line);
     ``limit`` keeps the first words only (the authors read 150000)."""
+    from gensim.models import KeyedVectors
+
     path = Path(path).expanduser()
     if file_format not in FILE_FORMATS:
         raise DataError("params.yaml", f"embedding.format must be one of {list(FILE_FORMATS)}, got {file_format!r}")
@@ -142,6 +150,9 @@ def _read_text_vectors(path: Path, limit: int | None, header: bool) -> KeyedVect
     """A text vectors file: "word x1 ... xd" per line, after a "count d" line in the
     word2vec format (``header``); in GloVe's, d is that of the first line. Read here
     rather than by gensim, which takes a line of the wrong length without complaint."""
+    from gensim.models import KeyedVectors
+    from gensim.utils import open as open_maybe_compressed
+
     problem = f"cannot read as a {'word2vec_text' if header else 'glove_text'} vectors file"
     words: dict[str, np.ndarray] = {}
     wanted = math.inf if limit is None else limit
@@ -288,6 +299,8 @@ def predicate_vectors(kv: KeyedVectors, predicates: Sequence[str]) -> tuple[Keye
     """The vector of each predicate under the out-of-vocabulary policy (module doc):
     KeyedVectors keyed by predicate (found and fallback only), and the coverage table
     (predicate, status, parts = the vocabulary words used, reason when missing)."""
+    from gensim.models import KeyedVectors
+
     rows, vectors = [], {}
     for predicate in dict.fromkeys(predicates):
         status, parts, reason, vector = _apply_policy(kv, predicate)

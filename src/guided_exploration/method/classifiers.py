@@ -25,25 +25,34 @@ Pipeline on the rows (the reference itself, slower)."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy.spatial.distance import cdist
-from sklearn.linear_model import LogisticRegression
-from sklearn.pipeline import Pipeline
-from sklearn.preprocessing import StandardScaler
-from sklearn.preprocessing._data import _handle_zeros_in_scale, _is_constant_feature
-from sklearn.svm import SVC, _libsvm
 
 from guided_exploration.common.errors import DataError
-
-_libsvm.set_verbosity_wrap(0)
 
 MODELS = ("svc", "logreg")
 KERNELS = ("linear", "rbf")
 SCALES = ("none", "standard")
 CLASS_WEIGHTS = (None, "balanced")
 COMBINES = ("eq1", "power", "threshold", "top")
+
+
+@functools.cache
+def _libsvm():
+    """sklearn's libsvm binding, its progress lines off (imported when a stage fits: sklearn
+    takes a second to import, and a stage that only reads the spec needs none of it)."""
+    from sklearn.svm import _libsvm
+
+    _libsvm.set_verbosity_wrap(0)
+    return _libsvm
+
+
+def _cdist(a: np.ndarray, b: np.ndarray, metric: str) -> np.ndarray:
+    from scipy.spatial.distance import cdist
+
+    return cdist(a, b, metric)
 
 
 @dataclass(frozen=True)
@@ -123,12 +132,19 @@ class ClassifierSpec:
 
     def estimator(self):
         """The final estimator of the Pipeline (unfitted)."""
+        from sklearn.linear_model import LogisticRegression
+        from sklearn.svm import SVC
+
+        _libsvm()
         if self.model == "logreg":
             return LogisticRegression(C=self.C, class_weight=self.class_weight, max_iter=1000)
         return SVC(kernel=self.kernel, C=self.C, gamma=self.gamma, class_weight=self.class_weight)
 
-    def pipeline(self) -> Pipeline:
-        """The reference classifier: [StandardScaler] + SVC / LogisticRegression."""
+    def pipeline(self):
+        """The reference classifier (an sklearn Pipeline): [StandardScaler] + SVC / LogisticRegression."""
+        from sklearn.pipeline import Pipeline
+        from sklearn.preprocessing import StandardScaler
+
         steps = [("scale", StandardScaler())] if self.scale == "standard" else []
         return Pipeline([*steps, (self.model, self.estimator())])
 
@@ -164,6 +180,8 @@ def _standard_scale(X_train: np.ndarray, X_test: np.ndarray) -> tuple[np.ndarray
     """``StandardScaler().fit(X_train)`` applied to both, without its input validation:
     the same mean, variance (sklearn's two-pass formula), constant-feature rule and
     transform (tests/test_classifiers_study.py checks the predictions agree)."""
+    from sklearn.preprocessing._data import _handle_zeros_in_scale, _is_constant_feature
+
     n = X_train.shape[0]
     mean = X_train.sum(axis=0) / n
     centred = X_train - mean
@@ -205,7 +223,7 @@ class KernelCache:
         if spec.kernel == "linear":
             self.gram = X @ X.T
         else:
-            self.sqdist = cdist(X, X, "sqeuclidean")
+            self.sqdist = _cdist(X, X, "sqeuclidean")
 
     def _gamma(self, Xt: np.ndarray) -> float:
         if self.spec.gamma == "scale":
@@ -226,8 +244,8 @@ class KernelCache:
                 return Fold(z_train @ z_train.T, z_test @ z_train.T)
             gamma = self._gamma(z_train)
             return Fold(
-                np.exp(-gamma * cdist(z_train, z_train, "sqeuclidean")),
-                np.exp(-gamma * cdist(z_test, z_train, "sqeuclidean")),
+                np.exp(-gamma * _cdist(z_train, z_train, "sqeuclidean")),
+                np.exp(-gamma * _cdist(z_test, z_train, "sqeuclidean")),
             )
         # take(rows).take(columns): the same entries as np.ix_, without its overhead.
         if spec.kernel == "linear":
@@ -266,7 +284,7 @@ def _precomputed_fit_predict(
     that order, as SVC's ``class_weight_``); libsvm's decision value is positive for
     class 0, and a decision value of exactly 0 predicts class 1."""
     labels = (y_train > 0).astype(np.float64)
-    support, _, _, dual_coef, intercept, *_ = _libsvm.fit(
+    support, _, _, dual_coef, intercept, *_ = _libsvm().fit(
         np.ascontiguousarray(k_train),
         labels,
         svm_type=0,

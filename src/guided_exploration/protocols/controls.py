@@ -37,12 +37,11 @@ guidance is taken away."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
-from gensim.models import KeyedVectors
 from joblib import Parallel, delayed
-from scipy.stats import binomtest
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.progress import progress
@@ -56,6 +55,9 @@ from guided_exploration.protocols.budget import evaluate as budget_evaluate
 from guided_exploration.protocols.budget import policies as budget_policies
 from guided_exploration.protocols.budget import setup as budget_setup
 from guided_exploration.results import plan
+
+if TYPE_CHECKING:
+    from gensim.models import KeyedVectors  # gensim is imported where it is used: it takes a second
 
 KINDS = ("positive", "null")
 BASELINE = "uniform"
@@ -231,6 +233,8 @@ def _orthogonal(vector: np.ndarray, other: np.ndarray) -> np.ndarray:
 
 
 def _with(vectors: KeyedVectors, new: dict[str, np.ndarray]) -> KeyedVectors:
+    from gensim.models import KeyedVectors
+
     out = KeyedVectors(vectors.vector_size)
     out.add_vectors(list(vectors.index_to_key) + list(new), np.vstack([vectors.vectors, np.array(list(new.values()))]))
     return out
@@ -344,6 +348,8 @@ def curve_summary(points: list[dict], confidence: float) -> list[dict]:
     """Per (strength, contrast): the seeds' median estimate and interval ends, and the
     share of seeds the plan calls ``supported`` with its Clopper-Pearson interval (which
     stays inside [0, 1])."""
+    from scipy.stats import binomtest
+
     rows = []
     frame = pd.DataFrame([{"strength": p["strength"], **c} for p in points for c in p["claims"]])
     for (strength, contrast), part in frame.groupby(["strength", "contrast"], sort=True):

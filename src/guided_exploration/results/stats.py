@@ -24,7 +24,6 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, special, stats
 
 from guided_exploration.common.seeding import task_rng
 
@@ -44,6 +43,8 @@ def mean_interval(values: Sequence[float], seed: int = 0, key: Iterable = ()) ->
     """(mean, ci_low, ci_high) of ``values`` (one per predicate); the interval is the 95%
     percentile bootstrap of the mean, seeded by ``seed`` and ``key``. One value, or
     values all equal, give a zero-width interval."""
+    from scipy import stats
+
     x = np.asarray(values, dtype=float)
     if x.ndim != 1 or not len(x) or not np.isfinite(x).all():
         raise ValueError(f"mean_interval needs finite values, got {x!r}")
@@ -77,6 +78,8 @@ def wilcoxon_p(differences: Sequence[float], alternative: str = "two-sided") -> 
     (zeros or ties among at most 13 differences), the same ``stats.permutation_test`` is
     called with a vectorised statistic (:func:`_positive_rank_sum`), all 2^n sign
     patterns at once, instead of scipy's one pattern at a time (0.4 s a call)."""
+    from scipy import stats
+
     d = np.asarray(differences, dtype=float)
     if not np.any(np.abs(d) > TIE):
         return 1.0
@@ -103,6 +106,8 @@ def _positive_rank_sum(d: np.ndarray, axis: int = -1) -> np.ndarray:
     """The signed-rank statistic R+ along ``axis``: the ranks of |d| (ties averaged) of
     the positive differences summed, zeros ranked last (so they move no other rank) and
     never counted, as scipy.stats.wilcoxon's ``zero_method='wilcox'`` ranks them."""
+    from scipy import stats
+
     d = np.moveaxis(d, axis, -1)
     ranks = stats.rankdata(np.where(d == 0, np.inf, np.abs(d)), axis=-1)
     return ((d > 0) * ranks).sum(axis=-1)
@@ -129,6 +134,8 @@ def _critical_rank(n: int, confidence: float) -> int:
     (the smallest t with P(T+ <= t) >= alpha/2, as R's wilcox.test) up to
     EXACT_INTERVAL_N, else the normal approximation (Hollander & Wolfe); at least 1, so
     a sample too small for the confidence asked gets the widest interval it has."""
+    from scipy import stats
+
     alpha = 1.0 - confidence
     m = n * (n + 1) // 2
     if n <= EXACT_INTERVAL_N:
@@ -194,6 +201,8 @@ def detectable(sd: float, n: int, alpha: float = ALPHA, power: float = 0.8, side
     noncentral t power solved for the shift. The t test stands in for the signed-rank
     test, whose power it approximates (asymptotic relative efficiency 0.955 under
     normal differences). Infinite below two units."""
+    from scipy import optimize, special, stats
+
     if sides not in (1, 2):
         raise ValueError(f"sides must be 1 or 2, got {sides!r}")
     if n < 2:

@@ -7,8 +7,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from scipy.io import wavfile
-from scipy.signal import get_window, stft
 
 from guided_exploration.common.errors import DataError
 
@@ -18,6 +16,8 @@ _FULL_SCALE = {np.dtype("int16"): 32768.0, np.dtype("int32"): 2.0**31, np.dtype(
 
 def read_wav(path: Path) -> tuple[int, np.ndarray]:
     """Sample rate and mono samples in [-1, 1] (channels averaged)."""
+    from scipy.io import wavfile
+
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", wavfile.WavFileWarning)
         try:
@@ -42,6 +42,8 @@ def extract(path: Path, n_fft: int = 128, time_bins: int = 10, sample_rate: int 
     samples (half overlap; samples scaled to [-1, 1], so a full-scale sine peaks at
     n_fft / 4), flattened: ``time_bins * (n_fft // 2 + 1)`` values. ``sample_rate``, when
     set, is the rate every recording must have (the bins' frequencies depend on it)."""
+    from scipy.signal import get_window, stft
+
     rate, samples = read_wav(path)
     if sample_rate is not None and rate != sample_rate:
         raise DataError(path, f"sample rate {rate} Hz, expected {sample_rate} Hz (extractors.audio.sample_rate)")

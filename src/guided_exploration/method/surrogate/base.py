@@ -9,7 +9,6 @@ from typing import ClassVar
 
 import numpy as np
 import pandas as pd
-from sklearn.exceptions import NotFittedError
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.registry import registering
@@ -153,6 +152,8 @@ class SurrogateEstimator:
     @property
     def _inputs(self) -> SurrogateInputs:
         if not hasattr(self, "inputs_"):
+            from sklearn.exceptions import NotFittedError
+
             raise NotFittedError(f"estimator '{self.name}' is not fitted: call fit(inputs) first")
         return self.inputs_
 
