@@ -107,9 +107,13 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     _common.run(fake_stage)
     client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
     assert client.get_experiment_by_name(tracking.EXPERIMENT) is None  # the stage itself logs nothing
-    record = records.read(tmp_path / "repo" / "data/processed/records/report@exp2.json")
-    assert record["stage"] == "report" and record["dvc"]["stage"] == "report@exp2"
-    assert 0 <= record["seconds"]["wall"] and 0 < record["seconds"]["cpu"]
+    path = tmp_path / "repo" / "data/processed/records/report@exp2.json"
+    record, written = records.read(path), path.read_bytes()
+    assert record["stage"] == "report" and record["dataset"] == "ispy32"
+    # What varies from run to run is kept beside the store, not in the record (an output).
+    seconds = records.read_seconds("report@exp2", records.digest(record))
+    assert 0 <= seconds["wall"] and 0 < seconds["cpu"] and seconds["dvc"]["stage"] == "report@exp2"
+    assert (tmp_path / "repo" / ".stage_seconds").is_dir()
     assert track() == {"logged": 1, "present": 0, "not tracked": 0}
 
     found = runs(tmp_path / "repo")
@@ -124,9 +128,9 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert parent.data.tags["stage"] == "report" and parent.data.tags["dataset"] == "ispy32"
     assert parent.data.tags["mlflow.source.git.commit"] == commit
     assert parent.data.metrics["ba_lex/212/kappa"] == pytest.approx(0.3 + 0.212)  # '+' is not allowed in a name
-    assert parent.data.metrics["wall_seconds"] == record["seconds"]["wall"]
-    assert parent.data.metrics["cpu_seconds"] == record["seconds"]["cpu"]
-    assert parent.data.tags[tracking.RECORD_DIGEST_TAG] == tracking.record_digest(record)
+    assert parent.data.metrics["wall_seconds"] == seconds["wall"]
+    assert parent.data.metrics["cpu_seconds"] == seconds["cpu"]
+    assert parent.data.tags[tracking.RECORD_DIGEST_TAG] == tracking.record_digest(record, seconds)
     client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
     logged = {a.path for a in client.list_artifacts(parent.info.run_id, "reports/exp2")}
     assert logged == {"reports/exp2/metrics.json", "reports/exp2/figure.png"}
@@ -148,6 +152,12 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     # Stage track again (DVC skipped the stage: its record is the same): nothing logged twice.
     assert track() == {"logged": 0, "present": 1, "not tracked": 0}
     assert len(runs(tmp_path / "repo")) == len(found)
+    # The stage again: the same record, byte for byte (dvc.lock unchanged), a new execution logged.
+    _common.run(fake_stage)
+    assert path.read_bytes() == written
+    assert track() == {"logged": 1, "present": 0, "not tracked": 0}
+    experiment = client.get_experiment_by_name(tracking.EXPERIMENT).experiment_id
+    assert len(client.search_runs([experiment], filter_string="attributes.run_name = 'report@exp2'")) == 2
 
 
 def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch, empty_store):
@@ -189,6 +199,13 @@ def test_a_record_is_logged_under_the_dvc_context_its_stage_ran_in(tmp_path, mon
     run = runs(tmp_path / "repo")["report@exp2 (sunny-dune)"]
     assert run.data.tags["dvc.exp_name"] == "sunny-dune" and run.data.tags["dvc.stage"] == "report@exp2"
     assert run.data.tags["mlflow.source.git.commit"] == "0" * 40
+    assert track() == {"logged": 0, "present": 1, "not tracked": 0}
+    # A record DVC restored (a fresh clone's checkout): no seconds here; logged once, under
+    # the experiment logging it.
+    shutil.rmtree(tmp_path / "repo" / ".stage_seconds")
+    assert track() == {"logged": 1, "present": 0, "not tracked": 0}
+    restored = runs(tmp_path / "repo")["report@exp2 (later)"]
+    assert "wall_seconds" not in restored.data.metrics and restored.data.tags["dvc.stage"] == "report@exp2"
     assert track() == {"logged": 0, "present": 1, "not tracked": 0}
 
 

@@ -1,17 +1,23 @@
 """A stage's tracking record: what a stage's ``main()`` returns (:class:`Tracked`) and the
 small JSON file it becomes, ``data/processed/records/<dvc stage>.json``, a DVC output of
-the stage (cached, not committed: it holds the stage's wall and CPU seconds). The stage
-`track` logs every record present into the MLflow store (guided_exploration.tracking), so
-that no other stage opens the store or imports MLflow, and a stage DVC skipped (its
-outputs, the record among them, restored or unchanged) is in the store all the same.
+the stage (cached, not committed). The stage `track` logs every record present into the
+MLflow store (guided_exploration.tracking), so that no other stage opens the store or
+imports MLflow, and a stage DVC skipped (its outputs, the record among them, restored or
+unchanged) is in the store all the same.
 
 A record holds the stage's name and dataset, its metrics, the params it names (else the
-whole params.yaml of its run), the paths of its artifacts, its nested runs, its seconds
-and the DVC context it ran in (stage, experiment, baseline commit)."""
+whole params.yaml of its run), the paths of its artifacts and its nested runs: what the
+stage's inputs determine, so that a rerun writes the same bytes and dvc.lock (committed)
+stays the same. What differs from run to run, the stage's wall and CPU seconds and the DVC
+context it ran in (stage, experiment, baseline commit), goes beside the MLflow store, in
+``<root>/.stage_seconds/<stage>.<record digest>.json`` (root: see :func:`repository_root`),
+a by-product like the store itself (not an output, not committed)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
+import logging
 import math
 import os
 from collections.abc import Iterator, Mapping
@@ -23,7 +29,10 @@ from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import atomic_file
 
 RECORDS = Path("data/processed/records")
+SECONDS = ".stage_seconds"
 VERSION = 1
+
+logger = logging.getLogger(__name__)
 
 
 class Nested(NamedTuple):
@@ -96,20 +105,22 @@ def _plain(value: Any) -> Any:
     return str(value)
 
 
-def to_json(
-    record: Tracked, params: Mapping | None, wall_seconds: float, cpu_seconds: float, stage: str | None = None
-) -> dict:
+def repository_root() -> Path:
+    """DVC_ROOT when DVC runs the stage (a queued or ``--temp`` experiment runs in a
+    temporary copy, and DVC points DVC_ROOT back at the repository), else the nearest
+    folder holding dvc.yaml, else the working directory."""
+    if os.environ.get("DVC_ROOT"):
+        return Path(os.environ["DVC_ROOT"]).resolve()
+    here = Path.cwd().resolve()
+    return next((p for p in (here, *here.parents) if (p / "dvc.yaml").is_file()), here)
+
+
+def to_json(record: Tracked, params: Mapping | None = None) -> dict:
     """The record as written: ``params`` are the record's own when it names them."""
     return {
         "version": VERSION,
         "stage": record.stage,
         "dataset": record.dataset,
-        "dvc": {
-            "stage": stage or os.environ.get("DVC_STAGE"),
-            "exp_name": os.environ.get("DVC_EXP_NAME"),
-            "baseline_rev": os.environ.get("DVC_EXP_BASELINE_REV"),
-        },
-        "seconds": {"wall": round(wall_seconds, 3), "cpu": round(cpu_seconds, 3)},
         "metrics": _plain(record.metrics),
         "params": _plain(record.params if record.params is not None else (params or {})),
         "artifacts": [Path(p).as_posix() for p in record.artifacts],
@@ -117,20 +128,62 @@ def to_json(
     }
 
 
+def digest(data: Mapping) -> str:
+    """The SHA-256 of a record's (or its seconds') JSON, keys sorted."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def _write_json(data: Mapping, path: Path) -> None:
+    with atomic_file(path) as handle:
+        json.dump(data, handle, indent=1, sort_keys=True)
+        handle.write("\n")
+
+
+def seconds_path(stage: str, record_digest: str, root: str | Path | None = None) -> Path:
+    root = Path(root) if root is not None else repository_root()
+    return root / SECONDS / f"{stage}.{record_digest[:16]}.json"
+
+
 def write(
     record: Tracked,
     path: str | Path,
     params: Mapping | None = None,
-    wall_seconds: float = 0.0,
-    cpu_seconds: float = 0.0,
+    wall_seconds: float | None = None,
+    cpu_seconds: float | None = None,
     stage: str | None = None,
 ) -> Path:
-    """Write ``record`` to ``path`` (atomically), with the seconds the stage took."""
+    """Write ``record`` to ``path`` (atomically) and, given ``wall_seconds``, the stage's
+    seconds and DVC context beside the store (:func:`seconds_path`; a failure to write
+    them only logs a line: they are a by-product)."""
     path = Path(path)
-    with atomic_file(path) as handle:
-        json.dump(to_json(record, params, wall_seconds, cpu_seconds, stage), handle, indent=1, sort_keys=True)
-        handle.write("\n")
+    data = to_json(record, params)
+    _write_json(data, path)
+    if wall_seconds is not None:
+        stage = stage or path.stem
+        seconds = {
+            "wall": round(wall_seconds, 3),
+            "cpu": None if cpu_seconds is None else round(cpu_seconds, 3),
+            "dvc": {
+                "stage": os.environ.get("DVC_STAGE") or stage,
+                "exp_name": os.environ.get("DVC_EXP_NAME"),
+                "baseline_rev": os.environ.get("DVC_EXP_BASELINE_REV"),
+            },
+        }
+        try:
+            _write_json(seconds, seconds_path(stage, digest(data)))
+        except OSError as exc:
+            logger.info("tracking: the seconds of %s not kept (%s)", stage, exc)
     return path
+
+
+def read_seconds(stage: str, record_digest: str, root: str | Path | None = None) -> dict | None:
+    """The seconds and DVC context of the last run of ``stage`` that wrote the record of
+    digest ``record_digest``, when kept here (None: e.g. a record restored by DVC)."""
+    try:
+        data = json.loads(seconds_path(stage, record_digest, root).read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
 
 
 def read(path: str | Path) -> dict:
@@ -142,7 +195,7 @@ def read(path: str | Path) -> dict:
         raise DataError(path, f"not a readable tracking record ({exc})") from exc
     if not isinstance(data, dict):
         raise DataError(path, f"not a tracking record (a JSON object expected, got {type(data).__name__})")
-    missing = [k for k in ("stage", "metrics", "params", "artifacts", "nested", "seconds") if k not in data]
+    missing = [k for k in ("stage", "metrics", "params", "artifacts", "nested") if k not in data]
     if missing:
         raise DataError(path, f"not a tracking record (missing {', '.join(missing)})")
     return data

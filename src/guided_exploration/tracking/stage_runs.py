@@ -1,15 +1,15 @@
 """The stage runs in the MLflow store (stage track): every stage writes its tracking record
 (guided_exploration.common.records, data/processed/records/<stage>.json, a DVC output of
-the stage), and the track stage logs each record present as the stage's run, with its
-children and artifacts, under the DVC stage and experiment the stage ran in. Logged once: a
-digest of the record (which holds the stage's seconds, so one per execution) tags the run,
-and a record whose digest is in the store already is left alone, whether DVC ran or
-skipped its stage this time."""
+the stage) and its seconds beside the store, and the track stage logs each record present
+as the stage's run, with its children and artifacts, its seconds, and the DVC stage and
+experiment the stage ran in (the track stage's own when the record has no seconds here,
+e.g. restored by DVC). Logged once: a digest of the record and its seconds (one per
+execution) tags the run, and one already in the store is left alone, whether DVC ran or
+skipped the stage this time."""
 
 from __future__ import annotations
 
-import hashlib
-import json
+import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
@@ -31,9 +31,10 @@ from guided_exploration.tracking.store import (
 RECORD_DIGEST_TAG = "record.digest"
 
 
-def record_digest(record: Mapping) -> str:
-    """What identifies a stage execution in the store: its whole record."""
-    return hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
+def record_digest(record: Mapping, seconds: Mapping | None = None) -> str:
+    """What identifies a stage execution in the store: its record and, when known, its seconds."""
+    recorded = records.digest(record)
+    return recorded if seconds is None else records.digest({"record": recorded, "seconds": seconds})
 
 
 def _logged_digests(uri: str) -> set[str]:
@@ -58,16 +59,21 @@ def _logged_digests(uri: str) -> set[str]:
             return found
 
 
-def log_record(record: Mapping, root: str | Path | None = None, digest: str | None = None) -> str | None:
+def log_record(
+    record: Mapping,
+    root: str | Path | None = None,
+    seconds: Mapping | None = None,
+    digest: str | None = None,
+    stage: str | None = None,
+) -> str | None:
     """Log one record (:func:`guided_exploration.common.records.read`) as its stage's run:
-    its metrics and its seconds (``wall_seconds``, ``cpu_seconds``), its params, artifacts
-    and children; returns the run id (None when not tracked)."""
-    seconds = record.get("seconds") or {}
-    metrics = {
-        **(record.get("metrics") or {}),
-        "wall_seconds": seconds.get("wall"),
-        "cpu_seconds": seconds.get("cpu"),
-    }
+    its metrics and, given its ``seconds`` (:func:`~guided_exploration.common.records.read_seconds`),
+    ``wall_seconds`` and ``cpu_seconds`` under the DVC context it ran in; its params,
+    artifacts and children; ``stage``: the DVC stage that wrote it (its file's name). Returns
+    the run id (None when not tracked)."""
+    metrics = dict(record.get("metrics") or {})
+    if seconds is not None:
+        metrics |= {"wall_seconds": seconds.get("wall"), "cpu_seconds": seconds.get("cpu")}
     tracked = Tracked(
         record["stage"],
         record.get("dataset"),
@@ -76,7 +82,16 @@ def log_record(record: Mapping, root: str | Path | None = None, digest: str | No
         [Nested(*child) for child in record.get("nested") or []],
         record.get("params") or {},
     )
-    context = {**(record.get("dvc") or {}), "tags": {RECORD_DIGEST_TAG: digest or record_digest(record)}}
+    tag = {RECORD_DIGEST_TAG: digest or record_digest(record, seconds)}
+    if seconds is not None:
+        context = {**(seconds.get("dvc") or {}), "tags": tag}
+    else:  # no seconds kept (a record DVC restored): the DVC experiment logging it
+        context = {
+            "stage": stage,
+            "exp_name": os.environ.get("DVC_EXP_NAME"),
+            "baseline_rev": os.environ.get("DVC_EXP_BASELINE_REV"),
+            "tags": tag,
+        }
     return log(tracked, root=root, context=context)
 
 
@@ -106,11 +121,12 @@ def log_records(paths: Iterable[str | Path], root: str | Path | None = None) -> 
             _warn(str(exc))
             counts["not tracked"] += 1
             continue
-        digest = record_digest(record)
+        seconds = records.read_seconds(Path(path).stem, records.digest(record), root)
+        digest = record_digest(record, seconds)
         if digest in logged:
             counts["present"] += 1
             continue
-        outcome = "logged" if log_record(record, root, digest) else "not tracked"
+        outcome = "logged" if log_record(record, root, seconds, digest, Path(path).stem) else "not tracked"
         counts[outcome] += 1
         if outcome == "not tracked":  # the store failed (one warning): the rest is not tracked either
             counts["not tracked"] += len(paths) - sum(counts.values())

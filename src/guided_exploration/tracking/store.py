@@ -26,7 +26,7 @@ import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from guided_exploration.common.records import Nested, Tracked  # noqa: F401 - the names tracking.store has always had
+from guided_exploration.common.records import Nested, Tracked, repository_root  # noqa: F401 - names it has had
 from guided_exploration.tracking.failures import (  # noqa: F401 - the names tracking.store has always had
     TrackingWarning,
     _one_line,
@@ -63,15 +63,6 @@ logger = logging.getLogger(__name__)
 
 def enabled() -> bool:
     return os.environ.get(SWITCH, "1").strip().lower() not in ("0", "false", "no", "off", "")
-
-
-def repository_root() -> Path:
-    """DVC_ROOT when DVC runs the stage, else the nearest folder holding dvc.yaml, else
-    the working directory."""
-    if os.environ.get("DVC_ROOT"):
-        return Path(os.environ["DVC_ROOT"]).resolve()
-    here = Path.cwd().resolve()
-    return next((p for p in (here, *here.parents) if (p / "dvc.yaml").is_file()), here)
 
 
 def tracking_uri(root: str | Path | None = None) -> str:
@@ -288,7 +279,7 @@ def _open(
     experiment = _experiment(client, experiment_name, root)
     if context is None:  # this process's own DVC context
         dvc_stage, exp_name, commit = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME"), git_commit(root)
-    else:  # the one a stage ran in (its record): the stage, its DVC experiment, its baseline commit
+    else:  # the one a stage ran in (its seconds): the stage, its DVC experiment, its baseline commit
         dvc_stage, exp_name = context.get("stage"), context.get("exp_name")
         commit = context.get("baseline_rev") or git_commit(root)
     run_name = stage if fixed_name else dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
