@@ -75,6 +75,7 @@ def store(tmp_path_factory) -> Path:
         timeout=300,
     )
     assert result.returncode == 0, result.stdout + result.stderr
+    assert "stage runs: 0 logged, 0 present, 0 not tracked" in result.stdout, result.stdout  # no stage ran here
     assert f"results runs: {len(PROTOCOLS) + len(PARAMS.get('beyond') or {})} logged" in result.stdout, result.stdout
     return root
 
