@@ -30,7 +30,8 @@ stages:
       params:
         - sources.${key}
       outs:
-        - data/processed/records/fetch@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/fetch@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/raw/${key}
 
   # The configuration, before any data is read: clear errors instead of missing paths.
@@ -116,7 +117,8 @@ stages:
       params:
         - dataset.${key}
       outs:
-        - data/processed/records/ingest@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/ingest@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/${key}
         - reports/data/${key}.md:
             cache: false
@@ -160,7 +162,8 @@ stages:
         - seed
         - dataset.${key}  # its behavior descriptions, when it has some
       outs:
-        - data/processed/records/embed@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/embed@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/embedding/${key}
       plots:
         - reports/figures/${key}_embedding_mds.png:
@@ -224,7 +227,8 @@ stages:
         - profile
         - seed
       outs:
-        - data/processed/records/contexts@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/contexts@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/protocols/${key}/contexts
       plots:
         - reports/${key}/sensorimotor_mds.png:
@@ -283,7 +287,8 @@ stages:
         - profile
         - seed
       outs:
-        - data/processed/records/surrogate@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/surrogate@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/protocols/${key}/surrogate
 
   policies:
@@ -336,7 +341,8 @@ stages:
         - profile
         - seed
       outs:
-        - data/processed/records/policies@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/policies@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/protocols/${key}/policies.parquet
 
   evaluate:
@@ -391,7 +397,8 @@ stages:
         - protocol.${key}
         - profile
       outs:
-        - data/processed/records/evaluate@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/evaluate@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/protocols/${key}/results
 
   report:
@@ -443,7 +450,8 @@ stages:
         - profile
         - seed
       outs:
-        - data/processed/records/report@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/report@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - reports/${key}/summary.md:
             cache: false
         - reports/verdicts/${key}.json:
@@ -486,7 +494,8 @@ stages:
       - analysis
       - protocol  # which protocols' tables it reads
     outs:
-      - data/processed/records/claims.json  # its tracking record (stage track logs it)
+      - data/processed/records/claims.json:  # its tracking record (stage track logs it)
+          cache: false
       - reports/claims.md:
           cache: false
     metrics:
@@ -544,7 +553,8 @@ stages:
       - estimator
       - profile
     outs:
-      - data/processed/records/controls.json  # its tracking record (stage track logs it)
+      - data/processed/records/controls.json:  # its tracking record (stage track logs it)
+          cache: false
       - reports/controls.md:
           cache: false
     metrics:
@@ -652,7 +662,8 @@ stages:
         - profile
         - seed
       outs:
-        - data/processed/records/beyond@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/beyond@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - reports/${key}/beyond.md:
             cache: false
         - reports/verdicts/${key}.beyond.json:
@@ -721,7 +732,8 @@ stages:
         - protocol.${key}.dataset
         - protocol.${key}.predicates
       outs:
-        - data/processed/records/classifiers@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/classifiers@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - reports/${key}/classifiers.md:
             cache: false
       plots:
@@ -761,5 +773,6 @@ stages:
       params:
         - dataset.${key}.generator
       outs:
-        - data/processed/records/synthesize@${key}.json  # its tracking record (stage track logs it)
+        - data/processed/records/synthesize@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - ${item.path}

@@ -47,10 +47,10 @@ def cpu_seconds() -> float:
 
 def run(main: Callable[[], records.Tracked | None]) -> None:
     """Run a stage's ``main``; when it returns a :class:`~guided_exploration.common.records.Tracked`
-    record, write it with the whole params.yaml (unless the record names its params) and the
-    stage's wall and CPU seconds, after ``main`` has written every output, to
-    data/processed/records/<stage>.json: <stage> is the DVC stage, the script's name and
-    its first argument (dvc.yaml declares that file an output of the stage)."""
+    record, write it, after ``main`` has written every output, to
+    data/processed/records/<stage>.json (<stage>: the DVC stage, the script's name and its
+    first argument; dvc.yaml declares that file an output of the stage), and the stage's
+    wall and CPU seconds beside the store (guided_exploration.common.records)."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     try:
         record = main()
@@ -62,7 +62,6 @@ def run(main: Callable[[], records.Tracked | None]) -> None:
         records.write(
             record,
             records.record_path(stage),
-            params() if PARAMS.is_file() else None,
             time.perf_counter() - STARTED,
             cpu_seconds(),
             os.environ.get("DVC_STAGE") or stage,

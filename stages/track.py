@@ -31,9 +31,9 @@ def described(name: str, config: dict) -> dict:
 
 
 def main() -> None:
-    stage_runs = tracking.log_records(records.present())
-    print("stage runs: " + ", ".join(f"{n} {k}" for k, n in stage_runs.items()))
     config = params()
+    stage_runs = tracking.log_records(records.present(), config)
+    print("stage runs: " + ", ".join(f"{n} {k}" for k, n in stage_runs.items()))
     compared = set((config.get("estimator") or {}).get("names") or [])
     counts = {"logged": 0, "present": 0, "not tracked": 0}
     experiment = f" for experiment {os.environ['DVC_EXP_NAME']}" if os.environ.get("DVC_EXP_NAME") else ""

@@ -36,8 +36,9 @@ def outside_dvc(monkeypatch):
 
 
 def track(root: Path | None = None) -> dict[str, int]:
-    """What stage track does first: log the stages' records."""
-    return tracking.log_records(records.present(), root=root)
+    """What stage track does first: log the stages' records (those that name no params with params.yaml's)."""
+    config = _common.params() if Path("params.yaml").is_file() else None
+    return tracking.log_records(records.present(), config, root=root)
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +110,7 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert client.get_experiment_by_name(tracking.EXPERIMENT) is None  # the stage itself logs nothing
     path = tmp_path / "repo" / "data/processed/records/report@exp2.json"
     record, written = records.read(path), path.read_bytes()
-    assert record["stage"] == "report" and record["dataset"] == "ispy32"
+    assert record["stage"] == "report" and record["dataset"] == "ispy32" and record["params"] is None
     # What varies from run to run is kept beside the store, not in the record (an output).
     seconds = records.read_seconds("report@exp2", records.digest(record))
     assert 0 <= seconds["wall"] and 0 < seconds["cpu"] and seconds["dvc"]["stage"] == "report@exp2"

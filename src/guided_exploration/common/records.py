@@ -1,17 +1,18 @@
 """A stage's tracking record: what a stage's ``main()`` returns (:class:`Tracked`) and the
 small JSON file it becomes, ``data/processed/records/<dvc stage>.json``, a DVC output of
-the stage (cached, not committed). The stage `track` logs every record present into the
-MLflow store (guided_exploration.tracking), so that no other stage opens the store or
-imports MLflow, and a stage DVC skipped (its outputs, the record among them, restored or
-unchanged) is in the store all the same.
+the stage (``cache: false``, committed as the reports are: a fresh clone holds every
+stage's record). The stage `track` logs every record present into the MLflow store
+(guided_exploration.tracking), so that no other stage opens the store or imports MLflow,
+and a stage DVC skipped is in the store all the same.
 
-A record holds the stage's name and dataset, its metrics, the params it names (else the
-whole params.yaml of its run), the paths of its artifacts and its nested runs: what the
-stage's inputs determine, so that a rerun writes the same bytes and dvc.lock (committed)
-stays the same. What differs from run to run, the stage's wall and CPU seconds and the DVC
-context it ran in (stage, experiment, baseline commit), goes beside the MLflow store, in
-``<root>/.stage_seconds/<stage>.<record digest>.json`` (root: see :func:`repository_root`),
-a by-product like the store itself (not an output, not committed)."""
+A record holds the stage's name and dataset, its metrics, the params it names (else none:
+the track stage logs the whole params.yaml), the paths of its artifacts and its nested
+runs: what the stage's inputs determine, so that a rerun writes the same bytes and the
+committed record and dvc.lock stay the same. What differs from run to run, the stage's
+wall and CPU seconds and the DVC context it ran in (stage, experiment, baseline commit),
+goes beside the MLflow store, in ``<root>/.stage_seconds/<stage>.<record digest>.json``
+(root: see :func:`repository_root`), a by-product like the store itself (not an output,
+not committed)."""
 
 from __future__ import annotations
 
@@ -115,14 +116,14 @@ def repository_root() -> Path:
     return next((p for p in (here, *here.parents) if (p / "dvc.yaml").is_file()), here)
 
 
-def to_json(record: Tracked, params: Mapping | None = None) -> dict:
-    """The record as written: ``params`` are the record's own when it names them."""
+def to_json(record: Tracked) -> dict:
+    """The record as written (``params``: null unless the record names them)."""
     return {
         "version": VERSION,
         "stage": record.stage,
         "dataset": record.dataset,
         "metrics": _plain(record.metrics),
-        "params": _plain(record.params if record.params is not None else (params or {})),
+        "params": None if record.params is None else _plain(record.params),
         "artifacts": [Path(p).as_posix() for p in record.artifacts],
         "nested": [_plain(list(child)) for child in record.nested],
     }
@@ -147,7 +148,6 @@ def seconds_path(stage: str, record_digest: str, root: str | Path | None = None)
 def write(
     record: Tracked,
     path: str | Path,
-    params: Mapping | None = None,
     wall_seconds: float | None = None,
     cpu_seconds: float | None = None,
     stage: str | None = None,
@@ -156,7 +156,7 @@ def write(
     seconds and DVC context beside the store (:func:`seconds_path`; a failure to write
     them only logs a line: they are a by-product)."""
     path = Path(path)
-    data = to_json(record, params)
+    data = to_json(record)
     _write_json(data, path)
     if wall_seconds is not None:
         stage = stage or path.stem

@@ -65,12 +65,14 @@ def log_record(
     seconds: Mapping | None = None,
     digest: str | None = None,
     stage: str | None = None,
+    params: Mapping | None = None,
 ) -> str | None:
     """Log one record (:func:`guided_exploration.common.records.read`) as its stage's run:
     its metrics and, given its ``seconds`` (:func:`~guided_exploration.common.records.read_seconds`),
     ``wall_seconds`` and ``cpu_seconds`` under the DVC context it ran in; its params,
-    artifacts and children; ``stage``: the DVC stage that wrote it (its file's name). Returns
-    the run id (None when not tracked)."""
+    artifacts and children; ``stage``: the DVC stage that wrote it (its file's name);
+    ``params``: those logged when the record names none (the track stage's params.yaml).
+    Returns the run id (None when not tracked)."""
     metrics = dict(record.get("metrics") or {})
     if seconds is not None:
         metrics |= {"wall_seconds": seconds.get("wall"), "cpu_seconds": seconds.get("cpu")}
@@ -80,7 +82,7 @@ def log_record(
         metrics,
         list(record.get("artifacts") or []),
         [Nested(*child) for child in record.get("nested") or []],
-        record.get("params") or {},
+        record["params"] if record.get("params") is not None else dict(params or {}),
     )
     tag = {RECORD_DIGEST_TAG: digest or record_digest(record, seconds)}
     if seconds is not None:
@@ -95,8 +97,11 @@ def log_record(
     return log(tracked, root=root, context=context)
 
 
-def log_records(paths: Iterable[str | Path], root: str | Path | None = None) -> dict[str, int]:
-    """Log every record of ``paths`` not in the store yet; returns how many were "logged",
+def log_records(
+    paths: Iterable[str | Path], params: Mapping | None = None, root: str | Path | None = None
+) -> dict[str, int]:
+    """Log every record of ``paths`` not in the store yet (``params``: those of a record
+    that names none, see :func:`log_record`); returns how many were "logged",
     "present" (logged before) and "not tracked" (tracking off, or the store failed: one warning)."""
     paths = list(paths)
     counts = {"logged": 0, "present": 0, "not tracked": 0}
@@ -126,7 +131,7 @@ def log_records(paths: Iterable[str | Path], root: str | Path | None = None) -> 
         if digest in logged:
             counts["present"] += 1
             continue
-        outcome = "logged" if log_record(record, root, seconds, digest, Path(path).stem) else "not tracked"
+        outcome = "logged" if log_record(record, root, seconds, digest, Path(path).stem, params) else "not tracked"
         counts[outcome] += 1
         if outcome == "not tracked":  # the store failed (one warning): the rest is not tracked either
             counts["not tracked"] += len(paths) - sum(counts.values())
