@@ -64,5 +64,4 @@ def run(main: Callable[[], records.Tracked | None]) -> None:
             records.record_path(stage),
             time.perf_counter() - STARTED,
             cpu_seconds(),
-            os.environ.get("DVC_STAGE") or stage,
         )

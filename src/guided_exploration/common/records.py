@@ -68,8 +68,8 @@ class Tracked:
     """What a stage's ``main()`` returns for ``stages/_common.run`` to record, once its
     outputs are written: ``metrics`` (nested dicts are flattened with '/', non-numbers
     are dropped when logged), ``artifacts`` (files or folders, e.g. the metrics JSON and
-    figures; missing ones are skipped), ``nested`` child runs, and ``params`` (None: those
-    of the whole params.yaml, as stages/_common.run records them). Params are flattened with '.'."""
+    figures; missing ones are skipped), ``nested`` child runs, and ``params`` (None: the
+    track stage logs the whole params.yaml with the record). Params are flattened with '.'."""
 
     stage: str
     dataset: str | None = None
@@ -150,7 +150,6 @@ def write(
     path: str | Path,
     wall_seconds: float | None = None,
     cpu_seconds: float | None = None,
-    stage: str | None = None,
 ) -> Path:
     """Write ``record`` to ``path`` (atomically) and, given ``wall_seconds``, the stage's
     seconds and DVC context beside the store (:func:`seconds_path`; a failure to write
@@ -159,7 +158,7 @@ def write(
     data = to_json(record)
     _write_json(data, path)
     if wall_seconds is not None:
-        stage = stage or path.stem
+        stage = path.stem  # the DVC stage (see stage_name), as dvc.yaml names its record
         seconds = {
             "wall": round(wall_seconds, 3),
             "cpu": None if cpu_seconds is None else round(cpu_seconds, 3),
