@@ -167,6 +167,63 @@ stages:
         - reports/embedding/${key}.json:
             cache: false
 
+  # The classifier fits of one (dataset, classifier) on the dataset's fixed split, shared by the
+  # protocols that name it (`fits: fits/<name>`) and the classifier study (docs/speed.md,
+  # "Shared classifier fits"): its params are the dataset's (through its folder) and its own.
+  fits:
+    foreach: ${fits}
+    do:
+      cmd: python stages/fits.py ${key}
+      deps:
+        - stages/_common.py
+        - stages/fits.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets/__init__.py
+        - src/guided_exploration/datasets/agreement.py
+        - src/guided_exploration/datasets/behaviors.py
+        - src/guided_exploration/datasets/custom.py
+        - src/guided_exploration/datasets/dataset.py
+        - src/guided_exploration/datasets/extractors
+        - src/guided_exploration/datasets/features.py
+        - src/guided_exploration/datasets/graph.py
+        - src/guided_exploration/datasets/icra2014.py
+        - src/guided_exploration/datasets/ispy32.py
+        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/decision.py
+        - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/fits.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/fits.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
+        - src/guided_exploration/tracking
+        - data/processed/checked.json
+        - data/processed/${item.dataset}
+      params:
+        - fits.${key}
+        - profile
+      outs:
+        - data/processed/fits/${key}
+
   contexts:
     foreach: ${protocol}
     do:
@@ -198,6 +255,7 @@ stages:
         - src/guided_exploration/method/classifiers.py
         - src/guided_exploration/method/decision.py
         - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/fits.py
         - src/guided_exploration/method/reliability.py
         - src/guided_exploration/method/surrogate/__init__.py
         - src/guided_exploration/method/surrogate/base.py
@@ -206,6 +264,7 @@ stages:
         - src/guided_exploration/protocols/base.py
         - src/guided_exploration/protocols/budget/__init__.py
         - src/guided_exploration/protocols/budget/contexts.py
+        - src/guided_exploration/protocols/budget/fits.py
         - src/guided_exploration/protocols/budget/setup.py
         - src/guided_exploration/protocols/count/__init__.py
         - src/guided_exploration/protocols/count/contexts.py
@@ -218,6 +277,7 @@ stages:
         - data/processed/checked.json
         - data/processed/${item.dataset}
         - data/processed/embedding/${item.dataset}
+        - data/processed/${item.fits}  # its fit set, or its dataset's folder (above) when it fits its own
       params:
         - protocol.${key}
         - profile
@@ -366,6 +426,7 @@ stages:
         - src/guided_exploration/method/classifiers.py
         - src/guided_exploration/method/decision.py
         - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/fits.py
         - src/guided_exploration/method/reliability.py
         - src/guided_exploration/method/surrogate/__init__.py
         - src/guided_exploration/method/surrogate/base.py
@@ -374,6 +435,7 @@ stages:
         - src/guided_exploration/protocols/base.py
         - src/guided_exploration/protocols/budget/__init__.py
         - src/guided_exploration/protocols/budget/evaluate.py
+        - src/guided_exploration/protocols/budget/fits.py
         - src/guided_exploration/protocols/budget/setup.py
         - src/guided_exploration/protocols/count/__init__.py
         - src/guided_exploration/protocols/count/evaluate.py
@@ -386,6 +448,7 @@ stages:
         - src/guided_exploration/tracking
         - data/processed/protocols/${key}/contexts
         - data/processed/protocols/${key}/policies.parquet
+        - data/processed/${item.fits}
       params:
         - protocol.${key}
         - profile
@@ -523,6 +586,7 @@ stages:
       - src/guided_exploration/protocols/budget/__init__.py
       - src/guided_exploration/protocols/budget/contexts.py
       - src/guided_exploration/protocols/budget/evaluate.py
+      - src/guided_exploration/protocols/budget/fits.py
       - src/guided_exploration/protocols/budget/policies.py
       - src/guided_exploration/protocols/budget/setup.py
       - src/guided_exploration/protocols/controls.py
@@ -697,6 +761,8 @@ stages:
         - src/guided_exploration/method/__init__.py
         - src/guided_exploration/method/classifiers.py
         - src/guided_exploration/method/decision.py
+        - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/fits.py
         - src/guided_exploration/method/reliability.py
         - src/guided_exploration/method/surrogate/__init__.py
         - src/guided_exploration/method/surrogate/base.py
@@ -704,6 +770,7 @@ stages:
         - src/guided_exploration/protocols/__init__.py
         - src/guided_exploration/protocols/base.py
         - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/fits.py
         - src/guided_exploration/protocols/budget/setup.py
         - src/guided_exploration/protocols/classifier_study.py
         - src/guided_exploration/protocols/count/__init__.py
@@ -714,6 +781,7 @@ stages:
         - src/guided_exploration/results/stats.py
         - src/guided_exploration/tracking
         - data/processed/${item.dataset}
+        - data/processed/fits  # read for a candidate whose classifier is a fit set's
       params:
         - classifier_study.${key}
         - protocol.${key}.dataset

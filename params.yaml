@@ -34,6 +34,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    fits: fits/ispy32_linear
     estimators:
     - uniform
     - lex
@@ -88,6 +89,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: authors
+    fits: fits/ispy32_linear
     profiles:
       quick:
         repetitions: 3
@@ -126,6 +128,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    fits: fits/ispy32_linear_balanced
     profiles:
       quick:
         repetitions: 3
@@ -155,6 +158,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: authors
+    fits: fits/ispy32_linear_balanced
     profiles:
       quick:
         repetitions: 3
@@ -197,6 +201,7 @@ protocol:
     splits:
       count: 4
       seed: 0
+    fits: ispy32
     profiles:
       quick:
         repetitions: 1
@@ -222,6 +227,7 @@ protocol:
     kappa_threshold: 0.95
     bands: ci
     figure3_embeddings: null
+    fits: icra2014
     profiles:
       quick:
         repetitions: 3
@@ -241,6 +247,7 @@ protocol:
     kappa_threshold: 0.95
     bands: ci
     figure3_embeddings: null
+    fits: icra2014
     profiles:
       quick:
         repetitions: 3
@@ -321,6 +328,42 @@ classifier_study:
         combine: top
         combine_param: 3
     known: null
+fits:
+  ispy32_linear:
+    classifier:
+      kernel: linear
+      C: 1.0
+      gamma: scale
+    dataset: ispy32
+    predicates: null
+    explored_nested: true
+    profiles:
+      quick:
+        predicates:
+        - heavy
+        - red
+        - empty
+        - tall
+  ispy32_linear_balanced:
+    classifier:
+      model: svc
+      kernel: linear
+      C: 1.0
+      gamma: scale
+      scale: none
+      class_weight: balanced
+      combine: eq1
+      combine_param: null
+    dataset: ispy32
+    predicates: null
+    explored_nested: true
+    profiles:
+      quick:
+        predicates:
+        - heavy
+        - red
+        - empty
+        - tall
 beyond:
   exp2:
     tests:

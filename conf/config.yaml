@@ -15,6 +15,7 @@ defaults:
 sources: {}
 protocol: {}
 classifier_study: {}
+fits: {}
 beyond: {}
 synthesize: {}
 

@@ -16,6 +16,7 @@ from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.common.parallel import n_jobs
 from guided_exploration.protocols import classifier_study
+from guided_exploration.protocols.budget import fits as fit_sets
 from guided_exploration.protocols.budget.setup import Setup
 from guided_exploration.tracking import Tracked
 
@@ -32,7 +33,9 @@ def main() -> Tracked:
     ds = protocols.base.ingested(protocol["dataset"], config)
     setup = Setup.of(ds, protocol.get("predicates"), where=f"protocol.{name}")
     start = time.perf_counter()
-    results, _ = classifier_study.run_study(ds, setup, study, n_jobs(protocol.get("jobs")))
+    # The fit sets of this dataset (stage fits@<name>): a candidate of the same classifier reads its fits there.
+    folders = [fit_sets.FITS / n for n, c in (config.get("fits") or {}).items() if c.get("dataset") == ds.name]
+    results, _ = classifier_study.run_study(ds, setup, study, n_jobs(protocol.get("jobs")), folders=folders)
     seconds = time.perf_counter() - start
     reports = Path("reports") / name
     write_json(results, reports / "classifiers.json")

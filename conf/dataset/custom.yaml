@@ -37,5 +37,6 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    fits: custom  # its own classifier fits (docs/speed.md, "Shared classifier fits")
     profiles:
       quick: {repetitions: 3}

@@ -60,6 +60,7 @@ protocol:
     # (the minilm extra; a backend not installed is skipped). Off by default: the committed
     # results are what `make repro`'s install produces.
     figure3_embeddings: null
+    fits: icra2014  # explored objects drawn per run: it fits its own (docs/speed.md)
     profiles:
       quick: {repetitions: 3}
 
@@ -77,5 +78,6 @@ protocol:
     kappa_threshold: 0.95
     bands: ci
     figure3_embeddings: null
+    fits: icra2014
     profiles:
       quick: {repetitions: 3}

@@ -7,6 +7,8 @@ defaults:
   - /classifier@protocol.exp2_balanced.classifier: linear_svm_balanced
   - /classifier@protocol.exp2_authors_balanced.classifier: linear_svm_balanced
   - /classifier@protocol.exp2_splits.classifier: linear_svm
+  - /classifier@fits.ispy32_linear.classifier: linear_svm
+  - /classifier@fits.ispy32_linear_balanced.classifier: linear_svm_balanced
   - _self_
 
 dataset:
@@ -106,6 +108,11 @@ protocol:
     # paper: the method as the paper writes it; authors: as the authors' code ran it
     # (src/guided_exploration/protocols/fidelity.py, docs/protocols.md, "Fidelity modes").
     fidelity: paper
+    # The classifier fits its contexts and evaluate stages read: fits/<name>, the fit set
+    # fits.<name> below (stage fits@<name>, shared with every protocol and the classifier
+    # study that fit the same classifier on this split), or the dataset's name: its own.
+    # A fit set whose classifier is not this protocol's is never read (it fits its own).
+    fits: fits/ispy32_linear
     # The estimators it runs (null: estimator.names): the paper's, the priors that need no
     # annotators (norms, text, text+lex) and the authors' unpublished estimator ablations
     # (prior, lex_all), docs/beyond.md.
@@ -137,6 +144,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: authors
+    fits: fits/ispy32_linear
     profiles: {quick: *quick}
 
   # Exp 2 again under the classifier the `classifiers` stage chose on O_E
@@ -151,6 +159,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    fits: fits/ispy32_linear_balanced
     profiles: {quick: *quick}
 
   # Exp 2 on repeated seeded O_E / O_U splits of the 32 objects (src/guided_exploration/protocols/splits.py):
@@ -177,6 +186,7 @@ protocol:
     fidelity: paper
     estimators: [uniform, lex, ba, ba+lex, oracle, oracle_upper, random]
     splits: {count: 4, seed: 0}
+    fits: ispy32  # seeded splits: fits its own on each
     profiles:
       quick: {repetitions: 1, predicates: [heavy, red], splits: {count: 2, seed: 0}}
 
@@ -190,7 +200,27 @@ protocol:
     predicates: null
     bands: ci
     fidelity: authors
+    fits: fits/ispy32_linear_balanced
     profiles: {quick: *quick}
+
+# The fit sets (stage fits@<name>, src/guided_exploration/protocols/budget/fits.py): the
+# classifier fits of one classifier on this dataset's fixed split, made once for the
+# protocols naming them (`fits: fits/<name>`) and the classifier study's candidates of the
+# same classifier: every known predicate on O_E with all observations, the test predicates
+# (`predicates`, null: all) on O_U with 1..5 observations; with `explored_nested` the
+# nested counts on O_E too (the study's selection). The weight formula (fidelity) is applied
+# where they are read, so exp2 and exp2_authors read one table.
+fits:
+  ispy32_linear:  # classifier: conf/classifier/linear_svm.yaml (exp2, exp2_authors)
+    dataset: ispy32
+    predicates: null
+    explored_nested: true
+    profiles: {quick: {predicates: [heavy, red, empty, tall]}}
+  ispy32_linear_balanced:  # conf/classifier/linear_svm_balanced.yaml (exp2_balanced, exp2_authors_balanced)
+    dataset: ispy32
+    predicates: null
+    explored_nested: true
+    profiles: {quick: {predicates: [heavy, red, empty, tall]}}
 
 # Beyond the paper on exp2 (stage `beyond`): adaptive vs fixed test-time policies, the
 # priors' agreement with the annotations, the ablation table.

@@ -61,5 +61,6 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    fits: raw  # its own classifier fits (docs/speed.md, "Shared classifier fits")
     profiles:
       quick: {repetitions: 3}

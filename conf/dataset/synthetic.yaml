@@ -51,6 +51,7 @@ protocol:
     predicates: null
     bands: ci
     fidelity: paper
+    fits: synthetic  # its own classifier fits (docs/speed.md, "Shared classifier fits")
     # A small workload: one process beats starting worker processes in every stage.
     jobs: 1
     profiles:

@@ -25,13 +25,15 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from guided_exploration.common.errors import DataError
-from guided_exploration.common.kappa import cohen_kappa_counts, confusion_counts, reference_kappa_counts
+from guided_exploration.common.kappa import cohen_kappa_counts, confusion_counts, reference_kappa_counts, weight_counts
 from guided_exploration.common.plotting import pyplot, save
 from guided_exploration.common.progress import progress
 from guided_exploration.datasets import Dataset
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.method.decision import combine_decide
+from guided_exploration.method.fits import SideFits
 from guided_exploration.method.reliability import label_vector, observation_rows
+from guided_exploration.protocols.budget import fits as fit_sets
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,19 @@ class SideTables:
     outer_mean: np.ndarray
     nested_kappa: np.ndarray
     loo_kappa: np.ndarray
+
+    @classmethod
+    def of_fits(cls, side: SideFits) -> SideTables:
+        """A fit set's side with every observation (its last n): the tables _context_task computes."""
+        counts = side.loo_counts()
+        return cls(
+            predicates=side.predicates,
+            contexts=side.contexts,
+            labels=side.labels,
+            outer_mean=side.outer_mean()[:, :, -1],
+            nested_kappa=weight_counts(*np.moveaxis(side.nested[:, :, -1], -1, 0)),
+            loo_kappa=cohen_kappa_counts(*np.moveaxis(counts, -1, 0)),
+        )
 
 
 def _context_task(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, nested: bool = True):
@@ -94,18 +109,24 @@ def side_tables(
     jobs: int = 1,
     desc: str = "classifier study",
     context_only: tuple[str, ...] = (),
+    shared: dict[str, SideFits] | None = None,
 ) -> dict[str, SideTables]:
     """:class:`SideTables` per classifier for ``predicates`` on ``objects``: one task per
     (classifier, context); results do not depend on ``jobs``. Classifiers in
     ``context_only`` get the leave-one-object-out kappas only (outer_mean and
-    nested_kappa None)."""
+    nested_kappa None); those in ``shared`` (a fit set's side of the same classifier,
+    protocols/budget/fits.py) are read from it, not fit."""
+    shared = shared or {}
     labels = np.stack([label_vector(ds, p, objects) for p in predicates])
     cubes = {c: ds.observations[c].cube(objects) for c in contexts}
-    keys = [(name, c) for name in specs for c in contexts]
+    keys = [(name, c) for name in specs if name not in shared for c in contexts]
     tasks = (delayed(_context_task)(specs[name], cubes[c], labels, name not in context_only) for name, c in keys)
     results = dict(zip(keys, progress(Parallel(n_jobs=jobs, return_as="generator")(tasks), total=len(keys), desc=desc)))
     out = {}
     for name in specs:
+        if name in shared:
+            out[name] = SideTables.of_fits(shared[name])
+            continue
         parts = [results[(name, c)] for c in contexts]
         full = name not in context_only
         out[name] = SideTables(
@@ -177,15 +198,44 @@ def select(
     return scores, chosen
 
 
+def _shared(folders, ds, specs, setup, known, test, contexts) -> dict[str, dict[str, SideFits]]:
+    """Per candidate of ``specs``, both sides of the first fit set in ``folders`` that is
+    exactly what the study would fit for it (every observation, nested counts)."""
+    n_trials = next(iter(setup.cubes().values())).shape[1]
+    needs = {
+        fit_sets.EXPLORED_SIDE: (setup.explored, known),
+        fit_sets.UNEXPLORED_SIDE: (setup.unexplored, test),
+    }
+    out = {}
+    for name, spec in specs.items():
+        for folder in folders:
+            sides = {
+                side: fit_sets.side_for(folder, ds, spec, side, objects, predicates, contexts, (n_trials,), True)[0]
+                for side, (objects, predicates) in needs.items()
+            }
+            if all(s is not None for s in sides.values()):
+                print(f"classifier study: {name} read from {folder}")
+                out[name] = sides
+                break
+    return out
+
+
 def candidate_name(classifier: str, combine: str) -> str:
     return classifier if combine == "eq1" else f"{classifier}+{combine}"
 
 
 def run_study(
-    ds: Dataset, setup, config: dict, jobs: int = 1, test_predicates: list[str] | None = None
+    ds: Dataset,
+    setup,
+    config: dict,
+    jobs: int = 1,
+    test_predicates: list[str] | None = None,
+    folders: list | None = None,
 ) -> tuple[dict, dict]:
     """The study: (classifiers.json content, extra: per-predicate tables). ``setup`` is an
-    :class:`guided_exploration.exp2.Setup`; the choice reads O_E only, the ceilings O_U."""
+    :class:`guided_exploration.exp2.Setup`; the choice reads O_E only, the ceilings O_U.
+    A candidate whose classifier is a fit set's of ``folders`` (protocols/budget/fits.py)
+    reads its tables from it instead of fitting."""
     specs, combines = parse_study(config)
     context_only = tuple(config.get("context_only") or ())
     unknown = sorted(set(context_only) - set(specs))
@@ -193,13 +243,18 @@ def run_study(
         raise DataError("params.yaml", f"classifier_study.context_only: {unknown[0]!r} is not a candidate")
     known = list(config.get("known") or setup.known)
     contexts = list(setup.context_behavior.index)
-    explored = side_tables(
-        ds, specs, known, setup.explored, contexts, jobs, "study: O_E, known predicates", context_only
-    )
-    scores, chosen = select(explored, combines)
     test = list(test_predicates or setup.test)
     full = {n: s for n, s in specs.items() if n not in context_only}
-    unexplored = side_tables(ds, full, test, setup.unexplored, contexts, jobs, desc="study: O_U, test predicates")
+    shared = _shared(folders or [], ds, full, setup, known, test, contexts)
+    explored = side_tables(
+        ds, specs, known, setup.explored, contexts, jobs, "study: O_E, known predicates", context_only,
+        {n: sides[fit_sets.EXPLORED_SIDE] for n, sides in shared.items()},
+    )  # fmt: skip
+    scores, chosen = select(explored, combines)
+    unexplored = side_tables(
+        ds, full, test, setup.unexplored, contexts, jobs, "study: O_U, test predicates", (),
+        {n: sides[fit_sets.UNEXPLORED_SIDE] for n, sides in shared.items()},
+    )  # fmt: skip
     out = {}
     for name, spec in specs.items():
         summary = context_kappa_summary(explored[name])

@@ -6,16 +6,33 @@ and the functions they call live in the method, beyond and results packages."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pandas as pd
 
 from guided_exploration.beyond import ablations, adaptive
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.progress import progress
 from guided_exploration.protocols import splits
-from guided_exploration.protocols.base import Protocol, register
+from guided_exploration.protocols.base import PROCESSED, Protocol, register
 from guided_exploration.protocols.budget.setup import BASE, Setup, check_protocol, paper_budgets
 
-__all__ = ["BASE", "BudgetProtocol"]
+__all__ = ["BASE", "BudgetProtocol", "fits_folder"]
+
+FITS_PREFIX = "fits/"
+
+
+def fits_folder(value, dataset: str, where: str) -> Path | None:
+    """A protocol's ``fits``: ``fits/<name>`` (a fit set's folder under data/processed,
+    stage fits@<name>, protocols/budget/fits.py) or its dataset's name (it fits its own
+    classifiers: None)."""
+    if value == dataset:
+        return None
+    if not isinstance(value, str) or not value.startswith(FITS_PREFIX) or "/" in value[len(FITS_PREFIX) :]:
+        raise DataError(
+            "params.yaml", f"{where}.fits must be fits/<fit set> or the dataset's name {dataset!r}, got {value!r}"
+        )
+    return PROCESSED / value
 
 
 @register("budget")
@@ -54,6 +71,8 @@ class BudgetProtocol(Protocol):
                 if mine.test:
                     self.splits.append((split, mine.variant(**self.flags), self._variants(mine)))
         self.reference = config.get("reference", "lex")
+        # The fit set its contexts and evaluate stages read (protocols.fits), or None: it fits its own.
+        self.fits = fits_folder(c.get("fits", self.dataset_name), self.dataset_name, f"protocol.{name}")
         # Test-time policies beside the fixed one (adaptive.RULES): adaptive, adaptive_authors, best_one.
         self.rules = tuple(c.get("adaptive") or ())
 

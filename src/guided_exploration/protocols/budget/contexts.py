@@ -12,7 +12,9 @@ from guided_exploration.common.progress import progress
 from guided_exploration.datasets import EXPLORED, UNEXPLORED
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import heldout_counts
+from guided_exploration.method.fits import SideFits
 from guided_exploration.method.reliability import COUNTS, label_vector, reliability_counts, with_weights
+from guided_exploration.protocols.budget import fits
 from guided_exploration.protocols.budget.setup import Setup
 
 
@@ -56,9 +58,51 @@ def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.Dat
     return with_weights(pd.concat(frames, ignore_index=True), setup.fidelity.weight_metric)
 
 
+def shared_context_weights(setup: Setup, sides: dict[str, SideFits]) -> pd.DataFrame:
+    """:func:`context_weights` from a fit set's sides (protocols.fits), the same table."""
+    parts = []
+    for name, side in ((EXPLORED, sides[fits.EXPLORED_SIDE]), (UNEXPLORED, sides[fits.UNEXPLORED_SIDE])):
+        counts = side.loo_counts()  # [predicate, context, 4]
+        n_predicates, n_contexts = counts.shape[:2]
+        frame = pd.DataFrame(
+            {"predicate": np.repeat(np.array(side.predicates, dtype=object), n_contexts)}
+            | {"context": np.tile(np.array(side.contexts, dtype=object), n_predicates)}
+            | {column: counts[..., i].reshape(-1) for i, column in enumerate(COUNTS)}
+        )
+        parts.append(with_weights(frame, setup.fidelity.weight_metric).assign(objects=name))
+    return pd.concat(parts, ignore_index=True)
+
+
+def shared_heldout_weights(setup: Setup, side: SideFits) -> pd.DataFrame:
+    """:func:`heldout_weights` from a fit set's O_U side: its nested counts with every observation."""
+    contexts = list(side.contexts)
+    n_objects = len(setup.unexplored)
+    frames = []
+    for q in setup.test:
+        frame = pd.DataFrame(
+            {
+                "predicate": q,
+                "object": np.tile(setup.unexplored, len(contexts)),
+                "context": np.repeat(contexts, n_objects),
+            }
+        )
+        counts = side.nested[side.index(q), :, -1]  # [context, object, 4]
+        for i, column in enumerate(COUNTS):
+            frame[column] = counts[..., i].reshape(-1)
+        frames.append(frame)
+    return with_weights(pd.concat(frames, ignore_index=True), setup.fidelity.weight_metric)
+
+
 def run(protocol, jobs: int) -> dict[str, pd.DataFrame]:
     """The contexts stage's tables of a budget protocol: ``reliability`` (:func:`context_weights`)
-    and ``heldout`` (:func:`heldout_weights`), on the fixed split or on each seeded one."""
+    and ``heldout`` (:func:`heldout_weights`), on the fixed split or on each seeded one;
+    read from the protocol's fit set when it has one that is its own (protocols.fits)."""
+    sides = None if protocol.splits else fits.for_setup(protocol.fits, protocol.setup, protocol.spec, protocol.name)
+    if sides is not None:
+        return {
+            "reliability": shared_context_weights(protocol.setup, sides),
+            "heldout": shared_heldout_weights(protocol.setup, sides[fits.UNEXPLORED_SIDE]),
+        }
 
     def step(setup, variants, seed):
         return {

@@ -4,6 +4,8 @@ majority, and the per-trial and per-predicate scores."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
@@ -13,8 +15,10 @@ from guided_exploration.common.progress import progress
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.decision import sign, transform_weights
 from guided_exploration.method.evaluation import fold_tables, votes
+from guided_exploration.method.fits import SideFits
 from guided_exploration.method.reliability import label_vector
 from guided_exploration.protocols import splits
+from guided_exploration.protocols.budget import fits
 from guided_exploration.protocols.budget.setup import BASE, Setup
 from guided_exploration.results import scoring
 
@@ -41,12 +45,28 @@ def _explore_task(
 
 
 def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None):
-    tables = fold_tables(cubes, labels, spec, metric)
+    """``cubes``: the O_U observations to fit, or a predicate's fit-set side (its tables read, no fit)."""
+    if isinstance(cubes, SideFits):
+        tables = cubes.fold_tables(cubes.predicates[0], metric)
+    else:
+        tables = fold_tables(cubes, labels, spec, metric)
     margin = votes(tables, counts, context_behavior, spec.combine, spec.combine_param)
     if explore is None:
         return margin, None
     graph, rows, budgets = explore
     return margin, _explore_task(tables, graph, spec, counts[rows], budgets, context_behavior)
+
+
+def _one(side: SideFits, predicate: str) -> SideFits:
+    """``side`` with ``predicate`` only (what one task ships to a worker)."""
+    i = side.index(predicate)
+    return replace(
+        side,
+        predicates=(predicate,),
+        labels=side.labels[i : i + 1],
+        outer=side.outer[i : i + 1],
+        nested=side.nested[i : i + 1],
+    )
 
 
 KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
@@ -60,6 +80,7 @@ def evaluate_all(
     majority: bool = True,
     rules: tuple[str, ...] = (),
     rule_budgets: list[float] | None = None,
+    shared: SideFits | None = None,
 ) -> dict[str, pd.DataFrame]:
     """Decisions for every policy row (one per held-out object), with their ``margin`` (the
     Eq. 1 vote whose sign each is, float32; the adaptive rules' own, adaptive.Explored)
@@ -69,7 +90,8 @@ def evaluate_all(
     each of ``rules`` (adaptive.RULES), the base rows' training policies explored
     adaptively at test time (at ``rule_budgets`` only, when given), with the ``seconds``
     spent per object, the vote (``margin``) and whether every training-fold weight was 0
-    (``unweighted``). One evaluator table per predicate serves them all."""
+    (``unweighted``). One evaluator table per predicate serves them all; with ``shared``
+    (a fit set's O_U side, protocols.fits) the tables are read from it, not fit."""
     cubes = setup.cubes()
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
@@ -90,7 +112,7 @@ def evaluate_all(
 
     jobs_iter = (
         delayed(_evaluate_task)(
-            cubes,
+            cubes if shared is None else _one(shared, q),
             label_vector(setup.ds, q, setup.unexplored),
             spec,
             policy_counts(part, behaviors).reshape(-1, n_objects, len(behaviors)),
@@ -214,9 +236,19 @@ def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs:
     ``per_predicate``; with splits, each predicate's per-split means averaged over the
     splits where it is a test predicate (``splits``: how many)."""
 
+    sides = None
+    if not protocol.splits:
+        sides = fits.for_setup(protocol.fits, protocol.setup, protocol.spec, protocol.name, explored=False)
+
     def step(setup, variants, seed, policies):
         return evaluate_all(
-            setup, policies["policies"], protocol.spec, jobs, rules=protocol.rules, rule_budgets=protocol.paper_budgets
+            setup,
+            policies["policies"],
+            protocol.spec,
+            jobs,
+            rules=protocol.rules,
+            rule_budgets=protocol.paper_budgets,
+            shared=None if sides is None else sides[fits.UNEXPLORED_SIDE],
         )
 
     results = protocol.each_split(step, {"policies": policies})
