@@ -344,6 +344,7 @@ fits:
         - red
         - empty
         - tall
+        explored_nested: false
   ispy32_linear_balanced:
     classifier:
       model: svc
@@ -364,6 +365,7 @@ fits:
         - red
         - empty
         - tall
+        explored_nested: false
 beyond:
   exp2:
     tests:

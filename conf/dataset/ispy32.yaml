@@ -208,19 +208,20 @@ protocol:
 # protocols naming them (`fits: fits/<name>`) and the classifier study's candidates of the
 # same classifier: every known predicate on O_E with all observations, the test predicates
 # (`predicates`, null: all) on O_U with 1..5 observations; with `explored_nested` the
-# nested counts on O_E too (the study's selection). The weight formula (fidelity) is applied
-# where they are read, so exp2 and exp2_authors read one table.
+# nested counts on O_E too (the study's selection; off in the quick profile, where the study
+# picks a few known predicates and fits them itself). The weight formula (fidelity) is
+# applied where they are read, so exp2 and exp2_authors read one table.
 fits:
   ispy32_linear:  # classifier: conf/classifier/linear_svm.yaml (exp2, exp2_authors)
     dataset: ispy32
     predicates: null
     explored_nested: true
-    profiles: {quick: {predicates: [heavy, red, empty, tall]}}
+    profiles: {quick: {predicates: [heavy, red, empty, tall], explored_nested: false}}
   ispy32_linear_balanced:  # conf/classifier/linear_svm_balanced.yaml (exp2_balanced, exp2_authors_balanced)
     dataset: ispy32
     predicates: null
     explored_nested: true
-    profiles: {quick: {predicates: [heavy, red, empty, tall]}}
+    profiles: {quick: {predicates: [heavy, red, empty, tall], explored_nested: false}}
 
 # Beyond the paper on exp2 (stage `beyond`): adaptive vs fixed test-time policies, the
 # priors' agreement with the annotations, the ablation table.
