@@ -21,6 +21,7 @@ from guided_exploration.protocols.budget import contexts
 from guided_exploration.protocols.budget import fits as fit_sets
 from guided_exploration.protocols.budget.setup import Setup
 from guided_exploration.protocols.fidelity import Fidelity
+from tests.helpers import ROOT
 
 PREDICATES = ["heavy", "red"]
 SPEC = ClassifierSpec()
@@ -87,9 +88,13 @@ def test_votes_equal_the_reference_evaluator(ispy32, folder):
         for r in range(len(counts)):
             policies = [tuple(b for b, n in zip(behaviors, row) for _ in range(n)) for row in counts[r]]
             slow = reference_votes(
-                cubes, label_vector(ispy32, q, setup.unexplored), dict(setup.context_behavior), policies, SPEC,
+                cubes,
+                label_vector(ispy32, q, setup.unexplored),
+                dict(setup.context_behavior),
+                policies,
+                SPEC,
                 "reference",
-            )  # fmt: skip
+            )
             np.testing.assert_array_equal(sign(fast[r]), sign(slow))
             np.testing.assert_allclose(fast[r], slow, rtol=1e-12, atol=1e-12)
 
@@ -105,7 +110,9 @@ def test_study_tables_equal_the_fitted_ones(ispy32, folder):
         (fit_sets.UNEXPLORED_SIDE, setup.unexplored, PREDICATES),
     ):
         mine = classifier_study.SideTables.of_fits(shared["reference"][side])
-        theirs = classifier_study.side_tables(ispy32, {"reference": SPEC}, predicates, objects, contexts_, 2)["reference"]
+        theirs = classifier_study.side_tables(ispy32, {"reference": SPEC}, predicates, objects, contexts_, 2)[
+            "reference"
+        ]
         for name in ("labels", "outer_mean", "nested_kappa", "loo_kappa"):
             a, b = getattr(mine, name), getattr(theirs, name)
             assert a.dtype == b.dtype and np.array_equal(a, b), (side, name)
@@ -121,3 +128,16 @@ def test_a_fit_set_of_another_classifier_or_predicates_is_not_read(ispy32, folde
     assert "lacks some unexplored predicates" in capsys.readouterr().out
     # A subset of its predicates is read.
     assert sides_of(folder, Setup.of(ispy32, ["red"])) is not None
+
+
+def test_check_names_a_bad_fits_key(params):
+    """Stage check: a protocol's ``fits`` is its dataset or a fit set of that dataset."""
+    from guided_exploration.common.errors import DataError
+    from guided_exploration.config.check import check
+
+    bad = {**params, "protocol": {**params["protocol"], "exp2": {**params["protocol"]["exp2"], "fits": "fits/none"}}}
+    with pytest.raises(DataError, match="protocol.exp2.fits must be 'ispy32'"):
+        check(bad, root=ROOT)
+    wrong = {**params, "fits": {**params["fits"], "ispy32_linear": {**params["fits"]["ispy32_linear"], "dataset": "x"}}}
+    with pytest.raises(DataError, match="fits.ispy32_linear.dataset: 'x' is not a selected dataset"):
+        check(wrong, root=ROOT)

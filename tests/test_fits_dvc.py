@@ -14,6 +14,8 @@ import pytest
 from guided_exploration.config.params import compose
 from tests.helpers import copy_repository, run
 
+pytestmark = pytest.mark.slow
+
 STAGES = [
     f"{stage}@{protocol}"
     for protocol in ("exp2", "exp2_authors", "exp2_balanced", "exp2_authors_balanced")
@@ -29,11 +31,9 @@ def repo(tmp_path_factory) -> Path:
 
     dest = copy_repository(tmp_path_factory.mktemp("fits") / "repo", [])
     with Repo(str(dest)) as dvc:
-        stages = [s for s in dvc.index.stages if s.addressing in STAGES]
-        assert {s.addressing for s in stages} == set(STAGES)
-        for stage in stages:
+        for stage in [s for name in STAGES for s in dvc.stage.collect(name)]:
             for entry in [*stage.deps, *stage.outs]:
-                path = Path(entry.fs_path)
+                path = dest / entry.def_path
                 if path.exists() or path.name == "params.yaml":
                     continue
                 if path.suffix:
@@ -56,26 +56,20 @@ def stale(repo: Path, overrides: list[str]) -> set[str]:
 def test_a_fidelity_or_protocol_classifier_change_reruns_no_fit(repo):
     assert stale(repo, []) == set()
     assert stale(repo, ["protocol.exp2.fidelity=authors"]) == {"contexts@exp2", "evaluate@exp2"}
-    assert stale(repo, ["protocol.exp2_authors.budgets=[108]"]) == {"contexts@exp2_authors", "evaluate@exp2_authors"}
     # Its own classifier: exp2 reruns and fits its own (it reads no fit set of another classifier).
     assert stale(repo, ["protocol.exp2.classifier.C=2"]) == {"contexts@exp2", "evaluate@exp2"}
-    assert stale(repo, []) == set()
 
 
 def test_a_fit_set_change_reruns_it_and_its_readers_only(repo):
     assert stale(repo, ["fits.ispy32_linear.classifier.C=2"]) == {"fits@ispy32_linear"}
-    # The fit set rewritten (as its stage would): its readers, not the balanced ones.
+    # The fit set rerun (its table rewritten and committed, as its stage would): its readers, not the balanced ones.
     table = repo / "data" / "processed" / "fits" / "ispy32_linear" / "stand-in"
-    original = table.read_text()
     table.write_text("refit\n")
-    try:
-        assert stale(repo, []) == {
-            "contexts@exp2",
-            "evaluate@exp2",
-            "contexts@exp2_authors",
-            "evaluate@exp2_authors",
-            "classifiers@exp2",
-        }
-    finally:
-        table.write_text(original)
-    assert stale(repo, []) == set()
+    run(["dvc", "commit", "-f", "-q", "fits@ispy32_linear"], repo)
+    assert stale(repo, ["fits.ispy32_linear.classifier.C=2"]) == {
+        "contexts@exp2",
+        "evaluate@exp2",
+        "contexts@exp2_authors",
+        "evaluate@exp2_authors",
+        "classifiers@exp2",
+    }

@@ -46,6 +46,25 @@ def check(params: dict, root: Path = Path(".")) -> dict:
                 f"(selected: {', '.join(datasets)}); select it too, e.g. "
                 f"`dvc exp run -S 'dataset=[{','.join([*datasets, str(dataset)])}]'`",
             )
+    fit_sets = params.get("fits") or {}
+    for name, config in fit_sets.items():
+        if (config or {}).get("dataset") not in datasets:
+            raise DataError(
+                "params.yaml",
+                f"fits.{name}.dataset: {(config or {}).get('dataset')!r} is not a selected dataset "
+                f"(selected: {', '.join(datasets)})",
+            )
+    for name, config in protocols.items():
+        # dvc.yaml reads data/processed/<fits>: a fit set's folder, or the dataset's (its own fits).
+        value, dataset = (config or {}).get("fits"), (config or {}).get("dataset")
+        own = value == dataset
+        shared = isinstance(value, str) and value.startswith("fits/") and value[5:] in fit_sets
+        if not own and not (shared and fit_sets[value[5:]].get("dataset") == dataset):
+            raise DataError(
+                "params.yaml",
+                f"protocol.{name}.fits must be {dataset!r} (it fits its own classifiers) or fits/<name> of a fit "
+                f"set on {dataset} (configured: {', '.join(f'fits/{n}' for n in fit_sets) or 'none'}), got {value!r}",
+            )
     for name in params.get("beyond") or {}:
         if (protocols.get(name) or {}).get("kind") != "budget":
             raise DataError(

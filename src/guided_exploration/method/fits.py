@@ -264,7 +264,8 @@ def read_side(folder: Path, name: str) -> SideFits:
     if info["nested"]:
         frame = pd.read_parquet(folder / "nested.parquet", filters=filters)
         if len(frame) != np.prod(shape):
-            raise DataError(folder / "nested.parquet", f"side {name!r} has {len(frame)} rows, expected {np.prod(shape)}")
+            expected = int(np.prod(shape))
+            raise DataError(folder / "nested.parquet", f"side {name!r} has {len(frame)} rows, expected {expected}")
         nested = np.zeros((*shape, 4), dtype=np.int64)
         nested[positions(frame)] = frame[COUNTS].to_numpy(np.int64)
     labels = np.array(meta["labels"][name], dtype=np.int8).reshape(len(predicates), len(objects))

@@ -247,14 +247,28 @@ def run_study(
     full = {n: s for n, s in specs.items() if n not in context_only}
     shared = _shared(folders or [], ds, full, setup, known, test, contexts)
     explored = side_tables(
-        ds, specs, known, setup.explored, contexts, jobs, "study: O_E, known predicates", context_only,
+        ds,
+        specs,
+        known,
+        setup.explored,
+        contexts,
+        jobs,
+        "study: O_E, known predicates",
+        context_only,
         {n: sides[fit_sets.EXPLORED_SIDE] for n, sides in shared.items()},
-    )  # fmt: skip
+    )
     scores, chosen = select(explored, combines)
     unexplored = side_tables(
-        ds, full, test, setup.unexplored, contexts, jobs, "study: O_U, test predicates", (),
+        ds,
+        full,
+        test,
+        setup.unexplored,
+        contexts,
+        jobs,
+        "study: O_U, test predicates",
+        (),
         {n: sides[fit_sets.UNEXPLORED_SIDE] for n, sides in shared.items()},
-    )  # fmt: skip
+    )
     out = {}
     for name, spec in specs.items():
         summary = context_kappa_summary(explored[name])

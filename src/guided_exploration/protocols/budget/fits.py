@@ -58,13 +58,27 @@ def compute(name: str, params: dict, ds: Dataset, jobs: int = 1) -> tuple[dict, 
     n_trials = next(iter(setup.cubes().values())).shape[1]
     sides = {
         EXPLORED_SIDE: fits.side_fits(
-            ds, spec, setup.known, setup.explored, contexts, (n_trials,),
-            bool(config.get("explored_nested", True)), jobs, f"fits@{name}: O_E, known predicates",
-        ),  # fmt: skip
+            ds,
+            spec,
+            setup.known,
+            setup.explored,
+            contexts,
+            (n_trials,),
+            bool(config.get("explored_nested", True)),
+            jobs,
+            f"fits@{name}: O_E, known predicates",
+        ),
         UNEXPLORED_SIDE: fits.side_fits(
-            ds, spec, setup.test, setup.unexplored, contexts, tuple(range(1, n_trials + 1)),
-            True, jobs, f"fits@{name}: O_U, test predicates",
-        ),  # fmt: skip
+            ds,
+            spec,
+            setup.test,
+            setup.unexplored,
+            contexts,
+            tuple(range(1, n_trials + 1)),
+            True,
+            jobs,
+            f"fits@{name}: O_U, test predicates",
+        ),
     }
     return {"name": name, "dataset": ds.name, "classifier": fits.spec_dict(spec)}, sides
 
