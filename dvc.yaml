@@ -227,6 +227,8 @@ stages:
         - fits.${key}
         - profile
       outs:
+        - data/processed/records/fits@${key}.json:  # its tracking record (stage track logs it)
+            cache: false
         - data/processed/fits/${key}
 
   contexts:

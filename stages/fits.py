@@ -9,13 +9,14 @@ import time
 from _common import params, run
 
 from guided_exploration.common.io import atomic_dir
+from guided_exploration.common.records import Tracked
 from guided_exploration.common.parallel import n_jobs
 from guided_exploration.method import fits
 from guided_exploration.protocols.base import ingested
 from guided_exploration.protocols.budget import fits as fit_sets
 
 
-def main() -> None:
+def main() -> Tracked:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("name")
     name = parser.parse_args().name
@@ -27,6 +28,11 @@ def main() -> None:
         fits.write(out, meta, sides)
     counts = ", ".join(f"{side}: {len(s.predicates)} predicates, n in {list(s.ns)}" for side, s in sides.items())
     print(f"fits@{name}: {counts} in {time.perf_counter() - start:.0f} s")
+    return Tracked(
+        f"fits@{name}",
+        ds.name,
+        {"predicates": {side: len(s.predicates) for side, s in sides.items()}},
+    )
 
 
 if __name__ == "__main__":
