@@ -49,3 +49,18 @@ def ispy32(params, raw_dir) -> datasets.Dataset:
 @pytest.fixture(scope="session")
 def icra2014(params, raw_dir) -> datasets.Dataset:
     return datasets.read("icra2014", dataset_config(params, "icra2014", raw_dir))
+
+
+# The files that run DVC pipelines, longest first: with `--dist loadfile` each runs whole in
+# one worker, so they start first and the other files fill the other worker's time around
+# them (pyproject.toml passes --no-loadscope-reorder, which would otherwise start the files
+# with the most tests first and these last). `-n 0` runs them first too.
+FIRST = ("test_pipeline.py", "test_own_data.py", "test_faults.py")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    def rank(item: pytest.Item) -> int:
+        name = item.path.name
+        return FIRST.index(name) if name in FIRST else len(FIRST)
+
+    items.sort(key=rank)  # stable: the order within a file and among the others is kept

@@ -28,9 +28,12 @@ def repo(tmp_path_factory) -> Path:
 def test_own_data_through_the_whole_method(repo, tmp_path):
     """The README's own-data command on a folder of the user's: the method runs on it alone
     (no fetch, no stage of the paper's datasets), budgets by the paper's rule, every
-    estimator its data supports, and `plan` answers on it afterwards."""
+    estimator its data supports, and `plan` answers on it afterwards. With 3 repetitions
+    instead of 20 (no assertion reads how many; `-S profile=quick` would also rerun the
+    controls, whose params hold the profile)."""
     root = make_robot(tmp_path / "robot")
-    result = run(["dvc", "exp", "run", "-S", "dataset=custom", "-S", f"dataset.custom.path={root}"], repo)
+    own_data = ["-S", "dataset=custom", "-S", f"dataset.custom.path={root}", "-S", "protocol.custom.repetitions=3"]
+    result = run(["dvc", "exp", "run", *own_data], repo)
     ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
     shared = ("Running stage 'check':", "Running stage 'claims':", "Running stage 'track':")
     assert ran and all("@custom" in line or line in shared for line in ran), ran

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from guided_exploration.config.params import compose
-from tests.helpers import ROOT, copy_repository, run, working_copy
+from tests.helpers import ROOT, run, working_copy
 
 pytestmark = pytest.mark.slow
 
@@ -22,19 +22,9 @@ def repo(tmp_path_factory, mirror) -> Path:
     return working_copy(tmp_path_factory.mktemp("clone") / "repo")
 
 
-def test_params_yaml_is_the_composed_conf(tmp_path):
-    composed = compose(ROOT, output=tmp_path / "params.yaml")
-    assert yaml.safe_load(composed.read_text()) == yaml.safe_load((ROOT / "params.yaml").read_text())
-
-
-def test_custom_dataset_override_composes(tmp_path):
-    out = compose(ROOT, ["dataset=custom", "dataset.custom.path=/somewhere"], output=tmp_path / "p.yaml")
-    config = yaml.safe_load(out.read_text())
-    assert list(config["dataset"]) == ["custom"] and config["dataset"]["custom"]["path"] == "/somewhere"
-
-
 def test_repro_twice_reruns_nothing(repo):
-    first = run(["dvc", "repro", "ingest"], repo)
+    # Untracked (MLflow logging is test_tracking.py's and the exp run's below).
+    first = run(["dvc", "repro", "ingest"], repo, GUIDED_EXPLORATION_TRACKING="0")
     assert (
         "Running stage 'fetch@perception_classifiers'" in first.stdout
         and "Running stage 'ingest@ispy32'" in first.stdout
@@ -45,7 +35,7 @@ def test_repro_twice_reruns_nothing(repo):
         (repo / "data" / "raw" / s / "manifest.json").is_file()
         for s in ("perception_classifiers", "object_exploration", "perception_pomdp")
     )
-    second = run(["dvc", "repro", "ingest"], repo)
+    second = run(["dvc", "repro", "ingest"], repo, GUIDED_EXPLORATION_TRACKING="0")
     assert "Running stage" not in second.stdout
     assert "didn't change" in second.stdout
 
@@ -64,9 +54,16 @@ CANDIDATES = [
     "rbf_std_balanced_C10",
     "logreg_std_balanced",
 ]
+# The stages the assertions read: track (after claims, which reads every report stage's
+# verdicts and beyond@exp2's) and the classifier study; not `controls`, which reads no data
+# (its reduced run is tests/test_controls.py's). exp2's walks per policy choice cut to 20
+# (from 100): no assertion reads a policy's Monte-Carlo precision.
+TARGETS = ["track", "classifiers@exp2"]
 QUICK = [
     "-S",
     "profile=quick",
+    "-S",
+    "+protocol.exp2.profiles.quick.n_walks=20",
     "-S",
     "classifier_study.exp2.known=[blue,brown,can,cup,bottle,container]",
     "-S",
@@ -78,8 +75,9 @@ QUICK = [
 
 def test_quick_profile_through_dvc_exp_run(repo):
     """Both experiments through the same stages on the reduced profile, as
-    `dvc exp run -S profile=quick` (the other protocols removed with ``~protocol.<name>``)."""
-    result = run(["dvc", "exp", "run", *QUICK], repo)
+    `dvc exp run -S profile=quick` (the other protocols removed with ``~protocol.<name>``,
+    the stages up to ``TARGETS``)."""
+    result = run(["dvc", "exp", "run", *TARGETS, *QUICK], repo)
     assert not any(f"@{name}'" in line for name in DROPPED for line in result.stdout.splitlines()), result.stdout
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
         for experiment in ("exp1", "exp2"):
@@ -194,7 +192,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
     ablations = json.loads((repo / "reports" / "exp2" / "ablations.json").read_text())
     assert {"lex · uniform_costs", "lex · no_preconditions", "prior", "lex_all"} <= set(ablations["rows"])
     assert (repo / "reports" / "figures" / "exp2_kappa_vs_seconds.png").stat().st_size > 10_000
-    again = run(["dvc", "exp", "run", *QUICK], repo)
+    again = run(["dvc", "exp", "run", *TARGETS, *QUICK], repo)
     # Only the tracking stage runs again (always), and it logs nothing twice.
     assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == [
         "Running stage 'track':"
@@ -203,38 +201,12 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert "kappa_reference" in shown
 
 
-def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
-    """Caching that cannot go stale and edits that rerun only what they can change: the
-    committed dvc.lock matches the committed code (commit the lock `make repro` wrote), and
-    an edit to a library module makes `dvc status` report exactly the stages that run it."""
-    dest = copy_repository(tmp_path / "repo", [])
+def test_params_yaml_is_the_composed_conf(tmp_path):
+    composed = compose(ROOT, output=tmp_path / "params.yaml")
+    assert yaml.safe_load(composed.read_text()) == yaml.safe_load((ROOT / "params.yaml").read_text())
 
-    def changed_deps() -> set[str]:
-        status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
-        return {
-            stage
-            for stage, entries in status.items()
-            if any(
-                "changed deps" in e and any(path.startswith("src/guided_exploration") for path in e["changed deps"])
-                for e in entries
-                if isinstance(e, dict)
-            )
-        }
 
-    assert changed_deps() == set()
-    # An edit to the policy sampler: the policies stages (and the controls, which sample
-    # policies too), and neither contexts nor surrogate.
-    sampler = dest / "src" / "guided_exploration" / "method" / "policies.py"
-    original = sampler.read_text()
-    sampler.write_text(original + "\n# an edit\n")
-    stale = changed_deps()
-    assert "policies@exp2" in stale and "policies@exp1" in stale, sorted(stale)
-    assert all(s.startswith("policies@") or s == "controls" for s in stale), sorted(stale)
-    sampler.write_text(original)
-    # An edit to the figures: the report stages only.
-    figures = dest / "src" / "guided_exploration" / "results" / "figures.py"
-    figures.write_text(figures.read_text() + "\n# an edit\n")
-    stale = changed_deps()
-    assert "report@exp2" in stale and all(s.startswith("report@") or s in ("claims", "track") for s in stale), sorted(
-        stale
-    )
+def test_custom_dataset_override_composes(tmp_path):
+    out = compose(ROOT, ["dataset=custom", "dataset.custom.path=/somewhere"], output=tmp_path / "p.yaml")
+    config = yaml.safe_load(out.read_text())
+    assert list(config["dataset"]) == ["custom"] and config["dataset"]["custom"]["path"] == "/somewhere"

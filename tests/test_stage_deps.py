@@ -5,12 +5,14 @@ pipeline, and dvc.lock holds no stage that dvc.yaml lacks."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 import yaml
 
 from guided_exploration.config import stage_deps
+from tests.helpers import copy_repository, run
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "guided_exploration"
@@ -99,3 +101,43 @@ def test_no_module_over_400_lines_and_few_entries_at_the_top():
     assert not long, long
     entries = [p.name for p in PACKAGE.iterdir() if p.name != "__pycache__"]
     assert len(entries) <= 15, entries
+
+
+# Moved from test_pipeline.py: the same deps through real `dvc status` runs in a copy of the
+# repository, beside the static checks above.
+@pytest.mark.slow
+def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
+    """Caching that cannot go stale and edits that rerun only what they can change: the
+    committed dvc.lock matches the committed code (commit the lock `make repro` wrote), and
+    an edit to a library module makes `dvc status` report exactly the stages that run it."""
+    dest = copy_repository(tmp_path / "repo", [])
+
+    def changed_deps() -> set[str]:
+        status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
+        return {
+            stage
+            for stage, entries in status.items()
+            if any(
+                "changed deps" in e and any(path.startswith("src/guided_exploration") for path in e["changed deps"])
+                for e in entries
+                if isinstance(e, dict)
+            )
+        }
+
+    assert changed_deps() == set()
+    # An edit to the policy sampler: the policies stages (and the controls, which sample
+    # policies too), and neither contexts nor surrogate.
+    sampler = dest / "src" / "guided_exploration" / "method" / "policies.py"
+    original = sampler.read_text()
+    sampler.write_text(original + "\n# an edit\n")
+    stale = changed_deps()
+    assert "policies@exp2" in stale and "policies@exp1" in stale, sorted(stale)
+    assert all(s.startswith("policies@") or s == "controls" for s in stale), sorted(stale)
+    sampler.write_text(original)
+    # An edit to the figures: the report stages only.
+    figures = dest / "src" / "guided_exploration" / "results" / "figures.py"
+    figures.write_text(figures.read_text() + "\n# an edit\n")
+    stale = changed_deps()
+    assert "report@exp2" in stale and all(s.startswith("report@") or s in ("claims", "track") for s in stale), sorted(
+        stale
+    )
