@@ -18,6 +18,7 @@ import pytest
 import yaml
 
 from guided_exploration.config.params import compose
+from guided_exploration.datasets.sources import fetch, sources_from_params
 from tests.helpers import make_robot, working_copy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -89,17 +90,21 @@ def temporaries(repo: Path) -> list[str]:
 
 
 @pytest.mark.slow
-def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing(tmp_path, mirror):
-    """`dvc repro ingest@ispy32` (Parquet tables and the data report, a metric) killed
-    while its tables are half written; the rerun removes the killed run's temporary
-    folder and writes what an uninterrupted run writes, byte for byte."""
+def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing(tmp_path, mirror, params):
+    """`dvc repro --single-item ingest@ispy32` (Parquet tables and the data report, a
+    metric) killed while its tables are half written; the rerun removes the killed run's
+    temporary folder and writes what an uninterrupted run writes, byte for byte. Its deps
+    come first without DVC: the sources fetched by the fetch stage's function and the check
+    stage's script (tests/test_pipeline.py runs them through DVC)."""
     if mirror is None:
         pytest.skip("needs the local mirror")
     repo = working_copy(tmp_path / "repo")
     env = environment(GUIDED_EXPLORATION_TRACKING="0")
+    fetch(sources_from_params(params["sources"]), repo / "data" / "manifests", repo / "data" / "raw", mirror=mirror)
+    run([sys.executable, "stages/check.py"], repo, env)
     processed = repo / "data" / "processed"
     killed = subprocess.Popen(
-        ["dvc", "repro", "ingest@ispy32"],
+        ["dvc", "repro", "--single-item", "ingest@ispy32"],
         cwd=repo,
         env=env,
         start_new_session=True,
@@ -118,7 +123,7 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
     assert left and left[0].startswith("data/processed/.ispy32.") and all(p.startswith(left[0]) for p in left)
     assert (repo / left[0] / "objects.parquet").is_file() and not (processed / "ispy32").exists()
 
-    rerun = run(["dvc", "repro", "ingest@ispy32"], repo, env)
+    rerun = run(["dvc", "repro", "--single-item", "ingest@ispy32"], repo, env)
     assert "Running stage 'ingest@ispy32'" in rerun.stdout
     assert f"removed 1 temporary output left by a killed run: {left[0]}" in rerun.stdout + rerun.stderr
     assert temporaries(repo) == []
