@@ -76,8 +76,9 @@ QUICK = [
 def test_quick_profile_through_dvc_exp_run(repo):
     """Both experiments through the same stages on the reduced profile, as
     `dvc exp run -S profile=quick` (the other protocols removed with ``~protocol.<name>``,
-    the stages up to ``TARGETS``)."""
-    result = run(["dvc", "exp", "run", *TARGETS, *QUICK], repo)
+    the stages up to ``TARGETS``). The first run untracked (each stage's MLflow run is
+    test_tracking.py's), the second tracked: its track stage logs the results to MLflow."""
+    result = run(["dvc", "exp", "run", *TARGETS, *QUICK], repo, GUIDED_EXPLORATION_TRACKING="0")
     assert not any(f"@{name}'" in line for name in DROPPED for line in result.stdout.splitlines()), result.stdout
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
         for experiment in ("exp1", "exp2"):
@@ -193,7 +194,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
     assert {"lex · uniform_costs", "lex · no_preconditions", "prior", "lex_all"} <= set(ablations["rows"])
     assert (repo / "reports" / "figures" / "exp2_kappa_vs_seconds.png").stat().st_size > 10_000
     again = run(["dvc", "exp", "run", *TARGETS, *QUICK], repo)
-    # Only the tracking stage runs again (always), and it logs nothing twice.
+    # Only the tracking stage runs again (always).
     assert [line for line in again.stdout.splitlines() if line.startswith("Running stage")] == [
         "Running stage 'track':"
     ]
