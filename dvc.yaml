@@ -220,7 +220,6 @@ stages:
         - src/guided_exploration/protocols/splits.py
         - src/guided_exploration/results/__init__.py
         - src/guided_exploration/results/stats.py
-        - src/guided_exploration/tracking
         - data/processed/checked.json
         - data/processed/${item.dataset}
       params:

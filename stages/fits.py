@@ -9,8 +9,8 @@ import time
 from _common import params, run
 
 from guided_exploration.common.io import atomic_dir
-from guided_exploration.common.records import Tracked
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.records import Tracked
 from guided_exploration.method import fits
 from guided_exploration.protocols.base import ingested
 from guided_exploration.protocols.budget import fits as fit_sets

@@ -70,6 +70,9 @@ QUICK = [
     "classifier_study.exp2.context_only=[]",
     *(arg for name in DROPPED for arg in ("-S", f"~protocol.{name}")),
     *(arg for c in CANDIDATES for arg in ("-S", f"~classifier_study.exp2.candidates.{c}")),
+    # The balanced fit set serves only the dropped protocols here (the study fits its candidate itself).
+    "-S",
+    "~fits.ispy32_linear_balanced",
 ]
 
 
