@@ -692,3 +692,20 @@ def test_the_majority_anchor_is_the_metrics():
         for cell in _metrics(protocol)["majority"].values():
             assert 0.6 <= cell["kappa_reference"] <= 0.8, protocol
     assert all(c["kappa"] == 0 for c in _metrics("exp1")["majority"].values())
+
+
+def test_the_pipeline_table_is_bench_json():
+    """docs/speed.md's table of a fresh clone's stages by kind is bench.json's pipeline section."""
+    pipeline = _report("bench.json")["pipeline"]
+    rows = {r[0]: r[1:] for r in _table(SPEED.read_text(), "| stage kind | stages | wall s | CPU s |")}
+    expected = {
+        kind: [str(entry["stages"]), f"{entry['wall_seconds']:.1f}", f"{entry['cpu_seconds']:.1f}"]
+        for kind, entry in pipeline["by_kind"].items()
+    }
+    total = sum(entry["stages"] for entry in pipeline["by_kind"].values())
+    expected["**all**"] = [str(total), f"{pipeline['total_wall_seconds']:.1f}", f"{pipeline['total_cpu_seconds']:.1f}"]
+    assert rows == expected
+    assert sum(entry["wall_seconds"] for entry in pipeline["by_kind"].values()) <= pipeline["total_wall_seconds"] + 1
+    text = " ".join(SPEED.read_text().split())
+    assert f"commit `{pipeline['commit'][:7]}`" in text
+    assert f"{pipeline['dvc_overhead_seconds']:.1f} s" in text
