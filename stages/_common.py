@@ -36,7 +36,8 @@ PARAMS = Path("params.yaml")
 
 
 def params(path: str | Path = PARAMS) -> dict:
-    return yaml.safe_load(Path(path).read_text())
+    # libyaml's parser when PyYAML has it (the same objects as yaml.safe_load, faster).
+    return yaml.load(Path(path).read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def cpu_seconds() -> float:

@@ -40,6 +40,27 @@ def test_quick_profile_overrides_a_protocol(params):
     assert protocols.protocol_config("exp1", {**params, "profile": "quick"})["repetitions"] == 3
 
 
+def test_one_profile_rule_for_protocols_fit_sets_and_controls(params):
+    """A protocol, a fit set and the controls read ``-S profile=<name>`` by the same rule
+    (common/profiles.py): the section's keys, then its ``profiles.<name>`` over them."""
+    from guided_exploration.common.profiles import with_profile
+    from guided_exploration.protocols import controls
+    from guided_exploration.protocols.budget.fits import fit_set_config
+
+    section = {"a": 1, "b": 2, "profiles": {"quick": {"b": 3}, "paper": {"a": 0}}}
+    assert with_profile(section, "quick") == {"a": 1, "b": 3}
+    assert with_profile(section, None) == with_profile(section, "paper") == {"a": 0, "b": 2}
+    assert with_profile(section, "other") == {"a": 1, "b": 2} and "profiles" in section
+    quick = {**params, "profile": "quick"}
+    for config, section in (
+        (fit_set_config("ispy32_linear", quick), params["fits"]["ispy32_linear"]),
+        (protocols.protocol_config("exp2", quick), params["protocol"]["exp2"]),
+    ):
+        assert config == with_profile(section, "quick") != with_profile(section, "paper")
+    settings = controls.Settings.of(params["controls"], "quick")
+    assert settings.repetitions == with_profile(params["controls"], "quick")["repetitions"]
+
+
 def test_a_dataset_without_annotations_skips_ba_and_says_so(tmp_path, monkeypatch, params, icra2014):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(DataError, match=r"dataset 'icra2014' is not ingested yet: run `dvc repro ingest@icra2014`"):

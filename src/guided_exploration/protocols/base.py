@@ -19,6 +19,7 @@ from guided_exploration import datasets
 from guided_exploration.common import plotting
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.profiles import with_profile
 from guided_exploration.common.registry import registering
 from guided_exploration.embedding import similarity
 from guided_exploration.method import surrogate
@@ -66,10 +67,7 @@ def protocol_config(name: str, params: dict) -> dict:
             f"no protocol {name!r}; the selected datasets ({datasets_}) configure: "
             f"{', '.join(sorted(protocols)) or 'none'} (a dataset is selected with `dvc exp run -S dataset=<name>`)",
         )
-    config = dict(protocols[name])
-    profile = params.get("profile") or "paper"
-    overrides = (config.pop("profiles", None) or {}).get(profile)
-    return config | (overrides or {})
+    return with_profile(protocols[name], params.get("profile"))
 
 
 def kind_of(name: str, params: dict) -> type[Protocol]:
@@ -150,7 +148,9 @@ class Protocol:
         ``norms`` when it carries a ``modality_norms`` table, ``descriptions`` when the
         embed stage wrote its behavior-description similarity."""
         provides = {"similarity", "labels"}
-        if self.ds.behavior_annotations is not None:
+        # The marks, not the annotations: those choose the annotators by their kappas
+        # (sklearn and 91 kappas, 3 s of every stage's start), and exist exactly when marks do.
+        if self.ds.behavior_marks is not None:
             provides.add("annotations")
         if self.ds.modality_norms is not None:
             provides.add("norms")

@@ -44,6 +44,7 @@ import pandas as pd
 from joblib import Parallel, delayed
 
 from guided_exploration.common.errors import DataError
+from guided_exploration.common.profiles import with_profile
 from guided_exploration.common.progress import progress
 from guided_exploration.common.seeding import task_rng
 from guided_exploration.datasets import Dataset, synthetic_features
@@ -89,8 +90,7 @@ class Settings:
     def of(cls, config: dict, profile: str | None = None) -> Settings:
         """The section with the selected ``profile``'s overrides applied (``-S
         profile=quick``: its ``profiles.quick``), as a protocol's are."""
-        config = dict(config)
-        config |= (config.pop("profiles", None) or {}).get(profile or "paper") or {}
+        config = with_profile(config, profile)
         missing = [k for k in cls.__dataclass_fields__ if k not in config and k != "seed"]
         if missing:
             raise DataError("params.yaml", f"controls.{missing[0]} is missing")

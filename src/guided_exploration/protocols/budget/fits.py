@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from guided_exploration.common.errors import DataError
+from guided_exploration.common.profiles import with_profile
 from guided_exploration.datasets import Dataset
 from guided_exploration.method import fits
 from guided_exploration.method.classifiers import ClassifierSpec
@@ -43,8 +44,7 @@ def fit_set_config(name: str, params: dict) -> dict:
     unknown = sorted(set(config) - KEYS)
     if unknown:
         raise DataError("params.yaml", f"fits.{name}.{unknown[0]}: unknown key; known: {', '.join(sorted(KEYS))}")
-    overrides = (config.pop("profiles", None) or {}).get(params.get("profile") or "paper")
-    return config | (overrides or {})
+    return with_profile(config, params.get("profile"))
 
 
 def compute(name: str, params: dict, ds: Dataset, jobs: int = 1) -> tuple[dict, dict[str, fits.SideFits]]:
