@@ -671,6 +671,9 @@ stages:
       - src/guided_exploration/results/stats.py
       - src/guided_exploration/tracking
       - reports/claims.json
+      # Every stage's record: track runs after the stages claims does not read (the
+      # classifier study, the controls), so the store holds what this run produced.
+      - data/processed/records
     params:
       - protocol
       - profile

@@ -50,7 +50,9 @@ def main() -> Tracked:
     return Tracked(
         f"classifiers@{name}",
         ds.name,
-        {"chosen": chosen, "seconds": round(seconds, 1)},
+        # Only what the inputs determine (the record is committed): the seconds are the stage's
+        # own, kept beside it in .stage_seconds/ like every stage's.
+        {"chosen": chosen},
         [reports / "classifiers.json", figure],
     )
 

@@ -521,3 +521,30 @@ def test_the_ui_pages(tmp_path, empty_store):
     assert page.startswith("#/experiments/7/runs?workflowType=machine_learning&compareRunsMode=CHART&")
     assert "searchFilter=tags.paper%20%3D%20%27true%27" in page
     assert tracking.chart_page("7", None).endswith("orderByAsc=false")
+
+
+def test_committed_records_hold_only_what_the_inputs_determine():
+    """Every committed stage record (data/processed/records/) is an output a rerun writes
+    byte for byte again, so no clock may reach it: no key names seconds or times (a stage's
+    seconds go to .stage_seconds/)."""
+    from tests.helpers import ROOT
+
+    committed = records.present(ROOT / records.RECORDS)
+    assert len(committed) >= 40
+
+    def keys(value):
+        if isinstance(value, dict):
+            for key, inner in value.items():
+                yield str(key)
+                yield from keys(inner)
+        elif isinstance(value, list):
+            for inner in value:
+                yield from keys(inner)
+
+    timed = {
+        path.name: key
+        for path in committed
+        for key in keys(json.loads(path.read_text()))
+        if any(word in key.lower() for word in ("second", "time", "duration", "elapsed"))
+    }
+    assert timed == {}, timed
