@@ -54,11 +54,11 @@ CANDIDATES = [
     "rbf_std_balanced_C10",
     "logreg_std_balanced",
 ]
-# The stages the assertions read: track (after claims, which reads every report stage's
-# verdicts and beyond@exp2's) and the classifier study; not `controls`, which reads no data
-# (its reduced run is tests/test_controls.py's). exp2's walks per policy choice cut to 20
-# (from 100): no assertion reads a policy's Monte-Carlo precision.
-TARGETS = ["track", "classifiers@exp2"]
+# The stages the assertions read: track, after every stage whose record it logs (claims,
+# which reads every report stage's verdicts and beyond@exp2's, the classifier study and the
+# controls, whose reduced run is tests/test_controls.py's). exp2's walks per policy choice
+# cut to 20 (from 100): no assertion reads a policy's Monte-Carlo precision.
+TARGETS = ["track"]
 QUICK = [
     "-S",
     "profile=quick",
@@ -89,6 +89,12 @@ def test_quick_profile_through_dvc_exp_run(repo):
             name = f"{stage}@{experiment}"
             assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
     assert "Running stage 'policies@exp2'" in result.stdout
+    # track logs the records of this run: it runs last, after the stages claims does not read.
+    ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
+    assert ran[-1] == "Running stage 'track':" and {
+        "Running stage 'classifiers@exp2':",
+        "Running stage 'controls':",
+    } <= set(ran)
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
     paper = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
     # exp2 names its own estimators: the paper's, the annotation-free priors, the authors' ablations.
