@@ -10,6 +10,7 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 
 from guided_exploration.config.params import compose
 from tests.helpers import copy_repository, run
@@ -26,10 +27,16 @@ STAGES = [
 @pytest.fixture(scope="module")
 def repo(tmp_path_factory) -> Path:
     """The committed tree with stand-in files for every data dep and output of STAGES,
-    those stages committed to dvc.lock (`dvc commit`) as if they had run."""
+    those stages committed to dvc.lock (`dvc commit`) as if they had run. The lock holds
+    STAGES alone: the other stages' entries decide nothing here, and DVC rewrites the whole
+    lock for each stage it commits."""
     from dvc.repo import Repo
 
     dest = copy_repository(tmp_path_factory.mktemp("fits") / "repo", [])
+    lock = yaml.safe_load((dest / "dvc.lock").read_text())
+    lock["stages"] = {name: entry for name, entry in lock["stages"].items() if name in STAGES}
+    assert sorted(lock["stages"]) == sorted(STAGES)
+    (dest / "dvc.lock").write_text(yaml.safe_dump(lock, sort_keys=False))
     with Repo(str(dest)) as dvc:
         for stage in [s for name in STAGES for s in dvc.stage.collect(name)]:
             for entry in [*stage.deps, *stage.outs]:
