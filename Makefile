@@ -17,17 +17,15 @@ help:  ## list the targets
 EXTRA_LOCKS := $(sort $(wildcard requirements-*.lock))
 EXTRAS_STAMP := $(VENV)/.installed-extras
 
-# --no-compile: Python compiles a module's bytecode when it is first imported, instead of pip
-# compiling every file of every package at install (the main install: 76 s -> 30 s here).
 $(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade "pip>=24"
-	$(BIN)/pip install --quiet --no-compile -r requirements.lock
-	$(BIN)/pip install --quiet --no-compile --no-deps --no-build-isolation -e .
+	$(BIN)/pip install --quiet -r requirements.lock
+	$(BIN)/pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
 $(EXTRAS_STAMP): $(STAMP) $(EXTRA_LOCKS)
-	$(foreach lock,$(EXTRA_LOCKS),$(BIN)/pip install --quiet --no-compile -r requirements.lock -r $(lock) &&) true
+	$(foreach lock,$(EXTRA_LOCKS),$(BIN)/pip install --quiet -r requirements.lock -r $(lock) &&) true
 	touch $(EXTRAS_STAMP)
 
 install: $(STAMP)  ## create .venv/ and install the pinned dependencies (only when they changed)
