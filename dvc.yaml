@@ -14,6 +14,7 @@ stages:
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -100,6 +101,7 @@ stages:
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -141,6 +143,7 @@ stages:
         - src/guided_exploration/common/plotting.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py
@@ -547,6 +550,7 @@ stages:
       - src/guided_exploration/common/io.py
       - src/guided_exploration/common/records.py
       - src/guided_exploration/common/seeding.py
+      - src/guided_exploration/common/yamlfile.py
       - src/guided_exploration/method/__init__.py
       - src/guided_exploration/method/classifiers.py
       - src/guided_exploration/results/__init__.py
@@ -830,6 +834,7 @@ stages:
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
         - src/guided_exploration/datasets/__init__.py
         - src/guided_exploration/datasets/agreement.py
         - src/guided_exploration/datasets/behaviors.py

@@ -12,7 +12,9 @@ share of a stage's wall time that one ``dvc repro`` of everything pays once rath
 per stage.
 
 Adds the ``pipeline`` section to reports/bench.json (the rest of the file, written by
-benchmarks/exp2.py, is kept) and prints the table by stage kind."""
+benchmarks/exp2.py, is kept; ``--section baseline --repo <clone of an earlier commit>``
+writes an earlier commit's run, measured beside HEAD's on the same machine, under its own
+name) and prints the table by stage kind."""
 
 from __future__ import annotations
 
@@ -126,6 +128,11 @@ def main() -> int:
         "-S", "--set", action="append", default=[], metavar="OVERRIDE", help="a config override, as dvc exp run -S"
     )
     parser.add_argument("--keep", action="store_true", help="keep the reproduced clone (its path is printed)")
+    parser.add_argument(
+        "--section",
+        default="pipeline",
+        help="the section of --out to write (baseline: an earlier commit, measured beside HEAD on the same machine)",
+    )
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bench-pipeline-"))
     try:
@@ -137,7 +144,7 @@ def main() -> int:
             shutil.rmtree(work, ignore_errors=True)
     out = Path(args.out)
     report = json.loads(out.read_text()) if out.is_file() else {}
-    report["pipeline"] = pipeline
+    report[args.section] = pipeline
     out.write_text(json.dumps(report, indent=2) + "\n")
     print()
     print(table(pipeline))

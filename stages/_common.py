@@ -12,8 +12,6 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import yaml
-
 STARTED = time.perf_counter()  # about when the stage's process started (its first import)
 
 # A stage runs the library of the tree it runs in: a queued or --temp experiment runs in
@@ -29,15 +27,14 @@ import guided_exploration  # noqa: E402
 if not Path(guided_exploration.__file__).resolve().is_relative_to(SRC):
     raise ImportError(f"guided_exploration imported from {guided_exploration.__file__}, not from {SRC}")
 
-from guided_exploration.common import records  # noqa: E402
+from guided_exploration.common import records, yamlfile  # noqa: E402
 from guided_exploration.common.errors import DataError  # noqa: E402
 
 PARAMS = Path("params.yaml")
 
 
 def params(path: str | Path = PARAMS) -> dict:
-    # libyaml's parser when PyYAML has it (the same objects as yaml.safe_load, faster).
-    return yaml.load(Path(path).read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    return yamlfile.read(path)
 
 
 def cpu_seconds() -> float:

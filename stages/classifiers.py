@@ -6,7 +6,6 @@ reported beside (never read by the choice). Writes reports/<protocol>/classifier
 a protocol of kind budget (conf/dataset/ispy32.yaml configures exp2's)."""
 
 import argparse
-import time
 from pathlib import Path
 
 from _common import params, run
@@ -32,11 +31,9 @@ def main() -> Tracked:
     protocol = protocols.protocol_config(name, config)
     ds = protocols.base.ingested(protocol["dataset"], config)
     setup = Setup.of(ds, protocol.get("predicates"), where=f"protocol.{name}")
-    start = time.perf_counter()
     # The fit sets of this dataset (stage fits@<name>): a candidate of the same classifier reads its fits there.
     folders = [fit_sets.FITS / n for n, c in (config.get("fits") or {}).items() if c.get("dataset") == ds.name]
     results, _ = classifier_study.run_study(ds, setup, study, n_jobs(protocol.get("jobs")), folders=folders)
-    seconds = time.perf_counter() - start
     reports = Path("reports") / name
     write_json(results, reports / "classifiers.json")
     write_text(classifier_study.markdown(results), reports / "classifiers.md")
@@ -45,13 +42,13 @@ def main() -> Tracked:
     chosen = next(c for c, r in results.items() if r["chosen"])
     print(
         f"{name} classifier study: chosen {chosen} (selection score {results[chosen]['selection_score']:.3f} on O_E, "
-        f"ceiling {results[chosen]['ceiling']:.3f} on O_U) in {seconds:.0f} s"
+        f"ceiling {results[chosen]['ceiling']:.3f} on O_U)"
     )
     return Tracked(
         f"classifiers@{name}",
         ds.name,
-        # Only what the inputs determine (the record is committed): the seconds are the stage's
-        # own, kept beside it in .stage_seconds/ like every stage's.
+        # Only what the inputs determine (the record is committed; records.write refuses a
+        # clock): the stage's seconds are kept beside it in .stage_seconds/, like every stage's.
         {"chosen": chosen},
         [reports / "classifiers.json", figure],
     )

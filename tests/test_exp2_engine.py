@@ -19,7 +19,7 @@ from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.embedding import similarity
 from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.method.evaluation import fold_tables, reference_decisions, reference_votes
+from guided_exploration.method.evaluation import fold_tables, heldout_counts, reference_decisions, reference_votes
 from guided_exploration.method.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 from guided_exploration.method.surrogate import values as exp2_values
 from guided_exploration.protocols.budget import contexts as exp2_contexts
@@ -217,6 +217,27 @@ def test_oracle_weights_are_the_nested_ones_with_full_exploration(setup, heldout
     rows = exp2_policies._value_rows(oracle, setup.behaviors, REPETITIONS, setup.unexplored)
     assert rows.shape == (REPETITIONS * len(setup.unexplored), len(setup.behaviors))
     assert len(np.unique(rows, axis=0)) > 1  # each held-out object its own values
+
+
+def test_the_evaluator_reads_the_full_nested_counts_from_the_contexts_stage(setup, heldout, config):
+    """Without a fit set, evaluate reads the nested counts with every observation from the
+    contexts stage's held-out table (the oracle's) instead of fitting them again: the same
+    tables bit for bit; and they are read: other counts (the objects reversed) change the
+    weights at n = N only."""
+    labels = label_vector(setup.ds, "heavy", setup.unexplored)
+    cubes = setup.cubes()
+    full = exp2_evaluate.full_counts(heldout, "heavy", list(cubes), setup.unexplored)
+    np.testing.assert_array_equal(full, heldout_counts(cubes, labels, config["spec"]))
+    fitted = fold_tables(cubes, labels, config["spec"])
+    read = fold_tables(cubes, labels, config["spec"], full=full)
+    for field in ("outer_mean", "nested_kappa", "outer_predictions"):
+        np.testing.assert_array_equal(getattr(read, field), getattr(fitted, field))
+    other = fold_tables(cubes, labels, config["spec"], full=full[:, :, ::-1])  # the objects reversed
+    np.testing.assert_array_equal(other.nested_kappa[:, :-1], fitted.nested_kappa[:, :-1])
+    assert not np.array_equal(other.nested_kappa[:, -1], fitted.nested_kappa[:, -1])
+    with pytest.raises(ValueError, match="held-out counts of 'heavy' have no row for context and object"):
+        short = heldout.drop(index=heldout.index[heldout["predicate"] == "heavy"][0])
+        exp2_evaluate.full_counts(short, "heavy", list(cubes), setup.unexplored)
 
 
 def test_paper_mode_behavior_weights_are_normalised_behavior_kappas(setup, weights, values):

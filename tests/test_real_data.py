@@ -81,7 +81,13 @@ def test_parquet_round_trip(ispy32, tmp_path):
         np.testing.assert_array_equal(back.observations[name].features, obs.features)
         np.testing.assert_array_equal(back.observations[name].trials, obs.trials)
     pd.testing.assert_frame_equal(back.predicates, ispy32.predicates)
-    pd.testing.assert_frame_equal(back.behavior_annotations, ispy32.behavior_annotations)
+    # The loaded annotators' choice is the stored one, bit for bit the one chosen again from the loaded marks.
+    for name in ("behavior_annotators", "behavior_annotations"):
+        stored = getattr(back, name)
+        assert back.__dict__[name] is stored  # read, not chosen again
+        del back.__dict__[name]
+        pd.testing.assert_frame_equal(stored, getattr(back, name), check_exact=True)
+        pd.testing.assert_frame_equal(stored, getattr(ispy32, name), check_exact=True)
     assert data_report(back) == data_report(ispy32)
     cube = back.observations["look__color"].cube(np.arange(32))
     assert cube.shape == (32, 5, 64)

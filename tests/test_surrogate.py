@@ -284,3 +284,38 @@ def test_ba_behavior_values(inputs):
     values = behavior_values(weights, SECONDS, epsilon=0.01, value="per_second")
     # ba: a 0.3 + 0.3, b 0.3, c 0 -> normalised 2/3, 1/3, 0.
     assert values.to_dict() == pytest.approx({"a": (2 / 3 + 0.01) / 2, "b": (1 / 3 + 0.01) / 0.5, "c": 0.01 / 10})
+
+
+def test_behavior_weights_of_many_sets_are_those_of_one_set_at_a_time_bit_for_bit():
+    """The surrogate stage sums every set of context weights in one call
+    (behavior_weight_rows); each row must be the floats of the straightforward per-set sum
+    (pandas' grouped sum over one Series, its total, the division), also with weights
+    spread over 16 orders of magnitude, all-zero sets (uniform) and a subnormal weight."""
+    from guided_exploration.method.surrogate.base import behavior_value_rows, behavior_weight_rows
+
+    def one_set(weights: pd.Series, context_behavior: pd.Series) -> pd.Series:
+        sums = weights.groupby(context_behavior.to_numpy()).sum().reindex(pd.unique(context_behavior))
+        total = sums.sum()
+        return sums / total if total > 0 else pd.Series(1.0 / len(sums), index=sums.index)
+
+    rng = np.random.default_rng(5)
+    for trial in range(40):
+        n_behaviors = int(rng.integers(1, 10))
+        n_contexts = int(rng.integers(n_behaviors, 30))
+        names = [f"b{i}" for i in rng.permutation(n_behaviors)]
+        owner = [names[i] if i < n_behaviors else names[rng.integers(n_behaviors)] for i in range(n_contexts)]
+        context_behavior = pd.Series(owner, index=[f"c{i}" for i in range(n_contexts)]).sample(
+            frac=1, random_state=trial
+        )
+        weights = rng.random((30, n_contexts)) ** 7 * 10.0 ** rng.integers(-8, 8, size=(30, 1))
+        weights[rng.random(weights.shape) < 0.3] = 0.0
+        weights[0], weights[1] = 0.0, 5e-324
+        table, behaviors = behavior_weight_rows(weights, context_behavior)
+        assert list(behaviors) == list(pd.unique(context_behavior))
+        seconds = pd.Series(rng.random(n_behaviors) * 20 + 0.5, index=names)
+        values = behavior_value_rows(table, behaviors, seconds, 0.001, "per_second")
+        for row, w in enumerate(weights):
+            expected = one_set(pd.Series(w, index=context_behavior.index), context_behavior)
+            np.testing.assert_array_equal(table[row], expected.to_numpy())
+            np.testing.assert_array_equal(values[row], ((expected + 0.001) / seconds[expected.index]).to_numpy())
+    assert np.array_equal(behavior_weight_rows(np.zeros((1, 3)), pd.Series(["a", "b", "a"]))[0], [[0.5, 0.5]])

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import sqlite3
 import subprocess
@@ -532,19 +533,26 @@ def test_committed_records_hold_only_what_the_inputs_determine():
     committed = records.present(ROOT / records.RECORDS)
     assert len(committed) >= 40
 
-    def keys(value):
-        if isinstance(value, dict):
-            for key, inner in value.items():
-                yield str(key)
-                yield from keys(inner)
-        elif isinstance(value, list):
-            for inner in value:
-                yield from keys(inner)
-
-    timed = {
-        path.name: key
-        for path in committed
-        for key in keys(json.loads(path.read_text()))
-        if any(word in key.lower() for word in ("second", "time", "duration", "elapsed"))
-    }
+    timed = {path.name: records.clock_keys(json.loads(path.read_text())) for path in committed}
+    timed = {name: keys for name, keys in timed.items() if keys}
     assert timed == {}, timed
+
+
+@pytest.mark.parametrize(
+    "metrics, nested, key",
+    [
+        ({"n_rows": 3, "seconds": 247.1}, [], "metrics/seconds"),
+        ({"fit": {"wall_time": 1.5}}, [], "metrics/fit/wall_time"),
+        ({}, [Nested("lex", {"estimator": "lex"}, {"elapsed": 2.0})], "nested[0][2]/elapsed"),
+    ],
+)
+def test_a_record_holding_a_clock_reading_is_refused_and_nothing_is_written(tmp_path, metrics, nested, key):
+    """records.write is where every stage's record is written, so it is where a clock is kept
+    out of them: a key naming seconds or times anywhere in the metrics or the nested runs
+    is a ValueError naming the file and the key, and no record (nor its seconds) is left."""
+    path = tmp_path / "records" / "classifiers@exp2.json"
+    with pytest.raises(ValueError, match=r"classifiers@exp2\.json.*holds clock readings \(" + re.escape(key) + r"\)"):
+        records.write(Tracked("classifiers@exp2", "ispy32", metrics, nested=nested), path, 1.0, 1.0)
+    assert not path.exists()
+    assert not (tmp_path / records.SECONDS).exists()
+    assert records.clock_keys({"metrics": {"n_rows": 3, "kappa": {"108": 0.2}}}) == []

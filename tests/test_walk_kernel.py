@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from guided_exploration.datasets.graph import BehaviorGraph
+from guided_exploration.datasets.graph import BehaviorGraph, multiset_codes
 from guided_exploration.method import policies, walk_kernel
 from guided_exploration.method.policies import _walks, _walks_reference, choose_policies
 
@@ -97,6 +97,43 @@ def test_choose_policies_equal_with_the_reference(case, monkeypatch):
     chosen = choose_policies(graph, values, budget, a, n_policies, n_walks)
     monkeypatch.setattr(policies, "_walks", reference_walks)
     assert choose_policies(graph, values, budget, b, n_policies, n_walks) == chosen
+    assert_same_generator(a, b)
+
+
+def kernel_choice(total_value, total_time, uses, rng):
+    """choose_policies_counted's choice: the compiled candidates, then the draw."""
+    n_policies, n_walks = total_value.shape
+    base = int(uses.max(initial=0)) + 1
+    given = uses.shape[1] * np.log2(base) >= 62
+    codes = multiset_codes(uses)[0] if given else np.empty(0, dtype=np.int64)
+    distinct, count = walk_kernel.distinct_candidates(total_value, total_time, uses, base, given, codes)
+    assert (count >= 1).all() and (count <= n_walks).all()
+    assert ((distinct >= 0).sum(axis=1) == count).all()
+    return distinct[np.arange(n_policies), rng.integers(count)] + np.arange(n_policies) * n_walks
+
+
+@pytest.mark.parametrize("case", range(80))
+def test_the_compiled_choice_equals_the_numpy_reference(case):
+    """The same walk per policy and the same generator state afterwards, on totals with
+    exact ties, ties within and just past np.isclose's tolerance (relative 1e-5, absolute
+    1e-8), zeros and large values, and uses whose codes fit int64 or do not (dense ranks)."""
+    rng = np.random.default_rng([20261222, case])
+    n_policies, n_walks, n_behaviors = int(rng.integers(1, 30)), int(rng.integers(1, 120)), int(rng.integers(1, 12))
+    high = 3 if case % 5 else 200  # 200 ** 11 does not fit int64
+    uses = rng.integers(0, high, (n_policies * n_walks, n_behaviors))
+    uses[rng.random(len(uses)) < 0.5] = uses[0]  # repeated multisets
+    scale = 10.0 ** rng.integers(-12, 6)
+
+    def totals():
+        base = rng.choice([0.0, 1.0, 7.25], (n_policies, n_walks)) * scale
+        nudge = rng.choice([0.0, 0.0, 0.99e-5, 1.01e-5, 1e-9, 2e-8, -0.99e-5], (n_policies, n_walks))
+        return base * (1 + nudge) + rng.choice([0.0, 0.0, 0.9e-8, 1.1e-8], (n_policies, n_walks))
+
+    total_value, total_time = totals(), totals()
+    a, b = np.random.default_rng(case), np.random.default_rng(case)
+    np.testing.assert_array_equal(
+        kernel_choice(total_value, total_time, uses, a), policies._choose_reference(total_value, total_time, uses, b)
+    )
     assert_same_generator(a, b)
 
 

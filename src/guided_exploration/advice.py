@@ -10,9 +10,9 @@ import json
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from guided_exploration import datasets, protocols
+from guided_exploration.common import yamlfile
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.seeding import task_rng
 from guided_exploration.datasets.graph import BehaviorGraph
@@ -63,7 +63,7 @@ class UsageError(Exception):
 def read_params(path: Path = PARAMS) -> dict:
     if not path.is_file():
         raise DataError(path, "not found: run guided-exploration from the repository root")
-    return yaml.safe_load(path.read_text())
+    return yamlfile.read(path)
 
 
 def experiment_of(dataset: str | None, config: dict) -> tuple[str, dict]:

@@ -129,6 +129,27 @@ def to_json(record: Tracked) -> dict:
     }
 
 
+# Words that name a clock reading in a key: a record is a committed output a rerun writes
+# byte for byte again, so no stage's seconds may reach it (they go to .stage_seconds/).
+CLOCK_WORDS = ("second", "time", "duration", "elapsed")
+
+
+def clock_keys(value: Any, path: str = "") -> list[str]:
+    """The keys of a record (its metrics, params and nested runs, at any depth) that name
+    a clock reading (:data:`CLOCK_WORDS`), as '/'-joined paths."""
+    found = []
+    if isinstance(value, Mapping):
+        for key, inner in value.items():
+            where = f"{path}/{key}" if path else str(key)
+            if any(word in str(key).lower() for word in CLOCK_WORDS):
+                found.append(where)
+            found += clock_keys(inner, where)
+    elif isinstance(value, (list, tuple)):
+        for i, inner in enumerate(value):
+            found += clock_keys(inner, f"{path}[{i}]")
+    return found
+
+
 def digest(data: Mapping) -> str:
     """The SHA-256 of a record's (or its seconds') JSON, keys sorted."""
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
@@ -153,9 +174,17 @@ def write(
 ) -> Path:
     """Write ``record`` to ``path`` (atomically) and, given ``wall_seconds``, the stage's
     seconds and DVC context beside the store (:func:`seconds_path`; a failure to write
-    them only logs a line: they are a by-product)."""
+    them only logs a line: they are a by-product). A record whose keys name a clock
+    reading (:func:`clock_keys`) is refused with a ValueError, nothing written."""
     path = Path(path)
     data = to_json(record)
+    timed = clock_keys({k: data[k] for k in ("metrics", "nested")})
+    if timed:
+        raise ValueError(
+            f"{path}: the record of {record.stage} holds clock readings ({', '.join(timed)}); a record is "
+            "a committed output that a rerun must write byte for byte again: the stage's seconds go to "
+            f"{SECONDS}/ (pass them as wall_seconds)"
+        )
     _write_json(data, path)
     if wall_seconds is not None:
         stage = path.stem  # the DVC stage (see stage_name), as dvc.yaml names its record

@@ -14,7 +14,7 @@ import ast
 import sys
 from pathlib import Path
 
-import yaml
+from guided_exploration.common import yamlfile
 
 PACKAGE_NAME = "guided_exploration"
 CODE_PREFIXES = ("stages/", "src/")
@@ -88,7 +88,7 @@ def collapsed(files: set[Path], root: Path, package: Path) -> list[str]:
 def expected(root: Path) -> dict[str, list[str]]:
     """Per stage of dvc.yaml, its code deps."""
     package = root / "src" / PACKAGE_NAME
-    stages = yaml.safe_load((root / "dvc.yaml").read_text())["stages"]
+    stages = yamlfile.read(root / "dvc.yaml")["stages"]
     out = {}
     for name, stage in stages.items():
         cmd = stage.get("do", stage)["cmd"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -148,13 +149,15 @@ class Dataset:
             table["known"] = table["test"] = (table.n_positive >= m) & (table.n_negative >= m)
         return table
 
-    @property
+    # Computed once per Dataset (the annotators' choice takes a kappa per pair of them); the
+    # tables they read are never reassigned (a split's dataset is a new one: splits.apply).
+    @cached_property
     def behavior_annotators(self) -> pd.DataFrame | None:
         if self.behavior_marks is None:
             return None
         return agreement.behavior_annotators(self.behavior_marks, self.min_annotator_kappa)
 
-    @property
+    @cached_property
     def behavior_annotations(self) -> pd.DataFrame | None:
         """A(p,b): the fraction of kept annotators who marked behavior b for predicate p."""
         annotators = self.behavior_annotators
@@ -251,7 +254,7 @@ def load(folder: Path) -> Dataset:
         return pd.read_parquet(path) if path.is_file() else None
 
     observations = {p.stem: _read_observations(p) for p in sorted((folder / "observations").glob("*.parquet"))}
-    return Dataset(
+    ds = Dataset(
         name=meta["name"],
         objects=pd.read_parquet(folder / "objects.parquet"),
         observations=observations,
@@ -269,6 +272,14 @@ def load(folder: Path) -> Dataset:
         min_annotator_kappa=meta["min_annotator_kappa"],
         notes=meta["notes"],
     )
+    if ds.behavior_marks is not None:
+        # The annotators' choice as :func:`write` stored it from these marks (the same
+        # tables, bit for bit: tests/test_real_data.py), not chosen again by every reader.
+        for name in ("behavior_annotators", "behavior_annotations"):
+            table = optional(name)
+            if table is not None:
+                ds.__dict__[name] = table  # the cached_property's value
+    return ds
 
 
 # shared builders used by the layout readers -------------------------------------------

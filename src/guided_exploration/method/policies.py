@@ -50,6 +50,7 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     uses = np.zeros((n, n_behaviors), dtype=np.int8 if graph.max_uses < 127 else np.int64)
     history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
     pending, drawn = np.arange(n), 0
+    longest = walk_kernel.longest_first(graph._seconds)
     while len(pending):
         rows = min(BLOCK, max_steps - drawn)
         before = rng.bit_generator.state
@@ -61,6 +62,7 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
             group,
             graph.max_uses,
             rng.random((rows, n)),
+            longest,
             drawn,
             pending,
             step,
@@ -176,18 +178,20 @@ def _walks_reference(graph: BehaviorGraph, values: np.ndarray, budget: float, rn
     return history[:steps], final_uses.T
 
 
-def _sequences(graph: BehaviorGraph, history: np.ndarray, walks) -> list[tuple[str, ...]]:
+def _sequences(graph: BehaviorGraph, history: np.ndarray, walks, text: bool = False) -> list:
     """The behaviors of each walk of ``walks`` in the order taken: its history without
-    the stays (B). A stay is almost always the end of the walk, but with subnormal
-    values u x total can round up to total: the walk stays once and goes on."""
+    the stays (B), as a tuple (``text``: the names joined by commas). A stay is almost
+    always the end of the walk, but with subnormal values u x total can round up to
+    total: the walk stays once and goes on."""
     names, stop = graph.behaviors, len(graph.behaviors)
     columns = history[:, walks].T
     taken = columns < stop
     lengths = taken.sum(axis=1)
     leading = np.argmin(np.column_stack([taken, np.zeros(len(taken), dtype=bool)]), axis=1)
+    join = ",".join if text else tuple
     out = []
     for row, k, prefix in zip(columns.tolist(), lengths.tolist(), (lengths == leading).tolist()):
-        out.append(tuple(map(names.__getitem__, row[:k])) if prefix else tuple(names[i] for i in row if i < stop))
+        out.append(join(map(names.__getitem__, row[:k])) if prefix else join(names[i] for i in row if i < stop))
     return out
 
 
@@ -212,9 +216,16 @@ def choose_policies(
 
 
 def choose_policies_counted(
-    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_policies: int, n_walks: int = 100
-) -> tuple[list[tuple[str, ...]], np.ndarray]:
-    """:func:`choose_policies` and the policies' use counts [policy, behavior] (int8)."""
+    graph: BehaviorGraph,
+    values,
+    budget: float,
+    rng: np.random.Generator,
+    n_policies: int,
+    n_walks: int = 100,
+    text: bool = False,
+) -> tuple[list, np.ndarray]:
+    """:func:`choose_policies` and the policies' use counts [policy, behavior] (int8);
+    with ``text`` each policy is its behaviors joined by commas (the policy table's)."""
     if n_policies < 1 or n_walks < 1:
         raise ValueError("n_policies and n_walks must be >= 1")
     values = graph.value_array(values)
@@ -227,10 +238,26 @@ def choose_policies_counted(
     else:
         total_value = counts @ values
     total_time = counts @ graph._seconds
+    # The candidates (best value, then fastest, by np.isclose), one representative (the
+    # first walk) per distinct multiset in the order of its code, then one at random
+    # (:func:`_choose_reference`: the same walks, in numpy).
+    base = int(uses.max(initial=0)) + 1
+    given = uses.shape[1] * np.log2(base) >= 62  # too many digits for int64: dense ranks
+    codes = multiset_codes(uses)[0] if given else np.empty(0, dtype=np.int64)
+    distinct, count = walk_kernel.distinct_candidates(total_value, total_time, uses, base, given, codes)
+    pick = rng.integers(count)
+    walks = distinct[np.arange(n_policies), pick] + np.arange(n_policies) * n_walks
+    return _sequences(graph, history, walks, text), uses[walks].astype(np.int8)
+
+
+def _choose_reference(total_value: np.ndarray, total_time: np.ndarray, uses: np.ndarray, rng: np.random.Generator):
+    """The numpy reference of the choice in :func:`choose_policies_counted` (the tests hold
+    walk_kernel.distinct_candidates to it): the chosen walk of each policy (row of
+    ``total_value``/``total_time`` [policy, walk]), indexed into ``uses``'s rows."""
+    n_policies, n_walks = total_value.shape
     best = np.isclose(total_value, total_value.max(axis=1, keepdims=True))
     fastest = np.where(best, total_time, np.inf).min(axis=1, keepdims=True)
     candidate = best & np.isclose(total_time, fastest)
-    # One representative (the first walk) per distinct multiset, then one multiset at random.
     codes, none = multiset_codes(uses)
     key = np.where(candidate, codes.reshape(n_policies, n_walks), none)
     order = np.argsort(key, axis=1, kind="stable")
@@ -240,8 +267,7 @@ def choose_policies_counted(
     first &= ordered < none
     pick = rng.integers(first.sum(axis=1))
     position = np.argmax(first & (np.cumsum(first, axis=1) - 1 == pick[:, None]), axis=1)
-    walks = order[np.arange(n_policies), position] + np.arange(n_policies) * n_walks
-    return _sequences(graph, history, walks), uses[walks].astype(np.int8)
+    return order[np.arange(n_policies), position] + np.arange(n_policies) * n_walks
 
 
 def choose_policy(

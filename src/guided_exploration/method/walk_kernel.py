@@ -1,5 +1,7 @@
-"""The compiled loop of the exploration walks (policies._walks): numba, one walk at a
-time, each walk in registers instead of one numpy pass per step over all walks.
+"""The compiled loops of the exploration policies: the walks (policies._walks; numba, one
+walk at a time, each walk in registers instead of one numpy pass per step over all walks)
+and the choice among a policy's walks up to its draw (:func:`distinct_candidates`, held to
+policies._choose_reference: the same comparisons, integers and order, no sort).
 
 It makes the same walks as the numpy lockstep reference (policies._walks_reference),
 bit for bit: the same uniforms (step s of walk w reads row s, column w of the draws), the
@@ -23,6 +25,14 @@ MEMO_BEHAVIORS = 12
 MAX_BEHAVIORS = 62
 
 
+def longest_first(seconds: np.ndarray) -> np.ndarray:
+    """The behaviors from the longest (a stable sort): those that no longer fit the
+    remaining time are a prefix of it, which grows as the time runs down. Sorted here,
+    not in the compiled loop: numba's sort doubles the loop's compile time (about 3 of
+    6.6 s, paid once per checkout, as each has its own cache)."""
+    return np.argsort(-seconds, kind="mergesort")
+
+
 @numba.njit(cache=True, nogil=True)
 def advance(
     next_state,
@@ -32,6 +42,7 @@ def advance(
     group,
     max_uses,
     uniforms,
+    longest,
     first_row,
     pending,
     step,
@@ -41,7 +52,8 @@ def advance(
     history,
 ):
     """Walks ``pending`` (indices of walks) through rows ``first_row`` ..
-    ``first_row + len(uniforms) - 1`` of the draws ``uniforms`` [row, walk], in place:
+    ``first_row + len(uniforms) - 1`` of the draws ``uniforms`` [row, walk], in place
+    (``longest``: the behaviors from the longest, :func:`longest_first`):
     ``step`` (the walk's next step, its length once stopped), ``state``, ``remaining``,
     ``uses`` [walk, behavior] and ``history`` [step, walk]. Walk w reads the values of
     row w // ``group`` of ``values``. Returns the walks still going after the last row."""
@@ -56,11 +68,9 @@ def advance(
                 in_state[s] |= 1 << b
     # cumulative[mask] of the values row row_of[mask] (-1: not summed yet).
     cumulative = np.empty(((1 << n_behaviors) if memo else 1, n_behaviors))
-    row_of = np.full(cumulative.shape[0], -1, dtype=np.int64)
+    row_of = np.empty(cumulative.shape[0], dtype=np.int64)
+    row_of[:] = -1
     mine = np.empty(n_behaviors, dtype=np.int64)
-    # The behaviors from the longest: those that no longer fit the remaining time are a
-    # prefix of it, which grows as the time runs down.
-    longest = np.argsort(-seconds, kind="mergesort")
     going = np.empty(pending.shape[0], dtype=np.intp)
     n_going = 0
     for i in range(pending.shape[0]):
@@ -111,3 +121,62 @@ def advance(
             uses[w, b] = mine[b]
         step[w], state[w], remaining[w] = s, here, left
     return going[:n_going]
+
+
+@numba.njit(cache=True, nogil=True)
+def _close(x, y):
+    # np.isclose(x, y) with its defaults (rtol 1e-05, atol 1e-08), the same floats.
+    return (abs(x - y) <= 1e-08 + 1e-05 * abs(y) and np.isfinite(y)) or x == y
+
+
+@numba.njit(cache=True, nogil=True)
+def distinct_candidates(total_value, total_time, uses, base, codes_given, codes):
+    """The choice of policies._choose (s*) up to its draw, per policy g (row of
+    ``total_value`` and ``total_time`` [policy, walk]): the candidate walks (highest total
+    value by np.isclose, of those the lowest total time by np.isclose), one per distinct
+    multiset of uses (its first walk), in ascending order of the multiset's code
+    (graph.multiset_codes). Returns the walks [policy, k] (-1 past the last) and the
+    number k of distinct candidates per policy. ``codes`` [policy x walk] is read when
+    ``codes_given``, else each code is the uses [policy x walk, behavior] as digits in
+    base ``base``."""
+    n_policies, n_walks = total_value.shape
+    n_behaviors = uses.shape[1]
+    out = np.full((n_policies, n_walks), -1, dtype=np.int64)
+    count = np.zeros(n_policies, dtype=np.int64)
+    keys = np.empty(n_walks, dtype=np.int64)
+    for g in range(n_policies):
+        top = total_value[g, 0]
+        for w in range(1, n_walks):
+            if total_value[g, w] > top:
+                top = total_value[g, w]
+        fastest = np.inf
+        for w in range(n_walks):
+            if _close(total_value[g, w], top) and total_time[g, w] < fastest:
+                fastest = total_time[g, w]
+        k = 0
+        for w in range(n_walks):
+            if not (_close(total_value[g, w], top) and _close(total_time[g, w], fastest)):
+                continue
+            row = g * n_walks + w
+            if codes_given:
+                code = codes[row]
+            else:
+                code = 0
+                power = 1
+                for b in range(n_behaviors):
+                    code += uses[row, b] * power
+                    power *= base
+            # Insert into the sorted distinct codes; an equal code keeps its first walk.
+            at = k
+            while at > 0 and keys[at - 1] > code:
+                at -= 1
+            if at > 0 and keys[at - 1] == code:
+                continue
+            for i in range(k, at, -1):
+                keys[i] = keys[i - 1]
+                out[g, i] = out[g, i - 1]
+            keys[at] = code
+            out[g, at] = w
+            k += 1
+        count[g] = k
+    return out, count

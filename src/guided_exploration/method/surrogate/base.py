@@ -176,17 +176,30 @@ def _check_weights(weights: pd.DataFrame, context_behavior: pd.Series, name: str
 def behavior_weights(context_weights: pd.Series, context_behavior: pd.Series) -> pd.Series:
     """w_{q,b}: the sum of the weights of b's contexts, normalised to sum 1 over the
     behaviors (the authors' code); uniform when every weight is 0."""
-    missing = context_behavior.index.difference(context_weights.index)
-    if len(missing):
-        raise ValueError(f"no weight for contexts {list(missing)}")
-    weights = context_weights[context_behavior.index].astype(float)
+    table, behaviors = behavior_weight_rows(aligned(context_weights, context_behavior)[None, :], context_behavior)
+    return pd.Series(table[0], index=behaviors, name=context_weights.name)
+
+
+def behavior_weight_rows(weights: np.ndarray, context_behavior: pd.Series) -> tuple[np.ndarray, pd.Index]:
+    """:func:`behavior_weights` of many sets of context weights at once: ``weights``
+    [set, context] in the order of ``context_behavior``'s index; returns [set, behavior]
+    and the behaviors (in order of first appearance). The floats are those of one set at
+    a time: pandas' grouped sum (compensated, context by context) per set, then the sum
+    over the behaviors of each set as numpy sums one row."""
+    weights = np.asarray(weights, dtype=float)
+    if weights.ndim != 2 or weights.shape[1] != len(context_behavior):
+        raise ValueError(f"weights must be [set, context] with {len(context_behavior)} contexts, got {weights.shape}")
     if not (np.isfinite(weights) & (weights >= 0)).all():
         raise ValueError("context weights must be finite and >= 0")
     behaviors = pd.Index(pd.unique(context_behavior), name="behavior")
-    sums = weights.groupby(context_behavior.to_numpy()).sum().reindex(behaviors)
-    total = sums.sum()
-    out = sums / total if total > 0 else pd.Series(1.0 / len(behaviors), index=behaviors)
-    return out.rename(context_weights.name)
+    # One column per set: the grouped sum runs down each column on its own.
+    sums = pd.DataFrame(weights.T).groupby(context_behavior.to_numpy()).sum().reindex(behaviors)
+    sums = np.ascontiguousarray(sums.to_numpy().T)
+    total = sums.sum(axis=1)
+    positive = total > 0
+    out = np.full(sums.shape, 1.0 / len(behaviors))
+    out[positive] = sums[positive] / total[positive, None]
+    return out, behaviors
 
 
 def behavior_values(
@@ -194,20 +207,42 @@ def behavior_values(
 ) -> pd.Series:
     """v(b) (Eq. 4): ``paper`` w_{q,b} + epsilon; ``per_second`` (w_{q,b} + epsilon) / t(b),
     as the authors' code did."""
+    table = behavior_value_rows(
+        behavior_weights.to_numpy(dtype=float)[None, :], behavior_weights.index, seconds, epsilon, value
+    )
+    return pd.Series(table[0], index=behavior_weights.index, name=behavior_weights.name)
+
+
+def behavior_value_rows(
+    weights: np.ndarray, behaviors: pd.Index, seconds: pd.Series, epsilon: float = 0.001, value: str = "paper"
+) -> np.ndarray:
+    """:func:`behavior_values` of many sets of behavior weights at once: ``weights``
+    [set, behavior], the columns ``behaviors``; returns v [set, behavior]."""
     if value not in VALUES:
         raise ValueError(f"unknown value '{value}'; known: {', '.join(VALUES)}")
     if not epsilon >= 0:
         raise ValueError(f"epsilon must be >= 0, got {epsilon}")
-    values = behavior_weights.astype(float) + epsilon
+    values = np.asarray(weights, dtype=float) + epsilon
     if value == "paper":
         return values
-    missing = behavior_weights.index.difference(seconds.index)
+    missing = behaviors.difference(seconds.index)
     if len(missing):
         raise ValueError(f"no time in seconds for behaviors {list(missing)}")
-    t = seconds[behavior_weights.index].astype(float)
+    t = seconds[behaviors].to_numpy(dtype=float)
     if not (t > 0).all():
         raise ValueError("behavior times must be > 0")
     return values / t
+
+
+def aligned(context_weights: pd.Series, context_behavior: pd.Series) -> np.ndarray:
+    """``context_weights`` as floats in the order of ``context_behavior``'s index (a row of
+    :func:`behavior_weight_rows`); an error naming the contexts it has no weight for."""
+    if context_weights.index.equals(context_behavior.index):
+        return context_weights.to_numpy(dtype=float)
+    missing = context_behavior.index.difference(context_weights.index)
+    if len(missing):
+        raise ValueError(f"no weight for contexts {list(missing)}")
+    return context_weights[context_behavior.index].to_numpy(dtype=float)
 
 
 def long_table(cases: list[tuple[tuple, pd.Index, dict]], keys: tuple[str, ...], label: str) -> pd.DataFrame:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
 import pandas as pd
 
 from guided_exploration.common.progress import progress
@@ -15,8 +16,9 @@ from guided_exploration.method.reliability import behavior_kappas
 from guided_exploration.method.surrogate.base import (
     ESTIMATORS,
     SurrogateInputs,
-    behavior_values,
-    behavior_weights,
+    aligned,
+    behavior_value_rows,
+    behavior_weight_rows,
     build,
     check_estimators,
     long_table,
@@ -101,9 +103,11 @@ def surrogate_values(
             else behavior_kappas(heldout, context_behavior, ["predicate", "object"]),
         )
     seconds = setup.seconds
-    # Per (estimator, q, repetition, object): its keys, fallback, and the weights (and
-    # values) with their labels; one table of each at the end (surrogate.long_table).
-    context_rows, behavior_rows = [], []
+    groupings = {level: inputs.context_behavior for level, inputs in levels.items()}
+    # Per (estimator, q, repetition, object): its keys, fallback, and the weights with their
+    # labels; the behavior weights and values of all of them at once after (one table per
+    # level of the context weights they sum), then one table of each (surrogate.long_table).
+    context_rows, behavior_sets = [], []
     for name in progress(estimators, desc="surrogate estimators"):
         settings = {"k": k, "ties": fidelity.ties, "share": fidelity.annotation_share}
         for q in setup.test:
@@ -124,18 +128,24 @@ def surrogate_values(
                 for o in objects:
                     w = _weights(estimator, q, rng, o)
                     if fidelity.behavior_level and not by_contexts:
-                        wb = behavior_weights(
-                            _weights(fitted["behavior"], q, rng, o), levels["behavior"].context_behavior
-                        )
+                        level, summed = "behavior", _weights(fitted["behavior"], q, rng, o)
                     elif by_contexts and fallback and fidelity.behavior_level:
                         # Uniform over the behaviors, as a fallback at the behavior level is.
-                        wb = behavior_weights(w * 0.0, context_behavior)
+                        level, summed = "context", w * 0.0
                     else:
-                        wb = behavior_weights(w, context_behavior)
-                    v = behavior_values(wb, seconds, epsilon, value)
+                        level, summed = "context", w
                     keys = (name, q, r, o, fallback)
                     context_rows.append((keys, w.index, {"weight": w.to_numpy()}))
-                    behavior_rows.append((keys, wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()}))
+                    behavior_sets.append((keys, level, aligned(summed, groupings[level])))
+    behavior_rows = [None] * len(behavior_sets)
+    for level, grouping in groupings.items():
+        mine = [i for i, (_, at, _) in enumerate(behavior_sets) if at == level]
+        if not mine:
+            continue
+        wb, behaviors = behavior_weight_rows(np.stack([behavior_sets[i][2] for i in mine]), grouping)
+        v = behavior_value_rows(wb, behaviors, seconds, epsilon, value)
+        for row, i in enumerate(mine):
+            behavior_rows[i] = (behavior_sets[i][0], behaviors, {"weight": wb[row], "value": v[row]})
     return _long(context_rows, "context"), _long(behavior_rows, "behavior")
 
 
@@ -170,17 +180,18 @@ def behavior_value_table(
     (context_modality, norms, behavior_similarity) for the estimators that read them;
     prior reads the known weights only, lex_all the embedding as lex does."""
     seconds = setup.ds.behaviors.set_index("behavior")["seconds"]
-    equal = pd.Series(1.0 / len(setup.behaviors), index=pd.Index(setup.behaviors, name="behavior"))
-    cases = []
+    # Per (label, repetition, q): the context weights to sum over behaviors (None: random's
+    # equal behavior weights); the behavior weights and values of all of them at once after.
+    sets: list[tuple[tuple, np.ndarray | None]] = []
     for repetition, part in progress(weights.groupby("repetition"), total=setup.repetitions, desc="surrogate values"):
         explored = part[part["objects"] == "explored"].pivot(index="predicate", columns="context", values="weight")
         test = part[part["objects"] == "test"].pivot(index="predicate", columns="context", values="weight")
         for q in setup.predicates:
             known = explored.drop(index=q)
-            found: dict[str, pd.Series] = {}
+            found: dict[str, np.ndarray | None] = {}
             for name in estimators:
                 if name == "random":
-                    found[name] = equal
+                    found[name] = None
                 elif name in ("oracle", "oracle_upper"):
                     # Both read q's measured weights from a frame (the estimator that does so is
                     # oracle_upper's): on the explored objects (oracle) or the test ones (upper bound).
@@ -188,7 +199,7 @@ def behavior_value_table(
                     oracle = make_estimator("oracle_upper").fit(
                         SurrogateInputs(setup.context_behavior, oracle_weights=own)
                     )
-                    found[name] = behavior_weights(oracle.context_weights(q), setup.context_behavior)
+                    found[name] = aligned(oracle.context_weights(q), setup.context_behavior)
                 else:
                     lexical = "similarity" in ESTIMATORS[name].needs
                     for i, (backend, cosines) in enumerate(similarities.items() if lexical else [(None, None)]):
@@ -197,10 +208,22 @@ def behavior_value_table(
                         )
                         estimator = build(name, settings).fit(inputs)
                         label = name if i == 0 else f"{name}[{backend}]"
-                        found[label] = behavior_weights(estimator.context_weights(q), setup.context_behavior)
-            for label, wb in found.items():
-                v = behavior_values(wb, seconds, settings["epsilon"], settings["value"])
-                cases.append(
-                    ((label, repetition, q), wb.index, {"weight": wb.to_numpy(), "value": v[wb.index].to_numpy()})
-                )
+                        found[label] = aligned(estimator.context_weights(q), setup.context_behavior)
+            sets += [((label, repetition, q), row) for label, row in found.items()]
+    # random's equal weights over the dataset's behaviors, the others' summed over their contexts' behaviors.
+    equal = pd.Index(setup.behaviors, name="behavior")
+    tables = {None: (np.full((1, len(equal)), 1.0 / len(equal)), equal)}
+    summed = [row for _, row in sets if row is not None]
+    if summed:
+        tables["summed"] = behavior_weight_rows(np.stack(summed), setup.context_behavior)
+    values = {
+        kind: behavior_value_rows(wb, labels, seconds, settings["epsilon"], settings["value"])
+        for kind, (wb, labels) in tables.items()
+    }
+    cases, n = [], 0
+    for keys, row in sets:
+        kind, at = (None, 0) if row is None else ("summed", n)
+        n += row is not None
+        wb, labels = tables[kind]
+        cases.append((keys, labels, {"weight": wb[at], "value": values[kind][at]}))
     return long_table(cases, ("estimator", "repetition", "predicate"), "behavior")

@@ -16,7 +16,7 @@ from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.decision import sign, transform_weights
 from guided_exploration.method.evaluation import fold_tables, votes
 from guided_exploration.method.fits import SideFits
-from guided_exploration.method.reliability import label_vector
+from guided_exploration.method.reliability import COUNTS, label_vector
 from guided_exploration.protocols import splits
 from guided_exploration.protocols.budget import fits
 from guided_exploration.protocols.budget.setup import BASE, Setup
@@ -44,12 +44,16 @@ def _explore_task(
     return adaptive.explore(graph, context_behavior, weights, predictions, trained, np.repeat(budgets, n_objects))
 
 
-def _evaluate_task(cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None):
-    """``cubes``: the O_U observations to fit, or a predicate's fit-set side (its tables read, no fit)."""
+def _evaluate_task(
+    cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None, full=None
+):
+    """``cubes``: the O_U observations to fit (``full``: their nested counts with every
+    observation, read, not fit: :func:`full_counts`), or a predicate's fit-set side (its
+    tables read, no fit)."""
     if isinstance(cubes, SideFits):
         tables = cubes.fold_tables(cubes.predicates[0], metric)
     else:
-        tables = fold_tables(cubes, labels, spec, metric)
+        tables = fold_tables(cubes, labels, spec, metric, full)
     margin = votes(tables, counts, context_behavior, spec.combine, spec.combine_param)
     if explore is None:
         return margin, None
@@ -69,6 +73,18 @@ def _one(side: SideFits, predicate: str) -> SideFits:
     )
 
 
+def full_counts(heldout: pd.DataFrame, predicate: str, contexts: list[str], objects: np.ndarray) -> np.ndarray:
+    """[context, 4, object]: ``predicate``'s nested leave-one-object-out counts with every
+    observation per held-out object, from the contexts stage's ``heldout`` table
+    (contexts.heldout_weights: evaluation.heldout_counts of the same O_U cubes and labels)."""
+    part = heldout[heldout["predicate"] == predicate].set_index(["context", "object"])[COUNTS]
+    table = part.reindex(pd.MultiIndex.from_product([contexts, objects]))
+    if table.isna().to_numpy().any():
+        missing = table.index[table.isna().any(axis=1)][0]
+        raise ValueError(f"the held-out counts of {predicate!r} have no row for context and object {missing}")
+    return table.to_numpy(np.int64).reshape(len(contexts), len(objects), len(COUNTS)).transpose(0, 2, 1)
+
+
 KEYS = ["estimator", "budget", "predicate", "repetition", "object"]
 
 
@@ -81,6 +97,7 @@ def evaluate_all(
     rules: tuple[str, ...] = (),
     rule_budgets: list[float] | None = None,
     shared: SideFits | None = None,
+    heldout: pd.DataFrame | None = None,
 ) -> dict[str, pd.DataFrame]:
     """Decisions for every policy row (one per held-out object), with their ``margin`` (the
     Eq. 1 vote whose sign each is, float32; the adaptive rules' own, adaptive.Explored)
@@ -91,7 +108,9 @@ def evaluate_all(
     adaptively at test time (at ``rule_budgets`` only, when given), with the ``seconds``
     spent per object, the vote (``margin``) and whether every training-fold weight was 0
     (``unweighted``). One evaluator table per predicate serves them all; with ``shared``
-    (a fit set's O_U side, protocols.fits) the tables are read from it, not fit."""
+    (a fit set's O_U side, protocols.fits) the tables are read from it, not fit; else with
+    ``heldout`` (the contexts stage's table) the nested counts with every observation are
+    read from it (:func:`full_counts`) and the rest is fit."""
     cubes = setup.cubes()
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
@@ -119,6 +138,7 @@ def evaluate_all(
             context_behavior,
             setup.fidelity.weight_metric,
             explore(part),
+            None if shared is not None or heldout is None else full_counts(heldout, q, list(cubes), setup.unexplored),
         )
         for q, part in groups
     )
@@ -240,7 +260,7 @@ def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs:
     if not protocol.splits:
         sides = fits.for_setup(protocol.fits, protocol.setup, protocol.spec, protocol.name, explored=False)
 
-    def step(setup, variants, seed, policies):
+    def step(setup, variants, seed, policies, contexts):
         return evaluate_all(
             setup,
             policies["policies"],
@@ -249,9 +269,11 @@ def run(protocol, tables: dict[str, pd.DataFrame], policies: pd.DataFrame, jobs:
             rules=protocol.rules,
             rule_budgets=protocol.paper_budgets,
             shared=None if sides is None else sides[fits.UNEXPLORED_SIDE],
+            heldout=contexts.get("heldout"),
         )
 
-    results = protocol.each_split(step, {"policies": policies})
+    held = {"heldout": tables["heldout"]} if "heldout" in tables else {}
+    results = protocol.each_split(step, {"policies": policies}, held)
 
     def side(setup, variants, seed, results):
         return {

@@ -32,8 +32,8 @@ def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, ob
 
 
 def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple):
-    chosen, counts = choose_policies_counted(graph, rows, budget, task_rng(seed, "policy", *key), len(rows), n_walks)
-    return [",".join(p) for p in chosen], counts
+    rng = task_rng(seed, "policy", *key)
+    return choose_policies_counted(graph, rows, budget, rng, len(rows), n_walks, text=True)
 
 
 def sample_policies(

@@ -3,6 +3,7 @@ predicate, N), drawn with probability proportional to v(b)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from guided_exploration.common.errors import DataError
@@ -17,11 +18,14 @@ def sample_behaviors(setup: Setup, values: pd.DataFrame, counts: list[int]) -> p
     behaviors = setup.behaviors
     if any(not 1 <= n <= len(behaviors) for n in counts):
         raise DataError("params.yaml", f"behavior_counts must lie in 1..{len(behaviors)}, got {counts}")
+    keys = ["estimator", "repetition", "predicate"]
+    # One row of v(b) per (estimator, repetition, q), in the order the groups first appear.
+    table = values.set_index([*keys, "behavior"])["value"].unstack("behavior")
+    order = values[keys].drop_duplicates()
+    table = table.reindex(pd.MultiIndex.from_frame(order))[behaviors].to_numpy(float)
     rows = []
-    for (estimator, repetition, predicate), part in values.groupby(
-        ["estimator", "repetition", "predicate"], sort=False
-    ):
-        v = part.set_index("behavior")["value"].reindex(behaviors).to_numpy(float)
+    for (estimator, repetition, predicate), v in zip(order.itertuples(index=False, name=None), table):
+        v = np.ascontiguousarray(v)
         for n in counts:
             rng = task_rng(setup.seed, "exp1-policy", estimator, int(repetition), predicate, int(n))
             chosen = rng.choice(len(behaviors), size=n, replace=False, p=v / v.sum())
