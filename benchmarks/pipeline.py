@@ -34,15 +34,18 @@ from measure import machine
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def stage_order(repo: Path) -> list[str]:
-    """Every stage's address (``name`` or ``name@key``), each after the stages it depends on."""
+def stage_order(repo: Path) -> tuple[list[str], str]:
+    """Every stage's address (``name`` or ``name@key``), each after the stages it depends
+    on, and the last of them that DVC can skip (not ``always_changed``, as track is): the
+    stage whose no-op ``dvc repro --single-item`` times DVC's own start."""
     import networkx as nx
     from dvc.repo import Repo
 
     with Repo(str(repo)) as dvc:
         graph = dvc.index.graph  # an edge runs from a stage to the stages it depends on
         order = list(reversed(list(nx.topological_sort(graph))))
-        return [stage.name for stage in order]
+        skippable = [stage.name for stage in order if not stage.always_changed]
+        return [stage.name for stage in order], skippable[-1]
 
 
 def timed(command: list[str], cwd: Path, log) -> tuple[float, float, int]:
@@ -66,7 +69,7 @@ def run(repo: Path, work: Path, log_path: Path, overrides: list[str]) -> dict:
         compose = [sys.executable, "-m", "guided_exploration.config.params", *overrides]
         subprocess.run(compose, cwd=clone, check=True, capture_output=True)
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=clone, capture_output=True, text=True).stdout.strip()
-    stages = stage_order(clone)
+    stages, skippable = stage_order(clone)
     rows = []
     total_start = time.perf_counter()
     load = {"start": round(os.getloadavg()[0], 2)}
@@ -78,7 +81,7 @@ def run(repo: Path, work: Path, log_path: Path, overrides: list[str]) -> dict:
             if status != 0:
                 raise SystemExit(f"error: `dvc repro --single-item {address}` exited {status}; see {log_path}")
         total = time.perf_counter() - total_start
-        noop = [timed(["dvc", "repro", "--single-item", stages[-1]], clone, log)[0] for _ in range(3)]
+        noop = [timed(["dvc", "repro", "--single-item", skippable], clone, log)[0] for _ in range(3)]
     load["end"] = round(os.getloadavg()[0], 2)
     changed = subprocess.run(["git", "status", "--porcelain"], cwd=clone, capture_output=True, text=True).stdout
     kinds: dict[str, dict] = defaultdict(lambda: {"stages": 0, "wall_seconds": 0.0, "cpu_seconds": 0.0})
@@ -95,6 +98,7 @@ def run(repo: Path, work: Path, log_path: Path, overrides: list[str]) -> dict:
         "total_wall_seconds": round(total, 1),
         "total_cpu_seconds": round(sum(r["cpu_seconds"] for r in rows), 1),
         "dvc_overhead_seconds": round(min(noop), 2),
+        "dvc_overhead_stage": skippable,
         "git_status_clean": not changed.strip(),
         "git_status": changed.splitlines(),
         "load_average_1min": load,

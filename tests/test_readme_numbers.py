@@ -709,3 +709,35 @@ def test_the_pipeline_table_is_bench_json():
     text = " ".join(SPEED.read_text().split())
     assert f"commit `{pipeline['commit'][:7]}`" in text
     assert f"{pipeline['dvc_overhead_seconds']:.1f} s" in text
+
+
+def test_the_side_by_side_table_is_bench_json():
+    """docs/speed.md's earlier commit beside HEAD's, stage kind by kind, is bench.json's
+    baseline and pipeline sections (each cell wall s (CPU s); the ratio of the walls)."""
+    report = _report("bench.json")
+    after, before = report["pipeline"], report["baseline"]
+    head = f"| stage kind | `{before['commit'][:7]}` wall s (CPU s) | `{after['commit'][:7]}` wall s (CPU s) |"
+    rows = {r[0]: r[1:] for r in _table(SPEED.read_text(), head)}
+    protocols = ["policies", "evaluate", "classifiers", "contexts", "fits", "surrogate", "report"]
+    others = [k for k in after["by_kind"] if k not in [*protocols, "controls"]]
+
+    def cell(run: dict, kinds: list[str]) -> tuple[str, float]:
+        entries = [run["by_kind"][k] for k in kinds if k in run["by_kind"]]
+        if not entries:
+            return "–", 0.0
+        wall, cpu = (round(sum(e[key] for e in entries), 1) for key in ("wall_seconds", "cpu_seconds"))
+        return f"{wall:.1f} ({cpu:.1f})", wall
+
+    def row(kinds: list[str]) -> list[str]:
+        (b, wall_before), (a, wall_after) = cell(before, kinds), cell(after, kinds)
+        return [b, a, f"{wall_after / wall_before:.0%}" if wall_before else "–"]
+
+    expected = {kind: row([kind]) for kind in [*protocols, "controls"]}
+    expected["the protocols (the seven above)"] = row(protocols)
+    expected[f"the other {len(others)} kinds"] = row(others)
+    expected["**all**"] = [
+        f"{before['total_wall_seconds']:.1f} ({before['total_cpu_seconds']:.1f})",
+        f"{after['total_wall_seconds']:.1f} ({after['total_cpu_seconds']:.1f})",
+        f"{after['total_wall_seconds'] / before['total_wall_seconds']:.0%}",
+    ]
+    assert rows == expected
