@@ -100,18 +100,6 @@ def test_choose_policies_equal_with_the_reference(case, monkeypatch):
     assert_same_generator(a, b)
 
 
-def kernel_choice(total_value, total_time, uses, rng):
-    """choose_policies_counted's choice: the compiled candidates, then the draw."""
-    n_policies, n_walks = total_value.shape
-    base = int(uses.max(initial=0)) + 1
-    given = uses.shape[1] * np.log2(base) >= 62
-    codes = multiset_codes(uses)[0] if given else np.empty(0, dtype=np.int64)
-    distinct, count = walk_kernel.distinct_candidates(total_value, total_time, uses, base, given, codes)
-    assert (count >= 1).all() and (count <= n_walks).all()
-    assert ((distinct >= 0).sum(axis=1) == count).all()
-    return distinct[np.arange(n_policies), rng.integers(count)] + np.arange(n_policies) * n_walks
-
-
 @pytest.mark.parametrize("case", range(80))
 def test_the_compiled_choice_equals_the_numpy_reference(case):
     """The same walk per policy and the same generator state afterwards, on totals with
@@ -130,9 +118,12 @@ def test_the_compiled_choice_equals_the_numpy_reference(case):
         return base * (1 + nudge) + rng.choice([0.0, 0.0, 0.9e-8, 1.1e-8], (n_policies, n_walks))
 
     total_value, total_time = totals(), totals()
+    distinct, count = walk_kernel.distinct_candidates(total_value, total_time, multiset_codes(uses)[0])
+    assert (count >= 1).all() and (count <= n_walks).all()
+    assert ((distinct >= 0).sum(axis=1) == count).all()
     a, b = np.random.default_rng(case), np.random.default_rng(case)
     np.testing.assert_array_equal(
-        kernel_choice(total_value, total_time, uses, a), policies._choose_reference(total_value, total_time, uses, b)
+        policies._choose(total_value, total_time, uses, a), policies._choose_reference(total_value, total_time, uses, b)
     )
     assert_same_generator(a, b)
 

@@ -238,22 +238,23 @@ def choose_policies_counted(
     else:
         total_value = counts @ values
     total_time = counts @ graph._seconds
-    # The candidates (best value, then fastest, by np.isclose), one representative (the
-    # first walk) per distinct multiset in the order of its code, then one at random
-    # (:func:`_choose_reference`: the same walks, in numpy).
-    base = int(uses.max(initial=0)) + 1
-    given = uses.shape[1] * np.log2(base) >= 62  # too many digits for int64: dense ranks
-    codes = multiset_codes(uses)[0] if given else np.empty(0, dtype=np.int64)
-    distinct, count = walk_kernel.distinct_candidates(total_value, total_time, uses, base, given, codes)
-    pick = rng.integers(count)
-    walks = distinct[np.arange(n_policies), pick] + np.arange(n_policies) * n_walks
+    walks = _choose(total_value, total_time, uses, rng)
     return _sequences(graph, history, walks, text), uses[walks].astype(np.int8)
 
 
+def _choose(total_value: np.ndarray, total_time: np.ndarray, uses: np.ndarray, rng: np.random.Generator):
+    """The chosen walk of each policy (row of ``total_value``/``total_time`` [policy,
+    walk]), indexed into ``uses``'s rows: the candidates (best value, then fastest, by
+    np.isclose), one representative (the first walk) per distinct multiset in the order of
+    its code, then one at random (walk_kernel.distinct_candidates; :func:`_choose_reference`
+    gives the same walks in numpy)."""
+    n_policies, n_walks = total_value.shape
+    distinct, count = walk_kernel.distinct_candidates(total_value, total_time, multiset_codes(uses)[0])
+    return distinct[np.arange(n_policies), rng.integers(count)] + np.arange(n_policies) * n_walks
+
+
 def _choose_reference(total_value: np.ndarray, total_time: np.ndarray, uses: np.ndarray, rng: np.random.Generator):
-    """The numpy reference of the choice in :func:`choose_policies_counted` (the tests hold
-    walk_kernel.distinct_candidates to it): the chosen walk of each policy (row of
-    ``total_value``/``total_time`` [policy, walk]), indexed into ``uses``'s rows."""
+    """The numpy reference of :func:`_choose` (the tests hold the compiled choice to it)."""
     n_policies, n_walks = total_value.shape
     best = np.isclose(total_value, total_value.max(axis=1, keepdims=True))
     fastest = np.where(best, total_time, np.inf).min(axis=1, keepdims=True)

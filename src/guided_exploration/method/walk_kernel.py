@@ -130,17 +130,14 @@ def _close(x, y):
 
 
 @numba.njit(cache=True, nogil=True)
-def distinct_candidates(total_value, total_time, uses, base, codes_given, codes):
+def distinct_candidates(total_value, total_time, codes):
     """The choice of policies._choose (s*) up to its draw, per policy g (row of
     ``total_value`` and ``total_time`` [policy, walk]): the candidate walks (highest total
     value by np.isclose, of those the lowest total time by np.isclose), one per distinct
     multiset of uses (its first walk), in ascending order of the multiset's code
-    (graph.multiset_codes). Returns the walks [policy, k] (-1 past the last) and the
-    number k of distinct candidates per policy. ``codes`` [policy x walk] is read when
-    ``codes_given``, else each code is the uses [policy x walk, behavior] as digits in
-    base ``base``."""
+    (``codes`` [policy x walk], graph.multiset_codes). Returns the walks [policy, k] (-1
+    past the last) and the number k of distinct candidates per policy."""
     n_policies, n_walks = total_value.shape
-    n_behaviors = uses.shape[1]
     out = np.full((n_policies, n_walks), -1, dtype=np.int64)
     count = np.zeros(n_policies, dtype=np.int64)
     keys = np.empty(n_walks, dtype=np.int64)
@@ -157,15 +154,7 @@ def distinct_candidates(total_value, total_time, uses, base, codes_given, codes)
         for w in range(n_walks):
             if not (_close(total_value[g, w], top) and _close(total_time[g, w], fastest)):
                 continue
-            row = g * n_walks + w
-            if codes_given:
-                code = codes[row]
-            else:
-                code = 0
-                power = 1
-                for b in range(n_behaviors):
-                    code += uses[row, b] * power
-                    power *= base
+            code = codes[g * n_walks + w]
             # Insert into the sorted distinct codes; an equal code keeps its first walk.
             at = k
             while at > 0 and keys[at - 1] > code:
