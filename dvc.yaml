@@ -11,22 +11,9 @@ stages:
         - src/guided_exploration/common/__init__.py
         - src/guided_exploration/common/errors.py
         - src/guided_exploration/common/io.py
-        - src/guided_exploration/common/kappa.py
-        - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
-        - src/guided_exploration/datasets/sources.py
+        - src/guided_exploration/sources.py
         - data/manifests/${key}.sha256
       params:
         - sources.${key}
@@ -48,17 +35,7 @@ stages:
       - src/guided_exploration/common
       - src/guided_exploration/config/__init__.py
       - src/guided_exploration/config/check.py
-      - src/guided_exploration/datasets/__init__.py
-      - src/guided_exploration/datasets/agreement.py
-      - src/guided_exploration/datasets/behaviors.py
-      - src/guided_exploration/datasets/custom.py
-      - src/guided_exploration/datasets/dataset.py
-      - src/guided_exploration/datasets/extractors
-      - src/guided_exploration/datasets/features.py
-      - src/guided_exploration/datasets/graph.py
-      - src/guided_exploration/datasets/icra2014.py
-      - src/guided_exploration/datasets/ispy32.py
-      - src/guided_exploration/datasets/raw.py
+      - src/guided_exploration/datasets
       - src/guided_exploration/embedding/__init__.py
       - src/guided_exploration/embedding/similarity.py
       - src/guided_exploration/method/__init__.py
@@ -102,18 +79,9 @@ stages:
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
-        - src/guided_exploration/datasets/report.py
+        - src/guided_exploration/datasets
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/data_report.py
         - data/processed/checked.json
         - ${item.path}
       params:
@@ -144,17 +112,7 @@ stages:
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/projection.py
         - src/guided_exploration/embedding/similarity.py
@@ -190,17 +148,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/method/__init__.py
@@ -245,17 +193,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/projection.py
         - src/guided_exploration/embedding/similarity.py
@@ -313,17 +251,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/embedding/vectors.py
@@ -367,17 +295,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/method/__init__.py
@@ -421,17 +339,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/method/__init__.py
@@ -480,17 +388,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/method/__init__.py
@@ -508,7 +406,14 @@ stages:
         - src/guided_exploration/protocols/count/setup.py
         - src/guided_exploration/protocols/fidelity.py
         - src/guided_exploration/protocols/splits.py
-        - src/guided_exploration/results
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/budget_summary.py
+        - src/guided_exploration/results/claims.py
+        - src/guided_exploration/results/count_summary.py
+        - src/guided_exploration/results/figures.py
+        - src/guided_exploration/results/plan.py
+        - src/guided_exploration/results/scoring.py
+        - src/guided_exploration/results/stats.py
         - data/processed/protocols/${key}/results
         - reports/${key}/contexts.json  # a side analysis skipped is said in summary.md
       params:
@@ -583,18 +488,7 @@ stages:
       - src/guided_exploration/beyond/ablations.py
       - src/guided_exploration/beyond/adaptive.py
       - src/guided_exploration/common
-      - src/guided_exploration/datasets/__init__.py
-      - src/guided_exploration/datasets/agreement.py
-      - src/guided_exploration/datasets/behaviors.py
-      - src/guided_exploration/datasets/custom.py
-      - src/guided_exploration/datasets/dataset.py
-      - src/guided_exploration/datasets/extractors
-      - src/guided_exploration/datasets/features.py
-      - src/guided_exploration/datasets/graph.py
-      - src/guided_exploration/datasets/icra2014.py
-      - src/guided_exploration/datasets/ispy32.py
-      - src/guided_exploration/datasets/raw.py
-      - src/guided_exploration/datasets/synthetic_features.py
+      - src/guided_exploration/datasets
       - src/guided_exploration/embedding/__init__.py
       - src/guided_exploration/embedding/similarity.py
       - src/guided_exploration/method
@@ -616,6 +510,8 @@ stages:
       - src/guided_exploration/results/plan.py
       - src/guided_exploration/results/scoring.py
       - src/guided_exploration/results/stats.py
+      - src/guided_exploration/synthetic/__init__.py
+      - src/guided_exploration/synthetic/features.py
     params:
       - controls
       - analysis
@@ -645,17 +541,7 @@ stages:
       - src/guided_exploration/beyond/ablations.py
       - src/guided_exploration/beyond/adaptive.py
       - src/guided_exploration/common
-      - src/guided_exploration/datasets/__init__.py
-      - src/guided_exploration/datasets/agreement.py
-      - src/guided_exploration/datasets/behaviors.py
-      - src/guided_exploration/datasets/custom.py
-      - src/guided_exploration/datasets/dataset.py
-      - src/guided_exploration/datasets/extractors
-      - src/guided_exploration/datasets/features.py
-      - src/guided_exploration/datasets/graph.py
-      - src/guided_exploration/datasets/icra2014.py
-      - src/guided_exploration/datasets/ispy32.py
-      - src/guided_exploration/datasets/raw.py
+      - src/guided_exploration/datasets
       - src/guided_exploration/embedding/__init__.py
       - src/guided_exploration/embedding/similarity.py
       - src/guided_exploration/method/__init__.py
@@ -695,17 +581,7 @@ stages:
         - src/guided_exploration/__init__.py
         - src/guided_exploration/beyond
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/method/__init__.py
@@ -767,17 +643,7 @@ stages:
         - src/guided_exploration/beyond/ablations.py
         - src/guided_exploration/beyond/adaptive.py
         - src/guided_exploration/common
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
+        - src/guided_exploration/datasets
         - src/guided_exploration/embedding/__init__.py
         - src/guided_exploration/embedding/similarity.py
         - src/guided_exploration/method/__init__.py
@@ -835,18 +701,9 @@ stages:
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py
-        - src/guided_exploration/datasets/__init__.py
-        - src/guided_exploration/datasets/agreement.py
-        - src/guided_exploration/datasets/behaviors.py
-        - src/guided_exploration/datasets/custom.py
-        - src/guided_exploration/datasets/dataset.py
-        - src/guided_exploration/datasets/extractors
-        - src/guided_exploration/datasets/features.py
-        - src/guided_exploration/datasets/graph.py
-        - src/guided_exploration/datasets/icra2014.py
-        - src/guided_exploration/datasets/ispy32.py
-        - src/guided_exploration/datasets/raw.py
-        - src/guided_exploration/datasets/synthetic.py
+        - src/guided_exploration/datasets
+        - src/guided_exploration/synthetic/__init__.py
+        - src/guided_exploration/synthetic/recordings.py
       params:
         - dataset.${key}.generator
       outs:

@@ -1,5 +1,5 @@
 """Extraction time per observation for each modality, on synthetic raw recordings
-(guided_exploration.datasets.synthetic, the `synthetic` profile's generator settings), and with
+(guided_exploration.synthetic.recordings, the `synthetic` profile's generator settings), and with
 ``--end-to-end`` the synthetic profile's whole pipeline (`dvc exp run -S
 dataset=synthetic`) in a fresh git copy of the repository.
 
@@ -25,9 +25,9 @@ import yaml
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json
-from guided_exploration.datasets import synthetic
 from guided_exploration.datasets.extractors import EXTRACTORS
 from guided_exploration.datasets.raw import extractor_params
+from guided_exploration.synthetic import recordings as synthetic
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILE = ROOT / "conf" / "dataset" / "synthetic.yaml"

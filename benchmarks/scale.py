@@ -1,5 +1,5 @@
 """make bench-scale: the cost curve of the Exp 2 protocol past the paper's 32 objects and
-81 predicates, on feature-level synthetic datasets (guided_exploration.datasets.synthetic_features).
+81 predicates, on feature-level synthetic datasets (guided_exploration.synthetic.features).
 
 Each distinct point of the config's axes (benchmarks/scale.yaml: objects at 80
 predicates, predicates at 32 objects) runs in a fresh subprocess, so its peak is its
@@ -40,12 +40,12 @@ from tqdm.auto import tqdm
 from guided_exploration import datasets, protocols
 from guided_exploration.common.io import write_json, write_parquet
 from guided_exploration.common.parallel import n_jobs
-from guided_exploration.datasets import synthetic_features
 from guided_exploration.embedding.similarity import similarity_table
 from guided_exploration.protocols.budget import contexts as budget_contexts
 from guided_exploration.protocols.budget import evaluate as budget_evaluate
 from guided_exploration.protocols.budget import policies as budget_policies
 from guided_exploration.protocols.budget import surrogate as budget_surrogate
+from guided_exploration.synthetic import features as synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME = "scale"

@@ -1,5 +1,5 @@
 # make bench-scale (benchmarks/scale.py): the cost curve of the Exp 2 protocol on
-# feature-level synthetic datasets (guided_exploration.datasets.synthetic_features).
+# feature-level synthetic datasets (guided_exploration.synthetic.features).
 seed: 0
 # Each axis: the sizes it runs and the other size, fixed (32 x 80 lies on both: 7 points).
 axes:

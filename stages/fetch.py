@@ -10,7 +10,7 @@ from _common import params, run
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.records import Tracked
-from guided_exploration.datasets.sources import MIRROR_ENV, fetch, sources_from_params
+from guided_exploration.sources import MIRROR_ENV, fetch, sources_from_params
 
 
 def main() -> Tracked:

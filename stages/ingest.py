@@ -9,7 +9,7 @@ from _common import params, run
 from guided_exploration import datasets
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.common.records import Tracked
-from guided_exploration.datasets.report import data_report, markdown
+from guided_exploration.results.data_report import data_report, markdown
 
 
 def main() -> Tracked:

@@ -1,4 +1,4 @@
-"""Stage synthesize@<dataset>: the synthetic raw recordings (guided_exploration.datasets.synthetic)
+"""Stage synthesize@<dataset>: the synthetic raw recordings (guided_exploration.synthetic.recordings)
 under ``synthesize.<dataset>.path``, from ``dataset.<dataset>.generator``; read by
 ingest@<dataset>. Runs only when that dataset is selected (`-S dataset=synthetic`)."""
 
@@ -9,7 +9,7 @@ from _common import params, run
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.records import Tracked
-from guided_exploration.datasets import synthetic
+from guided_exploration.synthetic import recordings as synthetic
 
 
 def main() -> Tracked:

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from guided_exploration import datasets
-from guided_exploration.datasets.sources import MIRROR_ENV, fetch, sources_from_params
+from guided_exploration.sources import MIRROR_ENV, fetch, sources_from_params
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,7 +14,7 @@ import yaml
 from guided_exploration import datasets
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets import icra2014, ispy32
-from guided_exploration.datasets.sources import Source, fetch
+from guided_exploration.sources import Source, fetch
 
 ROOT = Path(__file__).resolve().parents[1]
 OBJECTS = ["mug", "can", "box", "ball"]

@@ -1,5 +1,5 @@
 """make bench-scale's code path at toy size (benchmarks/scale.py) and its generator
-(guided_exploration.datasets.synthetic_features)."""
+(guided_exploration.synthetic.features)."""
 
 from __future__ import annotations
 
@@ -15,9 +15,10 @@ import pytest
 import yaml
 from scipy.stats import linregress
 
-from guided_exploration.datasets import EXPLORED, synthetic_features
+from guided_exploration.datasets import EXPLORED
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.method.reliability import label_vector, loo_kappa
+from guided_exploration.synthetic import features as synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = {

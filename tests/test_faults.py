@@ -18,13 +18,13 @@ import pytest
 import yaml
 
 from guided_exploration.config.params import compose
-from guided_exploration.datasets.sources import fetch, sources_from_params
+from guided_exploration.sources import fetch, sources_from_params
 from tests.helpers import make_robot, working_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLFLOW_TRACKING_URI", "PYTHONPATH")
 # A library edit whose effect shows in ingest's data report (a DVC metric).
-REPORT = Path("src/guided_exploration/datasets/report.py")
+REPORT = Path("src/guided_exploration/results/data_report.py")
 UNEDITED, EDITED = '"n_objects": int(len(ds.objects)),', '"n_objects": int(len(ds.objects)) + 1000,'
 
 
@@ -178,7 +178,7 @@ def test_queued_and_temporary_experiments_run_their_own_code(tmp_path):
     assert experiment_metrics(repo, workspace, "queued", data_report)["n_objects"] == 10
     # What the environment alone imports is the edited workspace (as the editable install would).
     imported = run(
-        [sys.executable, "-c", "from guided_exploration.datasets import report; print(report.__file__)"],
+        [sys.executable, "-c", "from guided_exploration.results import data_report as report; print(report.__file__)"],
         tmp_path,
         workspace,
     )

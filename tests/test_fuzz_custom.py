@@ -24,7 +24,7 @@ from guided_exploration import datasets
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
 from guided_exploration.datasets.graph import BehaviorGraph
-from guided_exploration.datasets.report import data_report, markdown
+from guided_exploration.results.data_report import data_report, markdown
 
 from .test_bad_input import _stage, make_custom
 

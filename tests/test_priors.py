@@ -14,7 +14,6 @@ import pytest
 from guided_exploration import datasets
 from guided_exploration.beyond import priors
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets.report import data_report
 from guided_exploration.embedding import similarity
 from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.method.classifiers import ClassifierSpec
@@ -22,6 +21,7 @@ from guided_exploration.method.surrogate import SurrogateInputs, behavior_weight
 from guided_exploration.method.surrogate import values as exp2_values
 from guided_exploration.protocols.budget import contexts as exp2_contexts
 from guided_exploration.protocols.budget import setup as exp2_setup
+from guided_exploration.results.data_report import data_report
 
 from .test_bad_input import make_custom, read_custom
 

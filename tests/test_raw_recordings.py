@@ -20,8 +20,8 @@ from scipy.io import wavfile
 from guided_exploration import datasets
 from guided_exploration.common.errors import DataError
 from guided_exploration.config.params import compose
-from guided_exploration.datasets import synthetic
 from guided_exploration.datasets.extractors import EXTRACTORS, FILES, audio, color, deep, haptic, shape
+from guided_exploration.synthetic import recordings as synthetic
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ["audio", "haptics", "color"]

@@ -9,7 +9,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from guided_exploration import datasets
-from guided_exploration.datasets.report import data_report
+from guided_exploration.results.data_report import data_report
 
 
 @pytest.fixture(scope="module")

@@ -75,8 +75,8 @@ def test_an_edit_to_the_policy_sampler_reruns_neither_contexts_nor_surrogate():
 
 
 # The pipeline's steps in order: a package imports only from its own step and earlier ones.
-LAYERS = ["common", "embedding", "datasets", "method", "results", "beyond", "protocols", "tracking", "config"]
-LAYERS += ["advice.py", "cli.py"]
+LAYERS = ["common", "sources.py", "embedding", "datasets", "synthetic", "method", "results", "beyond", "protocols"]
+LAYERS += ["tracking", "config", "advice.py", "cli.py"]
 
 
 def test_imports_point_one_way_along_the_pipeline():
@@ -88,7 +88,7 @@ def test_imports_point_one_way_along_the_pipeline():
         for name in stage_deps.imports(PACKAGE, path):
             parts = name.split(".")
             target = parts[1] if len(parts) > 1 else None
-            target = f"{target}.py" if target in ("cli", "advice") else target
+            target = f"{target}.py" if target in ("cli", "advice", "sources") else target
             if target in LAYERS and LAYERS.index(target) > LAYERS.index(top):
                 backwards.append(f"{path.relative_to(PACKAGE)} imports {name}")
     assert not backwards, backwards

@@ -3,7 +3,7 @@
 # synthetic Exp 2 datasets through the budget protocol's functions, the plan's claims
 # against uniform (analysis.claims, their margins and alpha) tested on them.
 seed: 0
-# Each dataset's background: synthetic_features.generate's arguments (its predicates are
+# Each dataset's background: synthetic.features.generate's arguments (its predicates are
 # known predicates with their signal in random contexts). One observation per object and
 # behavior: the k-th execution of a behavior reads observation k, so a second look adds
 # nothing and a policy's worth is which behaviors it reads.

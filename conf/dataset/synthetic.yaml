@@ -1,5 +1,5 @@
 # @package _global_
-# Synthetic raw recordings of 18 objects (guided_exploration/datasets/synthetic.py), written by
+# Synthetic raw recordings of 18 objects (guided_exploration/synthetic/recordings.py), written by
 # the `synthesize` stage, and the budget protocol `synthetic` on them: the whole method
 # offline, no data fetch, from the main install, in under a minute:
 #   dvc exp run -S dataset=synthetic
@@ -30,7 +30,7 @@ dataset:
       color: {bins: 8, threshold: 30}
       fpfh: {normal_radius: 0.05, feature_radius: 0.1, max_nn: 30, feature_max_nn: 100, voxel_size: 0.0}
       cnn: {backbone: efficientnet_lite0, weights: null, image_size: 224}
-    # What the synthesize stage generates (guided_exploration.datasets.synthetic.generate).
+    # What the synthesize stage generates (guided_exploration.synthetic.recordings.generate).
     generator:
       seed: 0
       n_objects: 18

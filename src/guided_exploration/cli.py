@@ -34,8 +34,8 @@ from guided_exploration.advice import (
     similarity_to_known,
 )
 from guided_exploration.common.errors import DataError
-from guided_exploration.datasets import example
 from guided_exploration.protocols.budget.setup import paper_budgets
+from guided_exploration.synthetic import example
 
 
 def run_plan(args: argparse.Namespace) -> dict:

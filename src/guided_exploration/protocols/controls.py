@@ -2,7 +2,7 @@
 guidance must win (a planted positive) or cannot (a null), run through the budget
 protocol's own functions at tight budgets, and the plan's claims tested on them.
 
-Each dataset is synthetic_features' feature-level Exp 2 dataset (its predicates the
+Each dataset is synthetic.features' feature-level Exp 2 dataset (its predicates the
 background: known predicates whose signal lies in random contexts) with ``words`` test
 words added. Each word w has a hidden property z_w per object and owns
 ``planted_dimension`` feature dimensions appended to every context; where w's signal
@@ -47,7 +47,7 @@ from guided_exploration.common.errors import DataError
 from guided_exploration.common.profiles import with_profile
 from guided_exploration.common.progress import progress
 from guided_exploration.common.seeding import task_rng
-from guided_exploration.datasets import Dataset, synthetic_features
+from guided_exploration.datasets import Dataset
 from guided_exploration.embedding.similarity import poscos_matrix
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.surrogate import values as budget_values
@@ -56,6 +56,7 @@ from guided_exploration.protocols.budget import evaluate as budget_evaluate
 from guided_exploration.protocols.budget import policies as budget_policies
 from guided_exploration.protocols.budget import setup as budget_setup
 from guided_exploration.results import plan
+from guided_exploration.synthetic import features as synthetic_features
 
 if TYPE_CHECKING:
     from gensim.models import KeyedVectors  # gensim is imported where it is used: it takes a second

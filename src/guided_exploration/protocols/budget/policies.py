@@ -73,25 +73,30 @@ def sample_policies(
         for name, budget, q, rows in tasks
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
-    frames = []
-    seconds = np.array(setup.graph.seconds)
-    for (name, budget, q, _), (sequences, counts) in zip(tasks, progress(results, total=len(tasks), desc="policies")):
-        frame = pd.DataFrame(
-            {
-                "variant": variant,
-                "estimator": name,
-                "budget": budget,
-                "predicate": q,
-                "repetition": np.repeat(np.arange(repetitions), n_objects).astype(np.int16),
-                "object": np.tile(setup.unexplored, repetitions).astype(np.int16),
-                "policy": sequences,
-                "seconds": counts @ seconds,
-            }
-        )
-        for i, b in enumerate(behaviors):
-            frame[f"n_{b}"] = counts[:, i]
-        frames.append(frame)
-    return categorical(pd.concat(frames, ignore_index=True))
+    # One table from the tasks' columns: a frame per task and their concatenation cost
+    # more than the walks of the small budgets.
+    sequences, counts, used, seconds = [], [], [], np.array(setup.graph.seconds)
+    for text, uses in progress(results, total=len(tasks), desc="policies"):
+        sequences += text
+        counts.append(uses)
+        used.append(uses @ seconds)
+    per_task = repetitions * n_objects
+    counts = np.concatenate(counts)
+    frame = pd.DataFrame(
+        {
+            "variant": pd.Categorical([variant] * len(sequences)),
+            "estimator": pd.Categorical(np.repeat([name for name, *_ in tasks], per_task)),
+            "budget": np.repeat([budget for _, budget, *_ in tasks], per_task).astype(float),
+            "predicate": pd.Categorical(np.repeat([q for _, _, q, _ in tasks], per_task)),
+            "repetition": np.tile(np.repeat(np.arange(repetitions), n_objects).astype(np.int16), len(tasks)),
+            "object": np.tile(np.tile(setup.unexplored, repetitions).astype(np.int16), len(tasks)),
+            "policy": pd.Categorical(sequences),
+            "seconds": np.concatenate(used),
+        }
+    )
+    for i, b in enumerate(behaviors):
+        frame[f"n_{b}"] = counts[:, i]
+    return frame
 
 
 def categorical(policies: pd.DataFrame) -> pd.DataFrame:

@@ -1,7 +1,7 @@
 """A synthetic Exp 2 dataset at the feature level, of any size: the tables ingest makes
 (objects, labels, observations of ispy32's 8 behaviors x modalities, the behavior times
 and state graph, behavior marks) and the word vectors embed makes, in memory, seeded
-(``make bench-scale`` measures the cost curve on it; synthetic.py makes raw recordings).
+(``make bench-scale`` measures the cost curve on it; recordings.py makes raw recordings).
 
 Each object has ``n_factors`` hidden properties; each context senses a few of them
 through a random linear map plus noise per observation; each predicate is one
