@@ -14,12 +14,15 @@ import pandas as pd
 import pytest
 from joblib import Parallel, delayed
 
+from guided_exploration.common.io import write_parquet
 from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.seeding import task_rng
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.embedding import similarity
 from guided_exploration.embedding import vectors as embeddings
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import fold_tables, heldout_counts, reference_decisions, reference_votes
+from guided_exploration.method.policies import choose_policies_counted
 from guided_exploration.method.reliability import behavior_kappas, label_vector, reliability_weights, with_weights
 from guided_exploration.method.surrogate import values as exp2_values
 from guided_exploration.protocols.budget import contexts as exp2_contexts
@@ -286,3 +289,37 @@ def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, h
         np.testing.assert_array_equal(
             part.set_index("object").loc[authors.unexplored, "decision"].to_numpy(), reference
         )
+
+
+def test_the_policy_table_is_each_tasks_policies_in_task_order(setup, values, config, tmp_path):
+    """sample_policies builds one table from its tasks' columns: the same table, to the
+    Parquet bytes, as a frame per (estimator, predicate, budget) task from its own
+    Generator, concatenated in task order with the text columns as categories."""
+    table = exp2_policies.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], 2)
+    frames, n_objects = [], len(setup.unexplored)
+    for (name, q), group in values.groupby(["estimator", "predicate"], sort=False):
+        rows = exp2_policies._value_rows(group, setup.behaviors, REPETITIONS, setup.unexplored)
+        for budget in BUDGETS:
+            rng = task_rng(config["seed"], "policy", name, repr(budget), q)
+            text, counts = choose_policies_counted(setup.graph, rows, budget, rng, len(rows), config["n_walks"], True)
+            frame = pd.DataFrame(
+                {
+                    "variant": "base",
+                    "estimator": name,
+                    "budget": budget,
+                    "predicate": q,
+                    "repetition": np.repeat(np.arange(REPETITIONS), n_objects).astype(np.int16),
+                    "object": np.tile(setup.unexplored, REPETITIONS).astype(np.int16),
+                    "policy": text,
+                    "seconds": counts @ np.array(setup.graph.seconds),
+                }
+            )
+            for i, b in enumerate(setup.behaviors):
+                frame[f"n_{b}"] = counts[:, i]
+            frames.append(frame)
+    expected = exp2_policies.categorical(pd.concat(frames, ignore_index=True))
+    pd.testing.assert_frame_equal(table, expected)
+    write_parquet(table, tmp_path / "table.parquet")
+    write_parquet(expected, tmp_path / "expected.parquet")
+    assert (tmp_path / "table.parquet").read_bytes() == (tmp_path / "expected.parquet").read_bytes()
+    assert table["policy"].nunique() > 10 and (table["seconds"] > 0).all()
