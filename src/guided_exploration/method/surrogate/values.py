@@ -210,20 +210,18 @@ def behavior_value_table(
                         label = name if i == 0 else f"{name}[{backend}]"
                         found[label] = aligned(estimator.context_weights(q), setup.context_behavior)
             sets += [((label, repetition, q), row) for label, row in found.items()]
-    # random's equal weights over the dataset's behaviors, the others' summed over their contexts' behaviors.
+    # random's equal weights over the dataset's behaviors; the others' summed over their
+    # contexts' behaviors, all sets at once.
+    epsilon, value = settings["epsilon"], settings["value"]
     equal = pd.Index(setup.behaviors, name="behavior")
-    tables = {None: (np.full((1, len(equal)), 1.0 / len(equal)), equal)}
-    summed = [row for _, row in sets if row is not None]
-    if summed:
-        tables["summed"] = behavior_weight_rows(np.stack(summed), setup.context_behavior)
-    values = {
-        kind: behavior_value_rows(wb, labels, seconds, settings["epsilon"], settings["value"])
-        for kind, (wb, labels) in tables.items()
-    }
-    cases, n = [], 0
-    for keys, row in sets:
-        kind, at = (None, 0) if row is None else ("summed", n)
-        n += row is not None
-        wb, labels = tables[kind]
-        cases.append((keys, labels, {"weight": wb[at], "value": values[kind][at]}))
+    uniform = np.full((1, len(equal)), 1.0 / len(equal))
+    random = {"weight": uniform[0], "value": behavior_value_rows(uniform, equal, seconds, epsilon, value)[0]}
+    rows, summed = [row for _, row in sets if row is not None], iter(())
+    if rows:
+        wb, behaviors = behavior_weight_rows(np.stack(rows), setup.context_behavior)
+        summed = zip(wb, behavior_value_rows(wb, behaviors, seconds, epsilon, value))
+    cases = [
+        (keys, equal, random) if row is None else (keys, behaviors, dict(zip(("weight", "value"), next(summed))))
+        for keys, row in sets
+    ]
     return long_table(cases, ("estimator", "repetition", "predicate"), "behavior")

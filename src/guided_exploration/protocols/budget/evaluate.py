@@ -120,6 +120,8 @@ def evaluate_all(
     # Rows keep the object order of setup.unexplored within each repetition (a stable sort).
     order = policies.sort_values(["predicate", "variant", "estimator", "budget", "repetition"], kind="stable")
     groups = [(q, part) for q, part in order.groupby("predicate", sort=False, observed=True)]
+    # The held-out table split by predicate once (full_counts names a predicate it lacks).
+    held = None if shared is not None or heldout is None else dict(list(heldout.groupby("predicate", observed=True)))
 
     def explore(part: pd.DataFrame):
         if not rules:
@@ -138,7 +140,7 @@ def evaluate_all(
             context_behavior,
             setup.fidelity.weight_metric,
             explore(part),
-            None if shared is not None or heldout is None else full_counts(heldout, q, list(cubes), setup.unexplored),
+            None if held is None else full_counts(held.get(q, heldout.iloc[:0]), q, list(cubes), setup.unexplored),
         )
         for q, part in groups
     )

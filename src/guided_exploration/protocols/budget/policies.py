@@ -80,23 +80,24 @@ def sample_policies(
         sequences += text
         counts.append(uses)
         used.append(uses @ seconds)
+    names, task_budgets, predicates, _ = zip(*tasks)
     per_task = repetitions * n_objects
     counts = np.concatenate(counts)
     frame = pd.DataFrame(
         {
-            "variant": pd.Categorical([variant] * len(sequences)),
-            "estimator": pd.Categorical(np.repeat([name for name, *_ in tasks], per_task)),
-            "budget": np.repeat([budget for _, budget, *_ in tasks], per_task).astype(float),
-            "predicate": pd.Categorical(np.repeat([q for _, _, q, _ in tasks], per_task)),
+            "variant": variant,
+            "estimator": np.repeat(names, per_task),
+            "budget": np.repeat(task_budgets, per_task),
+            "predicate": np.repeat(predicates, per_task),
             "repetition": np.tile(np.repeat(np.arange(repetitions), n_objects).astype(np.int16), len(tasks)),
             "object": np.tile(np.tile(setup.unexplored, repetitions).astype(np.int16), len(tasks)),
-            "policy": pd.Categorical(sequences),
+            "policy": sequences,
             "seconds": np.concatenate(used),
         }
     )
     for i, b in enumerate(behaviors):
         frame[f"n_{b}"] = counts[:, i]
-    return frame
+    return categorical(frame)
 
 
 def categorical(policies: pd.DataFrame) -> pd.DataFrame:
