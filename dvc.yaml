@@ -54,13 +54,9 @@ stages:
       - src/guided_exploration/results/__init__.py
       - src/guided_exploration/results/plan.py
       - src/guided_exploration/results/stats.py
-    params:
-      - dataset
-      - protocol
-      - sources
-      - synthesize
-      - estimator
-      - analysis
+      # The whole file, not a list of keys: it checks every block (the fit sets' too), so a
+      # change to any of them reruns it (its output is the same when the change is valid).
+      - params.yaml
     outs:
       - data/processed/checked.json
 
@@ -564,9 +560,9 @@ stages:
       # Every stage's record: track runs after the stages claims does not read (the
       # classifier study, the controls), so the store holds what this run produced.
       - data/processed/records
-    params:
-      - protocol
-      - profile
+      # The whole file: it logs the protocols', estimators', embedding's, beyond's settings
+      # beside the results (it always runs; DVC records what it read).
+      - params.yaml
 
   # Beyond the paper on a budget protocol (docs/beyond.md): adaptive test-time
   # exploration against the fixed policy, the annotation-free priors against the
