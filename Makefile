@@ -17,20 +17,15 @@ help:  ## list the targets
 EXTRA_LOCKS := $(sort $(wildcard requirements-*.lock))
 EXTRAS_STAMP := $(VENV)/.installed-extras
 
-# --no-compile: pip would byte-compile every module of every package, half of the install's
-# time; Python compiles a module the first time it is imported instead, only those a stage
-# or a test imports (docs/speed.md, "Install").
-PIP_INSTALL := $(BIN)/pip install --quiet --no-compile
-
 $(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade "pip>=24"
-	$(PIP_INSTALL) -r requirements.lock
-	$(PIP_INSTALL) --no-deps --no-build-isolation -e .
+	$(BIN)/pip install --quiet -r requirements.lock
+	$(BIN)/pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
 $(EXTRAS_STAMP): $(STAMP) $(EXTRA_LOCKS)
-	$(foreach lock,$(EXTRA_LOCKS),$(PIP_INSTALL) -r requirements.lock -r $(lock) &&) true
+	$(foreach lock,$(EXTRA_LOCKS),$(BIN)/pip install --quiet -r requirements.lock -r $(lock) &&) true
 	touch $(EXTRAS_STAMP)
 
 install: $(STAMP)  ## create .venv/ and install the pinned dependencies (only when they changed)
