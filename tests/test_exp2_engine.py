@@ -20,6 +20,7 @@ from guided_exploration.common.seeding import task_rng
 from guided_exploration.datasets import UNEXPLORED
 from guided_exploration.embedding import similarity
 from guided_exploration.embedding import vectors as embeddings
+from guided_exploration.method import policies as policies_method
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import fold_tables, heldout_counts, reference_decisions, reference_votes
 from guided_exploration.method.policies import choose_policies_counted
@@ -323,3 +324,19 @@ def test_the_policy_table_is_each_tasks_policies_in_task_order(setup, values, co
     write_parquet(expected, tmp_path / "expected.parquet")
     assert (tmp_path / "table.parquet").read_bytes() == (tmp_path / "expected.parquet").read_bytes()
     assert table["policy"].nunique() > 10 and (table["seconds"] > 0).all()
+
+
+def test_the_policy_table_is_the_same_from_the_compiled_loop_and_the_reference(
+    setup, values, config, monkeypatch, tmp_path
+):
+    """A stage's walks in all choose the compiled loop or the numpy reference
+    (policies.compiled_for); either gives the same table, to the Parquet bytes."""
+    tables = []
+    for threshold in (0, 10**15):  # every stage compiled, then none
+        monkeypatch.setattr(policies_method, "COMPILE_FROM", threshold)
+        tables.append(exp2_policies.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], 0, 1))
+    assert policies_method.compiled_for(10**15) and not policies_method.compiled_for(0)
+    for i, table in enumerate(tables):
+        write_parquet(table, tmp_path / f"{i}.parquet")
+    assert (tmp_path / "0.parquet").read_bytes() == (tmp_path / "1.parquet").read_bytes()
+    assert tables[0]["policy"].nunique() > 10

@@ -82,22 +82,21 @@ def test_kernel_walks_equal_the_reference(case):
         assert_same_generator(a, b)
 
 
-def reference_walks(graph, values, budget, rng, n, group=1):
-    return _walks_reference(graph, values if values.ndim == 1 else np.repeat(values, group, axis=0), budget, rng, n)
-
-
 @pytest.mark.parametrize("case", range(60))
-def test_choose_policies_equal_with_the_reference(case, monkeypatch):
+def test_choose_policies_equal_with_the_reference(case):
+    """The compiled walks and choice against the numpy reference's, end to end; and a
+    small call (fewer walks than policies.COMPILE_FROM) takes the reference."""
     rng = np.random.default_rng([20261218, case])
     graph = random_graph(rng, int(rng.integers(1, 9)))
     budget = random_budget(rng, graph)
     n_policies, n_walks = int(rng.integers(1, 20)), int(rng.integers(1, 40))
     values = random_values(rng, len(graph.behaviors) if case % 2 else (n_policies, len(graph.behaviors)))
-    a, b = np.random.default_rng(case), np.random.default_rng(case)
-    chosen = choose_policies(graph, values, budget, a, n_policies, n_walks)
-    monkeypatch.setattr(policies, "_walks", reference_walks)
-    assert choose_policies(graph, values, budget, b, n_policies, n_walks) == chosen
+    a, b, c = (np.random.default_rng(case) for _ in range(3))
+    chosen = choose_policies(graph, values, budget, a, n_policies, n_walks, compiled=True)
+    assert choose_policies(graph, values, budget, b, n_policies, n_walks, compiled=False) == chosen
     assert_same_generator(a, b)
+    assert not policies.compiled_for(n_policies * n_walks)
+    assert choose_policies(graph, values, budget, c, n_policies, n_walks) == chosen
 
 
 @pytest.mark.parametrize("case", range(80))

@@ -10,19 +10,32 @@ walk also stops when every available behavior has value 0.
 
 The walks of a call run in a compiled loop (walk_kernel.py, numba), a few nanoseconds
 per step, with the draws and the floats of the numpy lockstep reference
-(:func:`_walks_reference`: all walks step together as arrays, one column per walk).
-Drawing many policies in one call (:func:`choose_policies`) saves the per-call costs."""
+(:func:`_walks_reference`: all walks step together as arrays, one column per walk), or in
+that reference when the work is too small to pay for compiling the loop
+(:func:`compiled_for`): the same walks and choices either way. Drawing many policies in one
+call (:func:`choose_policies`) saves the per-call costs."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph, multiset_codes
-from guided_exploration.method import walk_kernel
 
 # Steps of uniforms per block of the compiled walks (_walks): at most one block is drawn
 # past the last step and then rewound.
 BLOCK = 8
+# The compiled loop costs numba's import (0.4 s) and, on its first call in a checkout, its
+# compile (2.7 s; numba caches it in __pycache__ beside the code, 0.5 s to load after), then
+# makes the walks 2.5-3.5x faster than the numpy reference: 2-3 us less per walk of a 316 s
+# budget on exp2's graph (docs/speed.md). Work of fewer walks than this in all (a reduced
+# profile, the synthetic data, one policy asked for by `plan`) takes the reference.
+COMPILE_FROM = 1_000_000
+
+
+def compiled_for(walks: int) -> bool:
+    """Whether work of ``walks`` walks in all (one call's, or a whole stage's) takes the
+    compiled loop rather than the numpy reference; both make the same walks and choices."""
+    return walks >= COMPILE_FROM
 
 
 def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.random.Generator, n: int, group: int = 1):
@@ -35,6 +48,8 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     :data:`BLOCK` steps of uniforms, drawn as the reference draws them: one per walk of
     the call at each step until the first step where no walk can move. The last block is
     drawn before that step is known, so the generator is then rewound to the draws used."""
+    from guided_exploration.method import walk_kernel  # numba: imported when used
+
     _check_walks(budget, n)
     shared = values.ndim == 1
     table = np.ascontiguousarray(values[None, :] if shared else values)
@@ -195,9 +210,25 @@ def _sequences(graph: BehaviorGraph, history: np.ndarray, walks, text: bool = Fa
     return out
 
 
+def draw_walks(
+    graph: BehaviorGraph,
+    values: np.ndarray,
+    budget: float,
+    rng: np.random.Generator,
+    n: int,
+    group: int,
+    compiled: bool,
+):
+    """:func:`_walks` (``compiled``) or :func:`_walks_reference` on the same arguments:
+    the same histories, use counts and generator state after."""
+    if compiled:
+        return _walks(graph, values, budget, rng, n, group)
+    return _walks_reference(graph, values if values.ndim == 1 else np.repeat(values, group, axis=0), budget, rng, n)
+
+
 def sample_walks(graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_walks: int) -> list:
     """``n_walks`` independent walks, each a tuple of behaviors in the order taken."""
-    history, _ = _walks(graph, graph.value_array(values), budget, rng, n_walks)
+    history, _ = draw_walks(graph, graph.value_array(values), budget, rng, n_walks, n_walks, compiled_for(n_walks))
     return _sequences(graph, history, np.arange(n_walks))
 
 
@@ -207,12 +238,18 @@ def sample_walk(graph: BehaviorGraph, values, budget: float, rng: np.random.Gene
 
 
 def choose_policies(
-    graph: BehaviorGraph, values, budget: float, rng: np.random.Generator, n_policies: int, n_walks: int = 100
+    graph: BehaviorGraph,
+    values,
+    budget: float,
+    rng: np.random.Generator,
+    n_policies: int,
+    n_walks: int = 100,
+    compiled: bool | None = None,
 ) -> list[tuple[str, ...]]:
     """``n_policies`` independent policies, each chosen from its own ``n_walks`` walks as
     :func:`choose_policy` does; ``values`` is shared (one per behavior) or one row per
     policy. Far faster per policy than calling :func:`choose_policy` in a loop."""
-    return choose_policies_counted(graph, values, budget, rng, n_policies, n_walks)[0]
+    return choose_policies_counted(graph, values, budget, rng, n_policies, n_walks, compiled=compiled)[0]
 
 
 def choose_policies_counted(
@@ -223,23 +260,29 @@ def choose_policies_counted(
     n_policies: int,
     n_walks: int = 100,
     text: bool = False,
+    compiled: bool | None = None,
 ) -> tuple[list, np.ndarray]:
     """:func:`choose_policies` and the policies' use counts [policy, behavior] (int8);
-    with ``text`` each policy is its behaviors joined by commas (the policy table's)."""
+    with ``text`` each policy is its behaviors joined by commas (the policy table's).
+    ``compiled``: the compiled loop or the numpy reference (the same policies); None lets
+    this call's walks decide (:func:`compiled_for`), a caller drawing many calls' worth
+    passes its total's."""
     if n_policies < 1 or n_walks < 1:
         raise ValueError("n_policies and n_walks must be >= 1")
     values = graph.value_array(values)
     if values.ndim == 2 and len(values) != n_policies:
         raise ValueError(f"values have {len(values)} rows for {n_policies} policies")
-    history, uses = _walks(graph, values, budget, rng, n_policies * n_walks, n_walks)
+    if compiled is None:
+        compiled = compiled_for(n_policies * n_walks)
+    history, uses = draw_walks(graph, values, budget, rng, n_policies * n_walks, n_walks, compiled)
     counts = uses.reshape(n_policies, n_walks, -1)
     if values.ndim == 2:
         total_value = np.einsum("gwb,gb->gw", counts, values)
     else:
         total_value = counts @ values
     total_time = counts @ graph._seconds
-    walks = _choose(total_value, total_time, uses, rng)
-    return _sequences(graph, history, walks, text), uses[walks].astype(np.int8)
+    chosen = (_choose if compiled else _choose_reference)(total_value, total_time, uses, rng)
+    return _sequences(graph, history, chosen, text), uses[chosen].astype(np.int8)
 
 
 def _choose(total_value: np.ndarray, total_time: np.ndarray, uses: np.ndarray, rng: np.random.Generator):
@@ -248,6 +291,8 @@ def _choose(total_value: np.ndarray, total_time: np.ndarray, uses: np.ndarray, r
     np.isclose), one representative (the first walk) per distinct multiset in the order of
     its code, then one at random (walk_kernel.distinct_candidates; :func:`_choose_reference`
     gives the same walks in numpy)."""
+    from guided_exploration.method import walk_kernel
+
     n_policies, n_walks = total_value.shape
     distinct, count = walk_kernel.distinct_candidates(total_value, total_time, multiset_codes(uses)[0])
     return distinct[np.arange(n_policies), rng.integers(count)] + np.arange(n_policies) * n_walks

@@ -10,7 +10,7 @@ from joblib import Parallel, delayed
 
 from guided_exploration.common.progress import progress
 from guided_exploration.common.seeding import task_rng
-from guided_exploration.method.policies import choose_policies_counted
+from guided_exploration.method.policies import choose_policies_counted, compiled_for
 from guided_exploration.protocols.budget.setup import BASE, Setup, check_protocol
 
 
@@ -31,9 +31,9 @@ def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, ob
     return rows
 
 
-def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple):
+def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple, compiled: bool):
     rng = task_rng(seed, "policy", *key)
-    return choose_policies_counted(graph, rows, budget, rng, len(rows), n_walks, text=True)
+    return choose_policies_counted(graph, rows, budget, rng, len(rows), n_walks, text=True, compiled=compiled)
 
 
 def sample_policies(
@@ -61,6 +61,8 @@ def sample_policies(
         for (name, q), group in values.groupby(["estimator", "predicate"], sort=False)
         for budget in budgets
     ]
+    # The compiled walks or the numpy reference (the same policies) by the stage's walks in all.
+    compiled = compiled_for(n_walks * sum(len(rows) for *_, rows in tasks))
     jobs_iter = (
         delayed(_policy_task)(
             setup.graph,
@@ -69,6 +71,7 @@ def sample_policies(
             n_walks,
             seed,
             (name, repr(budget), q) if variant == BASE else (variant, name, repr(budget), q),
+            compiled,
         )
         for name, budget, q, rows in tasks
     )
