@@ -102,6 +102,7 @@ stages:
         - src/guided_exploration/__init__.py
         - src/guided_exploration/common/__init__.py
         - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/floats.py
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/plotting.py

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from guided_exploration.common.errors import DataError
+from guided_exploration.common.floats import matmul
 
 if TYPE_CHECKING:
     from gensim.models import KeyedVectors
@@ -67,7 +68,8 @@ def top_k_neighbours(
 def poscos_matrix(kv: KeyedVectors, predicates: Sequence[str]) -> pd.DataFrame:
     """Eq. 2: poscos(p,q) = (1 + cos(v_p, v_q)) / 2 for every pair of ``predicates``
     (index = columns = predicates); NaN rows and columns for a predicate with no vector
-    in ``kv`` (or a zero one)."""
+    in ``kv`` (or a zero one). The cosines are the same floats on every machine
+    (common.floats)."""
     predicates = list(dict.fromkeys(predicates))
     out = pd.DataFrame(np.nan, index=pd.Index(predicates, name="predicate"), columns=predicates)
     have = [p for p in predicates if p in kv]
@@ -77,7 +79,7 @@ def poscos_matrix(kv: KeyedVectors, predicates: Sequence[str]) -> pd.DataFrame:
         usable = np.isfinite(norms) & (norms > 0)
         have = [p for p, ok in zip(have, usable) if ok]
         unit = vectors[usable] / norms[usable, None]
-        poscos = (1.0 + np.clip(unit @ unit.T, -1.0, 1.0)) / 2.0
+        poscos = (1.0 + np.clip(matmul(unit, unit.T), -1.0, 1.0)) / 2.0
         np.fill_diagonal(poscos, 1.0)
         out.loc[have, have] = poscos
     return out
@@ -130,7 +132,7 @@ def description_cosines(
         w_norm, t_norm = np.linalg.norm(words, axis=1), np.linalg.norm(texts, axis=1)
         usable = np.isfinite(w_norm) & (w_norm > 0)
         fine = np.isfinite(t_norm) & (t_norm > 0)
-        cos = np.clip((words[usable] / w_norm[usable, None]) @ (texts[fine] / t_norm[fine, None]).T, -1.0, 1.0)
+        cos = np.clip(matmul(words[usable] / w_norm[usable, None], (texts[fine] / t_norm[fine, None]).T), -1.0, 1.0)
         out.loc[[p for p, ok in zip(have, usable) if ok], [b for b, ok in zip(described, fine) if ok]] = cos
     return out
 

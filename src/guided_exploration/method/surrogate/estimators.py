@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from guided_exploration.common.floats import matmul
 from guided_exploration.embedding.similarity import top_k_neighbours
 from guided_exploration.method.surrogate.base import (
     SurrogateEstimator,
@@ -60,7 +61,7 @@ class Lex(SurrogateEstimator):
         if neighbours.empty:
             return self._uniform(q)
         known = self._inputs.known_weights.loc[neighbours.index, self._inputs.context_behavior.index]
-        return self._series(q, neighbours.to_numpy() @ known.to_numpy() / len(neighbours))
+        return self._series(q, matmul(neighbours.to_numpy(), known.to_numpy()) / len(neighbours))
 
 
 def _check_annotations(estimator: SurrogateEstimator, inputs: SurrogateInputs) -> None:
@@ -167,7 +168,7 @@ class LexAll(Lex):
         if neighbours.empty:
             return self._uniform(q)
         known = self._inputs.known_weights.loc[neighbours.index, self._inputs.context_behavior.index]
-        return self._series(q, neighbours.to_numpy() @ known.to_numpy() / neighbours.sum())
+        return self._series(q, matmul(neighbours.to_numpy(), known.to_numpy()) / neighbours.sum())
 
 
 def norms_row(norms: pd.DataFrame, word: str) -> pd.Series | None:

@@ -1,0 +1,92 @@
+"""Float tables the same on every machine: common.floats.matmul, and the poscos and lex
+products built on it, do not depend on the BLAS kernel OpenBLAS picks for the CPU."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from guided_exploration.common import floats
+
+# Run in a fresh interpreter (OpenBLAS and numpy read their environment when loaded): the
+# sha256 of poscos over random 300-d vectors, of a lex-shaped product (a few neighbours'
+# poscos times their context weights), and of the same products by numpy's `@`.
+SCRIPT = """
+import hashlib, json
+import numpy as np
+from gensim.models import KeyedVectors
+from guided_exploration.common.floats import matmul
+from guided_exploration.embedding.similarity import poscos_matrix
+
+rng = np.random.default_rng(7)
+words = [f"w{i}" for i in range(60)]
+kv = KeyedVectors(300)
+kv.add_vectors(words, rng.normal(size=(60, 300)).astype(np.float32))
+neighbours, known = rng.uniform(0.5, 1.0, size=5), rng.dirichlet(np.ones(90), size=5)
+vectors = np.asarray(kv[words], dtype=np.float64)
+digest = lambda a: hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
+print(json.dumps({
+    "poscos": digest(poscos_matrix(kv, words).to_numpy()),
+    "lex": digest(matmul(neighbours, known)),
+    "blas": digest(vectors @ vectors.T) + digest(neighbours @ known),
+}))
+"""
+
+
+def _digests(env: dict) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-c", SCRIPT], env={**os.environ, **env}, capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout)
+
+
+def test_matmul_is_the_product_within_rounding():
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(size=(7, 300)), rng.normal(size=(300, 11))
+    np.testing.assert_allclose(floats.matmul(a, b), a @ b, rtol=1e-12, atol=1e-12)
+    v = rng.uniform(size=4)
+    np.testing.assert_allclose(floats.matmul(v, b[:4]), v @ b[:4], rtol=1e-12, atol=1e-12)
+    assert floats.matmul(v, b[:4]).shape == (11,)
+    assert np.array_equal(floats.matmul(np.zeros((3, 0)), np.zeros((0, 2))), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match=r"cannot multiply shapes \(7, 300\) and \(299, 11\)"):
+        floats.matmul(a, b[:299])
+
+
+def test_matmul_is_the_same_floats_whatever_the_chunk(monkeypatch):
+    rng = np.random.default_rng(1)
+    a, b = rng.normal(size=(50, 300)), rng.normal(size=(300, 40))
+    whole = floats.matmul(a, b)
+    monkeypatch.setattr(floats, "CHUNK", 300 * 40 * 3)  # three rows at a time, the last block short
+    assert np.array_equal(floats.matmul(a, b), whole)
+    monkeypatch.setattr(floats, "CHUNK", 1)  # below one row: a row at a time
+    assert np.array_equal(floats.matmul(a, b), whole)
+
+
+def _openblas() -> bool:
+    from threadpoolctl import threadpool_info
+
+    return any(info.get("internal_api") == "openblas" for info in threadpool_info())
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="the kernels named are x86-64's")
+def test_poscos_and_lex_are_the_same_floats_under_every_blas_kernel():
+    """PRESCOTT (SSE3) runs on every x86-64 CPU and sums in another order than the
+    kernels of newer CPUs: with `@` this machine's poscos and the generic kernel's differ
+    in their last bits (dvc.lock's hash of the embed stage's table with them). numpy's own
+    SIMD paths are switched off too (NPY_DISABLE_CPU_FEATURES)."""
+    if not _openblas():
+        pytest.skip("numpy's BLAS is not OpenBLAS")
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    simd = [f for f in ("AVX512F", "AVX512_SKX", "AVX2", "FMA3") if __cpu_features__.get(f)]
+    native = _digests({})
+    generic = _digests({"OPENBLAS_CORETYPE": "PRESCOTT"})
+    plain = _digests({"NPY_DISABLE_CPU_FEATURES": ",".join(simd)}) if simd else native
+    assert generic["poscos"] == native["poscos"] == plain["poscos"]
+    assert generic["lex"] == native["lex"] == plain["lex"]
