@@ -1,5 +1,6 @@
-"""Float tables the same on every machine: common.floats.matmul, and the poscos and lex
-products built on it, do not depend on the BLAS kernel OpenBLAS picks for the CPU."""
+"""Float tables and figures the same on every machine: common.floats.matmul, the poscos
+and lex products built on it, and the MDS figure (its coordinates rounded) do not depend
+on the BLAS kernel OpenBLAS picks for the CPU."""
 
 from __future__ import annotations
 
@@ -16,12 +17,14 @@ from guided_exploration.common import floats
 
 # Run in a fresh interpreter (OpenBLAS and numpy read their environment when loaded): the
 # sha256 of poscos over random 300-d vectors, of a lex-shaped product (a few neighbours'
-# poscos times their context weights), and of the same products by numpy's `@`.
+# poscos times their context weights), of Figure 1a's MDS of them and its PNG, and of the
+# same products by numpy's `@`.
 SCRIPT = """
-import hashlib, json
+import hashlib, json, sys
 import numpy as np
 from gensim.models import KeyedVectors
 from guided_exploration.common.floats import matmul
+from guided_exploration.embedding import projection
 from guided_exploration.embedding.similarity import poscos_matrix
 
 rng = np.random.default_rng(7)
@@ -31,17 +34,26 @@ kv.add_vectors(words, rng.normal(size=(60, 300)).astype(np.float32))
 neighbours, known = rng.uniform(0.5, 1.0, size=5), rng.dirichlet(np.ones(90), size=5)
 vectors = np.asarray(kv[words], dtype=np.float64)
 digest = lambda a: hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
+poscos = poscos_matrix(kv, words)
+coords = projection.mds(1.0 - poscos, seed=0)
+projection.plot(coords, sys.argv[1], "random words: MDS of 1 - poscos")
 print(json.dumps({
-    "poscos": digest(poscos_matrix(kv, words).to_numpy()),
+    "poscos": digest(poscos.to_numpy()),
+    "mds": digest(coords.to_numpy()),
+    "png": hashlib.sha256(open(sys.argv[1], "rb").read()).hexdigest(),
     "lex": digest(matmul(neighbours, known)),
     "blas": digest(vectors @ vectors.T) + digest(neighbours @ known),
 }))
 """
 
 
-def _digests(env: dict) -> dict:
+def _digests(env: dict, png) -> dict:
     out = subprocess.run(
-        [sys.executable, "-c", SCRIPT], env={**os.environ, **env}, capture_output=True, text=True, check=True
+        [sys.executable, "-c", SCRIPT, str(png)],
+        env={**os.environ, "MPLBACKEND": "Agg", **env},
+        capture_output=True,
+        text=True,
+        check=True,
     )
     return json.loads(out.stdout)
 
@@ -75,18 +87,19 @@ def _openblas() -> bool:
 
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="the kernels named are x86-64's")
-def test_poscos_and_lex_are_the_same_floats_under_every_blas_kernel():
+def test_poscos_lex_and_the_mds_figure_are_the_same_under_every_blas_kernel(tmp_path):
     """PRESCOTT (SSE3) runs on every x86-64 CPU and sums in another order than the
     kernels of newer CPUs: with `@` this machine's poscos and the generic kernel's differ
-    in their last bits (dvc.lock's hash of the embed stage's table with them). numpy's own
-    SIMD paths are switched off too (NPY_DISABLE_CPU_FEATURES)."""
+    in their last bits (dvc.lock's hash of the embed stage's table with them), and so do
+    unrounded MDS coordinates and the figure's title pixels. numpy's own SIMD paths are
+    switched off too (NPY_DISABLE_CPU_FEATURES)."""
     if not _openblas():
         pytest.skip("numpy's BLAS is not OpenBLAS")
     from numpy._core._multiarray_umath import __cpu_features__
 
     simd = [f for f in ("AVX512F", "AVX512_SKX", "AVX2", "FMA3") if __cpu_features__.get(f)]
-    native = _digests({})
-    generic = _digests({"OPENBLAS_CORETYPE": "PRESCOTT"})
-    plain = _digests({"NPY_DISABLE_CPU_FEATURES": ",".join(simd)}) if simd else native
-    assert generic["poscos"] == native["poscos"] == plain["poscos"]
-    assert generic["lex"] == native["lex"] == plain["lex"]
+    here = _digests({}, tmp_path / "here.png")  # this environment's kernel
+    generic = _digests({"OPENBLAS_CORETYPE": "PRESCOTT"}, tmp_path / "generic.png")
+    plain = _digests({"NPY_DISABLE_CPU_FEATURES": ",".join(simd)}, tmp_path / "plain.png") if simd else here
+    for key in ("poscos", "lex", "mds", "png"):
+        assert generic[key] == here[key] == plain[key], key

@@ -10,10 +10,18 @@ import pandas as pd
 
 from guided_exploration.common.plotting import pyplot, save
 
+# Decimals kept of the MDS coordinates (:func:`mds`).
+DIGITS = 9
+
 
 def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
     """Metric MDS of a square symmetric distance frame into 2-D: columns x, y indexed by
-    its labels. Rows and columns with a missing distance are left out."""
+    its labels. Rows and columns with a missing distance are left out.
+
+    The coordinates are rounded to :data:`DIGITS` decimals, far below a pixel: scikit-learn's
+    SMACOF multiplies through BLAS, whose kernel the CPU picks, and moves them by about
+    1e-15 from one machine to the next, which is enough to change the anti-aliased pixels
+    of the figure's title (docs/embeddings.md)."""
     from sklearn.manifold import MDS
 
     distances = distances.dropna(how="all").dropna(axis=1, how="all")
@@ -29,7 +37,7 @@ def mds(distances: pd.DataFrame, seed: int, n_init: int = 4) -> pd.DataFrame:
         d = (d + d.T) / 2.0
         np.fill_diagonal(d, 0.0)
         xy = MDS(n_components=2, metric="precomputed", init="random", n_init=n_init, random_state=seed).fit_transform(d)
-    return pd.DataFrame(xy, index=pd.Index(labels, name="predicate"), columns=["x", "y"])
+    return pd.DataFrame(np.round(xy, DIGITS), index=pd.Index(labels, name="predicate"), columns=["x", "y"])
 
 
 def plot(coords: pd.DataFrame, path: str | Path, title: str, groups: dict[str, str] | None = None) -> None:
