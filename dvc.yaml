@@ -70,6 +70,7 @@ stages:
         - src/guided_exploration/__init__.py
         - src/guided_exploration/common/__init__.py
         - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/floats.py
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py
@@ -693,6 +694,7 @@ stages:
         - src/guided_exploration/__init__.py
         - src/guided_exploration/common/__init__.py
         - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/floats.py
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
         - src/guided_exploration/common/progress.py

@@ -16,7 +16,8 @@ import pytest
 from guided_exploration.common import floats
 
 # Run in a fresh interpreter (OpenBLAS and numpy read their environment when loaded): the
-# sha256 of poscos over random 300-d vectors, of a lex-shaped product (a few neighbours'
+# sha256 of poscos over random 300-d vectors, of a behavior description's vector (the mean
+# of its words' unit vectors), of a lex-shaped product (a few neighbours'
 # poscos times their context weights), of Figure 1a's MDS of them and its PNG, and of the
 # same products by numpy's `@`.
 SCRIPT = """
@@ -26,9 +27,10 @@ from gensim.models import KeyedVectors
 from guided_exploration.common.floats import matmul
 from guided_exploration.embedding import projection
 from guided_exploration.embedding.similarity import poscos_matrix
+from guided_exploration.embedding.vectors import description_vector
 
 rng = np.random.default_rng(7)
-words = [f"w{i}" for i in range(60)]
+words = [f"w{chr(97 + i % 26)}{chr(97 + i // 26)}" for i in range(60)]  # letters only: a description's words
 kv = KeyedVectors(300)
 kv.add_vectors(words, rng.normal(size=(60, 300)).astype(np.float32))
 neighbours, known = rng.uniform(0.5, 1.0, size=5), rng.dirichlet(np.ones(90), size=5)
@@ -39,6 +41,7 @@ coords = projection.mds(1.0 - poscos, seed=0)
 projection.plot(coords, sys.argv[1], "random words: MDS of 1 - poscos")
 print(json.dumps({
     "poscos": digest(poscos.to_numpy()),
+    "description": digest(description_vector(kv, "the wba of wca, wda and wea")),
     "mds": digest(coords.to_numpy()),
     "png": hashlib.sha256(open(sys.argv[1], "rb").read()).hexdigest(),
     "lex": digest(matmul(neighbours, known)),
@@ -68,6 +71,16 @@ def test_matmul_is_the_product_within_rounding():
     assert np.array_equal(floats.matmul(np.zeros((3, 0)), np.zeros((0, 2))), np.zeros((3, 2)))
     with pytest.raises(ValueError, match=r"cannot multiply shapes \(7, 300\) and \(299, 11\)"):
         floats.matmul(a, b[:299])
+
+
+def test_dot_and_norm_are_the_vectors_within_rounding():
+    rng = np.random.default_rng(2)
+    a, b = rng.normal(size=300), rng.normal(size=300)
+    assert floats.dot(a, b) == pytest.approx(float(a @ b), rel=1e-12, abs=1e-12)
+    assert floats.norm(a) == pytest.approx(float(np.linalg.norm(a)), rel=1e-12)
+    assert floats.norm([3.0, 4.0]) == 5.0 and floats.dot([], []) == 0.0
+    with pytest.raises(ValueError, match=r"cannot take the dot product of shapes \(300,\) and \(299,\)"):
+        floats.dot(a, b[:299])
 
 
 def test_matmul_is_the_same_floats_whatever_the_chunk(monkeypatch):
@@ -101,5 +114,5 @@ def test_poscos_lex_and_the_mds_figure_are_the_same_under_every_blas_kernel(tmp_
     here = _digests({}, tmp_path / "here.png")  # this environment's kernel
     generic = _digests({"OPENBLAS_CORETYPE": "PRESCOTT"}, tmp_path / "generic.png")
     plain = _digests({"NPY_DISABLE_CPU_FEATURES": ",".join(simd)}, tmp_path / "plain.png") if simd else here
-    for key in ("poscos", "lex", "mds", "png"):
+    for key in ("poscos", "description", "lex", "mds", "png"):
         assert generic[key] == here[key] == plain[key], key

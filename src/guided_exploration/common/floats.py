@@ -33,3 +33,18 @@ def matmul(a, b) -> np.ndarray:
         block = rows[start : start + step]
         np.add.reduce(block[:, None, :] * columns[None, :, :], axis=-1, out=out[start : start + step])
     return out[0] if vector else out
+
+
+def dot(a, b) -> float:
+    """The dot product of two vectors, as :func:`matmul` sums (``a @ b`` and np.dot go
+    through BLAS's ddot)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.ndim != 1 or a.shape != b.shape:
+        raise ValueError(f"cannot take the dot product of shapes {a.shape} and {b.shape}")
+    return float(np.add.reduce(a * b))
+
+
+def norm(vector) -> float:
+    """The Euclidean norm of a vector, as :func:`dot` sums (np.linalg.norm of a vector
+    goes through BLAS's ddot; with ``axis=`` it does not)."""
+    return float(np.sqrt(dot(vector, vector)))

@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
+from guided_exploration.common import floats
 from guided_exploration.common.errors import DataError
 
 if TYPE_CHECKING:
@@ -268,7 +269,7 @@ def _lookup(kv: KeyedVectors, word: str) -> str | None:
 
 def _unit(vector: np.ndarray) -> np.ndarray | None:
     vector = np.asarray(vector, dtype=np.float64)
-    norm = float(np.linalg.norm(vector))
+    norm = floats.norm(vector)
     return vector / norm if np.isfinite(norm) and norm > 0 else None
 
 

@@ -43,6 +43,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
+from guided_exploration.common import floats
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.profiles import with_profile
 from guided_exploration.common.progress import progress
@@ -158,7 +159,7 @@ def generate(kind: str, strength: float, seed: int, settings: Settings) -> tuple
         for i in range(n_words):
             if obs.behavior in lives[i]:
                 direction = rng.normal(size=settings.planted_dimension)
-                direction /= np.linalg.norm(direction)
+                direction /= floats.norm(direction)
                 columns = slice(i * settings.planted_dimension, (i + 1) * settings.planted_dimension)
                 block[:, columns] += strength * z[rows, i, None] * direction
         observations[context] = replace(obs, features=np.hstack([obs.features, block]))
@@ -230,7 +231,7 @@ def _threshold(score: np.ndarray, share: float, split: np.ndarray) -> np.ndarray
 def _orthogonal(vector: np.ndarray, other: np.ndarray) -> np.ndarray:
     """``vector`` without its component along ``other``: the null's word is as far from
     its family as from any word, so its neighbours are unrelated words."""
-    return vector - (vector @ other) / (other @ other) * other
+    return vector - floats.dot(vector, other) / floats.dot(other, other) * other
 
 
 def _with(vectors: KeyedVectors, new: dict[str, np.ndarray]) -> KeyedVectors:

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
+from guided_exploration.common import floats
 from guided_exploration.datasets import EXPLORED, UNEXPLORED, Dataset, Observations, context_name
 from guided_exploration.embedding.similarity import poscos_matrix
 
@@ -97,7 +98,7 @@ def generate_with_vectors(
         sensed = rng.choice(n_factors, size=rng.integers(1, 4), replace=False)
         senses[context_name(behavior, modality)] = set(sensed.tolist())
         mixing = rng.normal(size=(len(sensed), dimension))
-        signal = hidden[:, sensed] @ mixing  # [object, dimension]
+        signal = floats.matmul(hidden[:, sensed], mixing)  # [object, dimension]
         features = np.repeat(signal, trials, axis=0) + noise * rng.normal(size=(n_objects * trials, dimension))
         obs = Observations(
             behavior, modality, np.repeat(ids, trials), np.tile(np.arange(1, trials + 1), n_objects), features

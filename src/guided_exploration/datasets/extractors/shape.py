@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from guided_exploration.common import floats
 from guided_exploration.common.errors import DataError
 from guided_exploration.datasets.extractors.optional import require
 
@@ -100,7 +101,7 @@ def extract(
     cloud = cloud.remove_non_finite_points()
     if len(cloud.points) < 3:
         raise DataError(path, f"point cloud has {len(cloud.points)} finite points, needs at least 3")
-    diagonal = float(np.linalg.norm(cloud.get_max_bound() - cloud.get_min_bound()))
+    diagonal = floats.norm(np.asarray(cloud.get_max_bound()) - np.asarray(cloud.get_min_bound()))
     if diagonal <= 0:
         raise DataError(path, "every point of the cloud is the same point")
     if voxel_size > 0:
