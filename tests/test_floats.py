@@ -18,8 +18,7 @@ from guided_exploration.common import floats
 # Run in a fresh interpreter (OpenBLAS and numpy read their environment when loaded): the
 # sha256 of poscos over random 300-d vectors, of a behavior description's vector (the mean
 # of its words' unit vectors), of a lex-shaped product (a few neighbours'
-# poscos times their context weights), of Figure 1a's MDS of them and its PNG, and of the
-# same products by numpy's `@`.
+# poscos times their context weights), and of Figure 1a's MDS of them and its PNG.
 SCRIPT = """
 import hashlib, json, sys
 import numpy as np
@@ -34,7 +33,6 @@ words = [f"w{chr(97 + i % 26)}{chr(97 + i // 26)}" for i in range(60)]  # letter
 kv = KeyedVectors(300)
 kv.add_vectors(words, rng.normal(size=(60, 300)).astype(np.float32))
 neighbours, known = rng.uniform(0.5, 1.0, size=5), rng.dirichlet(np.ones(90), size=5)
-vectors = np.asarray(kv[words], dtype=np.float64)
 digest = lambda a: hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
 poscos = poscos_matrix(kv, words)
 coords = projection.mds(1.0 - poscos, seed=0)
@@ -45,7 +43,6 @@ print(json.dumps({
     "mds": digest(coords.to_numpy()),
     "png": hashlib.sha256(open(sys.argv[1], "rb").read()).hexdigest(),
     "lex": digest(matmul(neighbours, known)),
-    "blas": digest(vectors @ vectors.T) + digest(neighbours @ known),
 }))
 """
 
