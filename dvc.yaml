@@ -11,6 +11,7 @@ stages:
         - src/guided_exploration/common/__init__.py
         - src/guided_exploration/common/errors.py
         - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/parallel.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py
         - src/guided_exploration/sources.py
@@ -73,6 +74,7 @@ stages:
         - src/guided_exploration/common/floats.py
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/parallel.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py
@@ -106,6 +108,7 @@ stages:
         - src/guided_exploration/common/floats.py
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/parallel.py
         - src/guided_exploration/common/plotting.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
@@ -451,6 +454,7 @@ stages:
       - src/guided_exploration/common/__init__.py
       - src/guided_exploration/common/errors.py
       - src/guided_exploration/common/io.py
+      - src/guided_exploration/common/parallel.py
       - src/guided_exploration/common/records.py
       - src/guided_exploration/common/seeding.py
       - src/guided_exploration/common/yamlfile.py
@@ -697,6 +701,7 @@ stages:
         - src/guided_exploration/common/floats.py
         - src/guided_exploration/common/io.py
         - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/parallel.py
         - src/guided_exploration/common/progress.py
         - src/guided_exploration/common/records.py
         - src/guided_exploration/common/yamlfile.py

@@ -29,6 +29,9 @@ if not Path(guided_exploration.__file__).resolve().is_relative_to(SRC):
 
 from guided_exploration.common import records, yamlfile  # noqa: E402
 from guided_exploration.common.errors import DataError  # noqa: E402
+from guided_exploration.common.parallel import keep_freed_memory  # noqa: E402
+
+keep_freed_memory()
 
 PARAMS = Path("params.yaml")
 

@@ -12,9 +12,9 @@ from guided_exploration.method import policies, walk_kernel
 from guided_exploration.method.policies import _walks, _walks_reference, choose_policies
 
 
-def random_graph(rng: np.random.Generator, n_behaviors: int) -> BehaviorGraph:
+def random_graph(rng: np.random.Generator, n_behaviors: int, max_uses: int | None = None) -> BehaviorGraph:
     """1..5 states; each behavior leaves from a random non-empty set of states, some to
-    another state; times with ties, from 0.1 to 30 s; max_uses 1..3."""
+    another state; times with ties, from 0.1 to 30 s; max_uses 1..3 unless given."""
     n_states = int(rng.integers(1, 6))
     names = [f"b{i}" for i in range(n_behaviors)]
     states = [f"s{i}" for i in range(n_states)]
@@ -25,7 +25,8 @@ def random_graph(rng: np.random.Generator, n_behaviors: int) -> BehaviorGraph:
             edges.append((name, states[start], states[rng.integers(n_states)]))
     seconds = rng.choice([0.1, 0.8, 5.7, 9.8, 10.6, 11.1, 22.0, 30.0], n_behaviors)
     used = sorted({s for _, a, b in edges for s in (a, b)})
-    return BehaviorGraph(tuple(names), tuple(seconds), tuple(edges), str(rng.choice(used)), int(rng.integers(1, 4)))
+    uses = int(rng.integers(1, 4)) if max_uses is None else max_uses
+    return BehaviorGraph(tuple(names), tuple(seconds), tuple(edges), str(rng.choice(used)), uses)
 
 
 def random_values(rng: np.random.Generator, shape) -> np.ndarray:
@@ -66,7 +67,8 @@ def test_kernel_walks_equal_the_reference(case):
     rng = np.random.default_rng([20261217, case])
     # Up to 14 behaviors: past walk_kernel.MEMO_BEHAVIORS the sums are not memoised.
     n_behaviors = int(rng.integers(1, 8)) if case % 4 else int(rng.integers(8, walk_kernel.MEMO_BEHAVIORS + 3))
-    graph = random_graph(rng, n_behaviors)
+    # Use counts packed in 1 to 4 bits each (max_uses 3 fills 2 bits, 4 needs 3, 8 needs 4).
+    graph = random_graph(rng, n_behaviors, None if case % 5 else int(rng.choice([1, 3, 4, 7, 8])))
     budget = random_budget(rng, graph)
     n_rows, group = int(rng.integers(1, 8)), int(rng.integers(1, 30))
     shared = case % 3 == 0
@@ -140,14 +142,30 @@ def test_a_block_past_the_last_step_is_rewound():
     assert policies.BLOCK > 3
 
 
-def test_more_behaviors_than_bits_take_the_reference():
-    """Past walk_kernel.MAX_BEHAVIORS (sets of behaviors as int64 bits) the numpy walks run."""
+@pytest.mark.parametrize(
+    ("n_behaviors", "max_uses", "compiled"),
+    [
+        (walk_kernel.MAX_BEHAVIORS + 8, 1, False),  # sets of behaviors past an int64's bits
+        (21, 7, True),  # use counts of 3 bits each: 63 bits packed, the most that fit
+        (22, 5, False),  # 66 bits
+        (16, 8, False),  # 4 bits each: 64 bits
+    ],
+)
+def test_graphs_past_the_packed_bits_take_the_reference(n_behaviors, max_uses, compiled, monkeypatch):
+    """Past walk_kernel.MAX_BEHAVIORS (sets of behaviors as int64 bits) or use counts that
+    do not fit 63 bits packed the numpy walks run; up to them the compiled ones, the same walks."""
+    assert walk_kernel.compiles(n_behaviors, max_uses) == compiled
     rng = np.random.default_rng(7)
-    graph = random_graph(rng, walk_kernel.MAX_BEHAVIORS + 8)
+    graph = random_graph(rng, n_behaviors, max_uses)
     values = random_values(rng, (3, len(graph.behaviors)))
-    history, uses = _walks(graph, values, 100.0, np.random.default_rng(1), 30, 10)
+    calls = []
+    advance = walk_kernel.advance
+    monkeypatch.setattr(walk_kernel, "advance", lambda *a: calls.append(1) or advance(*a))
+    history, uses = _walks(graph, values, 300.0, np.random.default_rng(1), 30, 10)
+    assert bool(calls) == compiled
     expected_history, expected_uses = _walks_reference(
-        graph, np.repeat(values, 10, axis=0), 100.0, np.random.default_rng(1), 30
+        graph, np.repeat(values, 10, axis=0), 300.0, np.random.default_rng(1), 30
     )
     np.testing.assert_array_equal(history, expected_history)
     np.testing.assert_array_equal(uses, expected_uses)
+    assert uses.max() == max_uses  # the counts reach the cap, where a packed field is fullest

@@ -1,11 +1,38 @@
-"""How many worker processes a stage uses (results never depend on it)."""
+"""How many worker processes a stage uses (results never depend on it), and how they keep
+the memory they free."""
 
 from __future__ import annotations
 
+import ctypes
 import os
+
+# glibc's malloc hands a block of 128 KiB or more back to the system when it is freed and
+# maps it again, zeroed page by page, on the next request; the walks of a policy task
+# allocate and free about 35 MB of arrays per call (method/policies._walks), thousands of
+# times. Kept instead (blocks up to 32 MiB from the heap, its free top returned past
+# 1 GiB), the exp2 policies of 8 predicates took 21.0 s instead of 24.7 s (system time
+# 1.6 s instead of 7.0 s; peak memory 819 instead of 790 MB). Other C libraries ignore it.
+MALLOC = {"MALLOC_MMAP_THRESHOLD_": 32 << 20, "MALLOC_TRIM_THRESHOLD_": 1 << 30}
+_MALLOPT = {"MALLOC_TRIM_THRESHOLD_": -1, "MALLOC_MMAP_THRESHOLD_": -3}  # glibc's M_* numbers
 
 
 def n_jobs(configured: int | None = None) -> int:
     """Worker processes: GUIDED_EXPLORATION_JOBS, else ``configured`` (a protocol's
     ``jobs``), else every core. Results do not depend on it."""
     return int(os.environ.get("GUIDED_EXPLORATION_JOBS") or configured or os.cpu_count() or 1)
+
+
+def keep_freed_memory() -> None:
+    """:data:`MALLOC` for this process (glibc's mallopt) and, through the environment,
+    for the processes it starts (the workers); a setting already in the environment is
+    left as it is. Changes no result, only how often memory is mapped again."""
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # not glibc
+        mallopt = None
+    for name, value in MALLOC.items():
+        if name in os.environ:
+            continue
+        os.environ[name] = str(value)
+        if mallopt is not None:
+            mallopt(_MALLOPT[name], value)

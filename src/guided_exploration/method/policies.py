@@ -44,7 +44,7 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     walk] (B once the walk has stopped) and the use counts [walk, behavior]: those of
     :func:`_walks_reference` (with ``values`` repeated), bit for bit, from the same draws.
 
-    The compiled loop (walk_kernel.advance) takes one walk at a time through a block of
+    The compiled loop (walk_kernel.advance) takes a few walks at a time through a block of
     :data:`BLOCK` steps of uniforms, drawn as the reference draws them: one per walk of
     the call at each step until the first step where no walk can move. The last block is
     drawn before that step is known, so the generator is then rewound to the draws used."""
@@ -57,17 +57,20 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
     if len(table) * group != n:
         raise ValueError(f"{len(table)} rows of values x {group} walks each is not {n} walks")
     n_behaviors, max_steps = len(graph.behaviors), graph.max_uses * len(graph.behaviors)
-    if n_behaviors > walk_kernel.MAX_BEHAVIORS:
+    if not walk_kernel.compiles(n_behaviors, graph.max_uses):
         return _walks_reference(graph, values if shared else np.repeat(values, group, axis=0), budget, rng, n)
     step = np.zeros(n, dtype=np.intp)
     state = np.full(n, graph.states.index(graph.initial_state), dtype=np.intp)
     remaining = np.full(n, float(budget) + TOLERANCE)
     uses = np.zeros((n, n_behaviors), dtype=np.int8 if graph.max_uses < 127 else np.int64)
-    history = np.full((max_steps, n), n_behaviors, dtype=np.int8 if n_behaviors < 127 else np.intp)
+    # Filled with B (a stay) block by block: the rows past the last block are never read.
+    history = np.empty((max_steps, n), dtype=np.int8 if n_behaviors < 127 else np.intp)
+    uniforms = np.empty((min(BLOCK, max_steps), n))
     pending, drawn = np.arange(n), 0
     longest = walk_kernel.longest_first(graph._seconds)
     while len(pending):
         rows = min(BLOCK, max_steps - drawn)
+        history[drawn : drawn + rows] = n_behaviors
         before = rng.bit_generator.state
         pending = walk_kernel.advance(
             graph._next,
@@ -76,7 +79,7 @@ def _walks(graph: BehaviorGraph, values: np.ndarray, budget: float, rng: np.rand
             table,
             group,
             graph.max_uses,
-            rng.random((rows, n)),
+            rng.random(out=uniforms[:rows]),  # the draws of rng.random((rows, n)), in one buffer
             longest,
             drawn,
             pending,
@@ -275,7 +278,8 @@ def choose_policies_counted(
     if compiled is None:
         compiled = compiled_for(n_policies * n_walks)
     history, uses = draw_walks(graph, values, budget, rng, n_policies * n_walks, n_walks, compiled)
-    counts = uses.reshape(n_policies, n_walks, -1)
+    # As floats once: the products with int64 counts cast them on every call (the same floats).
+    counts = uses.reshape(n_policies, n_walks, -1).astype(np.float64)
     if values.ndim == 2:
         total_value = np.einsum("gwb,gb->gw", counts, values)
     else:

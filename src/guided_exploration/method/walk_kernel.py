@@ -1,5 +1,5 @@
-"""The compiled loops of the exploration policies: the walks (policies._walks; numba, one
-walk at a time, each walk in registers instead of one numpy pass per step over all walks)
+"""The compiled loops of the exploration policies: the walks (policies._walks; numba, a few
+walks at a time, each walk's step in registers instead of one numpy pass per step over all walks)
 and the choice among a policy's walks up to its draw (:func:`distinct_candidates`, held to
 policies._choose_reference: the same comparisons, integers and order, no sort).
 
@@ -21,8 +21,11 @@ import numba
 import numpy as np
 
 MEMO_BEHAVIORS = 12
-# Sets of behaviors are bits of an int64: policies._walks takes the numpy reference past it.
+# Sets of behaviors are bits of an int64: policies._walks takes the numpy reference past it
+# (and past use counts that do not fit 63 bits packed: :func:`compiles`).
 MAX_BEHAVIORS = 62
+# Walks under way at once in :func:`advance` (4 and 8 time alike; 1 is about 20% slower).
+LANES = 4
 
 
 def longest_first(seconds: np.ndarray) -> np.ndarray:
@@ -31,6 +34,18 @@ def longest_first(seconds: np.ndarray) -> np.ndarray:
     not in the compiled loop: numba's sort doubles the loop's compile time (about 3 of
     6.6 s, paid once per checkout, as each has its own cache)."""
     return np.argsort(-seconds, kind="mergesort")
+
+
+def count_bits(max_uses: int) -> int:
+    """The bits of one behavior's use count in a walk's packed counts (0..max_uses)."""
+    return max(1, int(max_uses).bit_length())
+
+
+def compiles(n_behaviors: int, max_uses: int) -> bool:
+    """Whether :func:`advance` takes a graph: its sets of behaviors fit the bits of an
+    int64 and so do its use counts, packed (:func:`count_bits` each); policies._walks
+    takes the numpy reference otherwise."""
+    return n_behaviors <= MAX_BEHAVIORS and n_behaviors * count_bits(max_uses) <= 63
 
 
 @numba.njit(cache=True, nogil=True)
@@ -56,37 +71,74 @@ def advance(
     (``longest``: the behaviors from the longest, :func:`longest_first`):
     ``step`` (the walk's next step, its length once stopped), ``state``, ``remaining``,
     ``uses`` [walk, behavior] and ``history`` [step, walk]. Walk w reads the values of
-    row w // ``group`` of ``values``. Returns the walks still going after the last row."""
+    row w // ``group`` of ``values``. Returns the walks still going after the last row,
+    in the order of ``pending``.
+
+    :data:`LANES` walks are under way at a time, one step each in turn: a step waits on
+    the one before it (the state, the set of behaviors, the choice), and the walks of the
+    other lanes fill that wait. A walk's use counts are packed in one int64
+    (:func:`count_bits` per behavior, :func:`compiles`). Each walk reads only its own
+    column of the draws and writes only its own entries, so the order in which the walks
+    advance changes nothing."""
     n_states, n_behaviors = available.shape
     end_row = first_row + uniforms.shape[0]
     memo = n_behaviors <= MEMO_BEHAVIORS
+    bits = 1
+    while (1 << bits) <= max_uses:
+        bits += 1
+    field = (1 << bits) - 1
     # in_state[s]: the behaviors whose precondition holds in state s, as bits.
     in_state = np.zeros(n_states, dtype=np.int64)
     for s in range(n_states):
         for b in range(n_behaviors):
             if available[s, b]:
                 in_state[s] |= 1 << b
+    # by_length[k]: the seconds of the k-th longest behavior (-inf past the last).
+    by_length = np.full(n_behaviors + 1, -np.inf)
+    for k in range(n_behaviors):
+        by_length[k] = seconds[longest[k]]
     # cumulative[mask] of the values row row_of[mask] (-1: not summed yet).
     cumulative = np.empty(((1 << n_behaviors) if memo else 1, n_behaviors))
-    row_of = np.empty(cumulative.shape[0], dtype=np.int64)
-    row_of[:] = -1
-    mine = np.empty(n_behaviors, dtype=np.int64)
-    going = np.empty(pending.shape[0], dtype=np.intp)
-    n_going = 0
-    for i in range(pending.shape[0]):
-        w = pending[i]
-        s, here, left, row = step[w], state[w], remaining[w], w // group
-        open_ = 0  # the behaviors used fewer than max_uses times, as bits
-        for b in range(n_behaviors):
-            mine[b] = uses[w, b]
-            if mine[b] < max_uses:
-                open_ |= 1 << b
-        fits, too_long = (1 << n_behaviors) - 1, 0  # the behaviors with seconds <= left
-        while True:
-            while too_long < n_behaviors and seconds[longest[too_long]] > left:
+    row_of = np.full(cumulative.shape[0], -1, dtype=np.int64)
+    # Each lane's walk (-1: none) and its step, state, remaining time, values row, open
+    # behaviors (used fewer than max_uses times), behaviors that fit the time left, how
+    # many of the longest do not, and use counts.
+    walk = np.full(LANES, -1, dtype=np.int64)
+    lane_step = np.zeros(LANES, dtype=np.int64)
+    lane_state = np.zeros(LANES, dtype=np.int64)
+    lane_left = np.zeros(LANES)
+    lane_row = np.zeros(LANES, dtype=np.int64)
+    lane_open = np.zeros(LANES, dtype=np.int64)
+    lane_fits = np.zeros(LANES, dtype=np.int64)
+    lane_too_long = np.zeros(LANES, dtype=np.int64)
+    lane_uses = np.zeros(LANES, dtype=np.int64)
+    still = np.zeros(step.shape[0], dtype=np.bool_)
+    n_pending, taken = pending.shape[0], 0
+    busy = True
+    while busy:
+        busy = False
+        for k in range(LANES):
+            w = walk[k]
+            if w < 0:
+                if taken == n_pending:
+                    continue
+                w = pending[taken]
+                taken += 1
+                open_, packed = 0, 0
+                for b in range(n_behaviors):
+                    packed |= np.int64(uses[w, b]) << (bits * b)
+                    if uses[w, b] < max_uses:
+                        open_ |= 1 << b
+                walk[k], lane_step[k], lane_state[k], lane_left[k] = w, step[w], state[w], remaining[w]
+                lane_row[k], lane_open[k], lane_fits[k], lane_too_long[k] = w // group, open_, (1 << n_behaviors) - 1, 0
+                lane_uses[k] = packed
+            busy = True
+            s, here, left, row = lane_step[k], lane_state[k], lane_left[k], lane_row[k]
+            fits, too_long = lane_fits[k], lane_too_long[k]
+            while by_length[too_long] > left:
                 fits &= ~(1 << longest[too_long])
                 too_long += 1
-            mask = in_state[here] & open_ & fits
+            mask = in_state[here] & lane_open[k] & fits
             key = mask if memo else 0
             if row_of[key] != row or not memo:
                 total = 0.0
@@ -96,12 +148,15 @@ def advance(
                     cumulative[key, b] = total
                 row_of[key] = row
             total = cumulative[key, n_behaviors - 1]
-            if total == 0.0:
-                break
-            if s == end_row:
-                going[n_going] = w
-                n_going += 1
-                break
+            if total == 0.0 or s == end_row:
+                # Stopped (no available behavior of positive value) or out of draws.
+                still[w] = total != 0.0
+                packed = lane_uses[k]
+                for b in range(n_behaviors):
+                    uses[w, b] = (packed >> (bits * b)) & field
+                step[w], state[w], remaining[w] = s, here, left
+                walk[k] = -1
+                continue
             # u x total <= total (u < 1); kept below total as the reference does, so
             # that the choice is a behavior of positive value.
             threshold = uniforms[s - first_row, w] * total
@@ -111,15 +166,17 @@ def advance(
             for b in range(n_behaviors):
                 choice += cumulative[key, b] <= threshold
             history[s, w] = choice
-            mine[choice] += 1
-            if mine[choice] >= max_uses:
-                open_ &= ~(1 << choice)
-            left -= seconds[choice]
-            here = next_state[here, choice]
-            s += 1
-        for b in range(n_behaviors):
-            uses[w, b] = mine[b]
-        step[w], state[w], remaining[w] = s, here, left
+            packed = lane_uses[k] + (np.int64(1) << (bits * choice))
+            lane_uses[k] = packed
+            lane_open[k] &= ~(np.int64((packed >> (bits * choice) & field) >= max_uses) << choice)
+            lane_step[k], lane_state[k], lane_left[k] = s + 1, next_state[here, choice], left - seconds[choice]
+            lane_fits[k], lane_too_long[k] = fits, too_long
+    going = np.empty(n_pending, dtype=np.intp)
+    n_going = 0
+    for i in range(n_pending):
+        if still[pending[i]]:
+            going[n_going] = pending[i]
+            n_going += 1
     return going[:n_going]
 
 

@@ -85,13 +85,14 @@ class BudgetProtocol(Protocol):
             out[variant] = (setup, ablations.rescaled(self.paper_budgets, graph, setup.graph))
         return out
 
-    def each_split(self, step, *tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+    def each_split(self, step, *tables: dict[str, pd.DataFrame], concat=splits.concat) -> dict[str, pd.DataFrame]:
         """``step(setup, variants, seed, *tables)`` on the fixed split or, with ``splits``,
         on each split's setup, variants, seed and rows of ``tables``, its tables tagged
-        with the ``split`` column and concatenated."""
+        with the ``split`` column and concatenated (``concat``: the split's tables, a list
+        of them, to one of each)."""
         if not self.splits:
             return step(self.setup, self.variants, self.seed, *tables)
-        return splits.concat(
+        return concat(
             [
                 splits.tagged(
                     step(setup, variants, split.seed, *(splits.part(t, split.index) for t in tables)), split.index

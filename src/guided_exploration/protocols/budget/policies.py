@@ -13,27 +13,57 @@ from guided_exploration.common.seeding import task_rng
 from guided_exploration.method.policies import choose_policies_counted, compiled_for
 from guided_exploration.protocols.budget.setup import BASE, Setup, check_protocol
 
+TEXT_COLUMNS = ("variant", "estimator", "predicate", "policy")
+
 
 def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, objects: np.ndarray) -> np.ndarray:
     """[repetition x object, behavior] values of one (estimator, predicate), in the
     policy table's row order (repetition-major); a row with repetition or object -1
-    serves every repetition or object."""
-    if "object" not in values:
-        values = values.assign(object=-1)
-    table = values.set_index(["repetition", "object", "behavior"])["value"].unstack("behavior")[behaviors]
-    reps = table.index.get_level_values("repetition").unique()
-    objs = table.index.get_level_values("object").unique()
-    r = np.full(repetitions, -1) if list(reps) == [-1] else np.arange(repetitions)
-    o = np.full(len(objects), -1) if list(objs) == [-1] else np.asarray(objects)
-    rows = table.reindex(pd.MultiIndex.from_arrays([np.repeat(r, len(o)), np.tile(o, len(r))])).to_numpy()
+    serves every repetition or object (when every row of the group has -1 there).
+
+    In numpy, not a pandas pivot: a stage has thousands of groups (exp2: 576 at each
+    budget's task), and the pivot and its reindex took 20 ms each before any walk ran."""
+    n_objects, n_behaviors = len(objects), len(behaviors)
+    behavior = pd.Index(behaviors).get_indexer(values["behavior"])
+    repetition = values["repetition"].to_numpy()
+    obj = values["object"].to_numpy() if "object" in values else np.full(len(values), -1)
+    value = values["value"].to_numpy(dtype=np.float64)
+    per_repetition, per_object = bool((repetition != -1).any()), bool((obj != -1).any())
+    r = repetition if per_repetition else np.zeros_like(repetition)
+    o = pd.Index(objects).get_indexer(obj) if per_object else np.zeros(len(obj), dtype=np.intp)
+    n_r, n_o = (repetitions if per_repetition else 1), (n_objects if per_object else 1)
+    # Rows of another repetition, object or behavior than the policy table's are not read.
+    keep = (behavior >= 0) & (r >= 0) & (r < n_r) & (o >= 0)
+    cell = (r[keep] * n_o + o[keep]) * n_behaviors + behavior[keep]
+    if len(np.unique(cell)) < len(cell):
+        raise ValueError("behavior values repeat a (repetition, object, behavior)")
+    rows = np.full(n_r * n_o * n_behaviors, np.nan)
+    rows[cell] = value[keep]
+    rows = np.broadcast_to(rows.reshape(n_r, n_o, n_behaviors), (repetitions, n_objects, n_behaviors))
     if np.isnan(rows).any():
         raise ValueError("behavior values miss a repetition or a held-out object")
-    return rows
+    return rows.reshape(-1, n_behaviors)
+
+
+def sorted_categorical(labels, codes: np.ndarray) -> pd.Categorical:
+    """``pd.Categorical(np.asarray(labels)[codes])`` with its categories sorted, as
+    ``astype("category")`` sorts a text column's (pyarrow's sort), without making the
+    text of every row: the policy table has millions of rows and far fewer distinct
+    labels per task (exp2: 8.3 million policies, 2.5 million texts over its tasks)."""
+    ids, distinct = pd.factorize(np.asarray(labels, dtype=object))
+    categories = pd.Index(distinct, dtype="str")
+    order = categories.argsort()
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order))
+    return pd.Categorical.from_codes(rank[ids][codes], categories=categories[order])
 
 
 def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple, compiled: bool):
+    """One task's policies: their distinct texts, each policy's index into them, and the use counts."""
     rng = task_rng(seed, "policy", *key)
-    return choose_policies_counted(graph, rows, budget, rng, len(rows), n_walks, text=True, compiled=compiled)
+    text, uses = choose_policies_counted(graph, rows, budget, rng, len(rows), n_walks, text=True, compiled=compiled)
+    ids, distinct = pd.factorize(np.asarray(text, dtype=object))
+    return list(distinct), ids, uses
 
 
 def sample_policies(
@@ -77,24 +107,27 @@ def sample_policies(
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
     # One table from the tasks' columns: a frame per task and their concatenation cost
-    # more than the walks of the small budgets.
-    sequences, counts, used, seconds = [], [], [], np.array(setup.graph.seconds)
-    for text, uses in progress(results, total=len(tasks), desc="policies"):
-        sequences += text
+    # more than the walks of the small budgets; the text columns are made categorical
+    # from the tasks' distinct texts (sorted_categorical).
+    texts, ids, counts, used, seconds = [], [], [], [], np.array(setup.graph.seconds)
+    for distinct, policy_ids, uses in progress(results, total=len(tasks), desc="policies"):
+        ids.append(policy_ids + len(texts))
+        texts += distinct
         counts.append(uses)
         used.append(uses @ seconds)
     names, task_budgets, predicates, _ = zip(*tasks)
     per_task = repetitions * n_objects
+    task = np.repeat(np.arange(len(tasks)), per_task)
     counts = np.concatenate(counts)
     frame = pd.DataFrame(
         {
-            "variant": variant,
-            "estimator": np.repeat(names, per_task),
+            "variant": sorted_categorical([variant], np.zeros(len(task), dtype=np.intp)),
+            "estimator": sorted_categorical(names, task),
             "budget": np.repeat(task_budgets, per_task),
-            "predicate": np.repeat(predicates, per_task),
+            "predicate": sorted_categorical(predicates, task),
             "repetition": np.tile(np.repeat(np.arange(repetitions), n_objects).astype(np.int16), len(tasks)),
             "object": np.tile(np.tile(setup.unexplored, repetitions).astype(np.int16), len(tasks)),
-            "policy": sequences,
+            "policy": sorted_categorical(texts, np.concatenate(ids)),
             "seconds": np.concatenate(used),
         }
     )
@@ -104,13 +137,31 @@ def sample_policies(
 
 
 def categorical(policies: pd.DataFrame) -> pd.DataFrame:
-    """The policy table's text columns as categories (concatenated tables' categories
-    differ and come out as strings, so each is rebuilt from them; a column already
-    categorical is left as it is)."""
-    for column in ("variant", "estimator", "predicate", "policy"):
+    """The policy table's text columns as categories (a column already categorical is left
+    as it is)."""
+    for column in TEXT_COLUMNS:
         if not isinstance(policies[column].dtype, pd.CategoricalDtype):
             policies[column] = policies[column].astype("category")
     return policies
+
+
+def concat(tables: list[pd.DataFrame]) -> pd.DataFrame:
+    """Policy tables one after the other, their text columns categorical with sorted
+    categories: those :func:`categorical` gives the concatenation (pd.concat turns
+    categoricals of different categories into text, millions of rows of it; the union of
+    the categories is recoded instead)."""
+    from pandas.api.types import union_categoricals
+
+    if len(tables) == 1:
+        return tables[0]
+    return pd.DataFrame(
+        {
+            c: union_categoricals([t[c] for t in tables], sort_categories=True)
+            if c in TEXT_COLUMNS
+            else pd.concat([t[c] for t in tables], ignore_index=True)
+            for c in tables[0].columns
+        }
+    )
 
 
 def run(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame:
@@ -126,10 +177,12 @@ def run(protocol, surrogate: dict[str, pd.DataFrame], jobs: int) -> pd.DataFrame
             tables.append(
                 sample_policies(variant_setup, mine, budgets, c["repetitions"], c["n_walks"], seed, jobs, variant)
             )
-        return {"policies": tables[0] if len(tables) == 1 else categorical(pd.concat(tables, ignore_index=True))}
+        return {"policies": concat(tables)}
 
-    policies = protocol.each_split(step, surrogate)["policies"]
-    return categorical(policies) if protocol.splits else policies
+    def each(parts: list[dict[str, pd.DataFrame]]) -> dict[str, pd.DataFrame]:
+        return {"policies": concat([p["policies"] for p in parts])}
+
+    return protocol.each_split(step, surrogate, concat=each)["policies"]
 
 
 def describe(policies: pd.DataFrame) -> tuple[str, dict]:
