@@ -326,6 +326,56 @@ def test_the_policy_table_is_each_tasks_policies_in_task_order(setup, values, co
     assert table["policy"].nunique() > 10 and (table["seconds"] > 0).all()
 
 
+def pivot_value_rows(values: pd.DataFrame, behaviors, repetitions: int, objects) -> np.ndarray:
+    """What _value_rows returns, as a pandas pivot (the stage's code before it was numpy)."""
+    if "object" not in values:
+        values = values.assign(object=-1)
+    table = values.set_index(["repetition", "object", "behavior"])["value"].unstack("behavior")[list(behaviors)]
+    reps = table.index.get_level_values("repetition").unique()
+    objs = table.index.get_level_values("object").unique()
+    r = np.full(repetitions, -1) if list(reps) == [-1] else np.arange(repetitions)
+    o = np.full(len(objects), -1) if list(objs) == [-1] else np.asarray(objects)
+    return table.reindex(pd.MultiIndex.from_arrays([np.repeat(r, len(o)), np.tile(o, len(r))])).to_numpy()
+
+
+def test_value_rows_are_the_pivot_of_each_estimators_values(setup, values):
+    """Shared values (repetition and object -1), per object (the oracle) and per repetition
+    (random): the same rows as the pivot, bit for bit; a missing or repeated row is an error."""
+    kinds = set()
+    for (name, q), group in values.groupby(["estimator", "predicate"], sort=False):
+        rows = exp2_policies._value_rows(group, setup.behaviors, REPETITIONS, setup.unexplored)
+        expected = pivot_value_rows(group, setup.behaviors, REPETITIONS, setup.unexplored)
+        assert rows.shape == (REPETITIONS * len(setup.unexplored), len(setup.behaviors))
+        np.testing.assert_array_equal(rows, expected)
+        kinds.add(((group["repetition"] >= 0).any(), (group.get("object", pd.Series([-1])) >= 0).any()))
+    assert {(False, False), (False, True), (True, False)} <= kinds
+    oracle = values[(values["estimator"] == "oracle") & (values["predicate"] == PREDICATES[0])]
+    with pytest.raises(ValueError, match="miss a repetition or a held-out object"):
+        exp2_policies._value_rows(oracle.iloc[1:], setup.behaviors, REPETITIONS, setup.unexplored)
+    with pytest.raises(ValueError, match="repeat"):
+        exp2_policies._value_rows(pd.concat([oracle, oracle.iloc[:1]]), setup.behaviors, REPETITIONS, setup.unexplored)
+
+
+def test_policy_tables_join_as_their_text_would(setup, values, config, tmp_path):
+    """policies.concat (the union of the tables' categories) gives the table that
+    pd.concat and categorical give, to the Parquet bytes: a variant's table beside the
+    base one (other policies, other categories) and a table tagged by split."""
+    base = exp2_policies.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], 0, 1)
+    mine = values[values["estimator"].isin(["lex", "ba"])]
+    variant = exp2_policies.sample_policies(
+        setup.variant(uniform_costs=True), mine, [212.0], REPETITIONS, config["n_walks"], 0, 1, "uniform_costs"
+    )
+    tagged = [t.assign(split=np.int16(i))[["split", *t.columns]] for i, t in enumerate([base, variant])]
+    for tables in ([base, variant], tagged):
+        joined = exp2_policies.concat(tables)
+        expected = exp2_policies.categorical(pd.concat(tables, ignore_index=True))
+        assert set(joined["policy"].cat.categories) > set(base["policy"].cat.categories)
+        pd.testing.assert_frame_equal(joined, expected)
+        write_parquet(joined, tmp_path / "joined.parquet")
+        write_parquet(expected, tmp_path / "expected.parquet")
+        assert (tmp_path / "joined.parquet").read_bytes() == (tmp_path / "expected.parquet").read_bytes()
+
+
 def test_the_policy_table_is_the_same_from_the_compiled_loop_and_the_reference(
     setup, values, config, monkeypatch, tmp_path
 ):
