@@ -39,7 +39,7 @@ from measure import Phases, TreeMemory, machine, warm_up
 
 from guided_exploration import datasets, protocols
 from guided_exploration.common.io import write_json
-from guided_exploration.common.parallel import n_jobs
+from guided_exploration.common.parallel import keep_freed_memory, n_jobs
 from guided_exploration.common.progress import progress
 from guided_exploration.embedding.similarity import read_similarity
 from guided_exploration.method.classifiers import ClassifierSpec
@@ -306,6 +306,7 @@ def main() -> int:
     parser.add_argument("--sample-seconds", type=float, default=0.05, help="memory sampling interval")
     parser.add_argument("--out", default=str(ROOT / "reports" / "bench.json"))
     args = parser.parse_args()
+    keep_freed_memory()  # as every stage does (stages/_common.py): the bench times what the stages run
 
     os.chdir(ROOT)
     config = yaml.safe_load(Path(args.params).read_text())
@@ -371,10 +372,12 @@ def main() -> int:
         "peak_memory_mib": TARGET_MIB,
         "subset_speedup": TARGET_SPEEDUP,
     }
-    # The whole pipeline's section (benchmarks/pipeline.py, the second part of make bench) is kept.
+    # The whole pipeline's sections (benchmarks/pipeline.py, the second part of make bench:
+    # HEAD's run and an earlier commit's beside it) are kept.
     previous = json.loads(Path(args.out).read_text()) if Path(args.out).is_file() else {}
-    if "pipeline" in previous:
-        report["pipeline"] = previous["pipeline"]
+    for section in ("pipeline", "baseline"):
+        if section in previous:
+            report[section] = previous[section]
     write_json(report, Path(args.out))
     print(json.dumps({k: v for k, v in report.items() if not isinstance(v, dict)}, indent=2))
     print()
