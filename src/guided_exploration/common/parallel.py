@@ -11,8 +11,12 @@ import os
 # allocate and free about 35 MB of arrays per call (method/policies._walks), thousands of
 # times. Kept instead (blocks up to 32 MiB from the heap, its free top returned past
 # 1 GiB), the exp2 policies of 8 predicates took 21.0 s instead of 24.7 s (system time
-# 1.6 s instead of 7.0 s; peak memory 819 instead of 790 MB). Other C libraries ignore it.
-MALLOC = {"MALLOC_MMAP_THRESHOLD_": 32 << 20, "MALLOC_TRIM_THRESHOLD_": 1 << 30}
+# 1.6 s instead of 7.0 s). But a process then holds up to 1 GiB it no longer uses: the
+# full exp2 protocol of make bench peaked at 4482 MiB (parent and 2 workers) against
+# 3349 MiB before. Past 64 MiB the free top is returned: the same protocol's policies took
+# 138.7 s against 142.9 s with 1 GiB, one after the other, at the same 3558 MiB peak.
+# Other C libraries ignore it.
+MALLOC = {"MALLOC_MMAP_THRESHOLD_": 32 << 20, "MALLOC_TRIM_THRESHOLD_": 64 << 20}
 _MALLOPT = {"MALLOC_TRIM_THRESHOLD_": -1, "MALLOC_MMAP_THRESHOLD_": -3}  # glibc's M_* numbers
 
 
