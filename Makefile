@@ -35,7 +35,7 @@ install-extras: $(EXTRAS_STAMP)  ## also install the optional extras the tests e
 repro: $(STAMP)  ## fetch the data and reproduce the whole pipeline (dvc repro)
 	$(BIN)/dvc repro
 
-lint: $(STAMP)  ## ruff: the lint rules and the format of pyproject.toml, and dvc.yaml's code deps current
+lint: $(STAMP)  ## ruff: the lint rules and the format of pyproject.toml, and the dvc.yaml files' code deps current
 	$(BIN)/ruff check src stages tests benchmarks
 	$(BIN)/ruff format --check src stages tests benchmarks
 	$(BIN)/python -m guided_exploration.config.stage_deps --check
@@ -44,7 +44,7 @@ test: $(EXTRAS_STAMP) lint  ## lint, then the test suite on the real data (set G
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator, and every stage of a fresh clone's repro by kind (reports/bench.json)
-	$(BIN)/dvc repro embed
+	$(BIN)/dvc repro pipelines/embed/dvc.yaml
 	$(BIN)/python benchmarks/exp2.py
 	$(BIN)/python benchmarks/pipeline.py
 

@@ -12,9 +12,12 @@ share of a stage's wall time that one ``dvc repro`` of everything pays once rath
 per stage.
 
 Adds the ``pipeline`` section to reports/bench.json (the rest of the file, written by
-benchmarks/exp2.py, is kept; ``--section baseline --repo <clone of an earlier commit>``
-writes an earlier commit's run, measured beside HEAD's on the same machine, under its own
-name) and prints the table by stage kind."""
+benchmarks/exp2.py, is kept) and prints the table by stage kind. ``--beside <clone of an
+earlier commit> --beside-bin <its virtualenv's bin>`` measures that commit too, in turn with
+HEAD stage by stage (whichever has run the smaller share of its stages goes next), and
+writes it as ``baseline``: the machine's speed drifts by half within minutes here, and run
+one after the other the two would not meet the same drift. (``--section baseline --repo
+<clone>`` measures an earlier commit alone.)"""
 
 from __future__ import annotations
 
@@ -34,83 +37,126 @@ from measure import machine
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def stage_order(repo: Path) -> tuple[list[str], str]:
-    """Every stage's address (``name`` or ``name@key``), each after the stages it depends
-    on, and the last of them that DVC can skip (not ``always_changed``, as track is): the
-    stage whose no-op ``dvc repro --single-item`` times DVC's own start."""
+def stage_order(repo: Path) -> tuple[list[tuple[str, str]], str]:
+    """Every stage's name (``name`` or ``name@key``) and address (how ``dvc repro`` names
+    it: ``pipelines/<kind>/dvc.yaml:<name>`` outside dvc.yaml), each after the stages it
+    depends on, and the address of the last of them that DVC can skip (not
+    ``always_changed``, as track is): the stage whose no-op ``dvc repro --single-item``
+    times DVC's own start."""
     import networkx as nx
     from dvc.repo import Repo
 
     with Repo(str(repo)) as dvc:
         graph = dvc.index.graph  # an edge runs from a stage to the stages it depends on
         order = list(reversed(list(nx.topological_sort(graph))))
-        skippable = [stage.name for stage in order if not stage.always_changed]
-        return [stage.name for stage in order], skippable[-1]
+        skippable = [stage.addressing for stage in order if not stage.always_changed]
+        return [(stage.name, stage.addressing) for stage in order], skippable[-1]
 
 
-def timed(command: list[str], cwd: Path, log) -> tuple[float, float, int]:
+def timed(command: list[str], cwd: Path, log, env: dict | None = None) -> tuple[float, float, int]:
     """Wall seconds, CPU seconds (user + system of the process and the children it reaped)
     and the exit status of ``command``."""
     start = time.perf_counter()
-    process = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT)
+    process = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, env=env)
     _, status, usage = os.wait4(process.pid, 0)
     process.returncode = os.waitstatus_to_exitcode(status)
     return time.perf_counter() - start, usage.ru_utime + usage.ru_stime, process.returncode
 
 
-def kind_of(address: str) -> str:
-    return address.split("@", 1)[0]
+def kind_of(name: str) -> str:
+    return name.split("@", 1)[0]
 
 
-def run(repo: Path, work: Path, log_path: Path, overrides: list[str]) -> dict:
-    clone = work / "clone"
-    subprocess.run(["git", "clone", "-q", str(repo), str(clone)], check=True)
-    if overrides:  # composed as `dvc exp run -S` composes them (conf/ -> params.yaml)
-        compose = [sys.executable, "-m", "guided_exploration.config.params", *overrides]
-        subprocess.run(compose, cwd=clone, check=True, capture_output=True)
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=clone, capture_output=True, text=True).stdout.strip()
-    stages, skippable = stage_order(clone)
-    rows = []
-    total_start = time.perf_counter()
-    load = {"start": round(os.getloadavg()[0], 2)}
-    with open(log_path, "w") as log:
-        for address in stages:
-            wall, cpu, status = timed(["dvc", "repro", "--single-item", "--force", address], clone, log)
-            rows.append({"stage": address, "kind": kind_of(address), "wall_seconds": wall, "cpu_seconds": cpu})
-            print(f"{address:40s} {wall:8.1f} s wall {cpu:8.1f} s CPU", flush=True)
-            if status != 0:
-                raise SystemExit(f"error: `dvc repro --single-item {address}` exited {status}; see {log_path}")
-        total = time.perf_counter() - total_start
-        noop = [timed(["dvc", "repro", "--single-item", skippable], clone, log)[0] for _ in range(3)]
-    load["end"] = round(os.getloadavg()[0], 2)
-    changed = subprocess.run(["git", "status", "--porcelain"], cwd=clone, capture_output=True, text=True).stdout
-    kinds: dict[str, dict] = defaultdict(lambda: {"stages": 0, "wall_seconds": 0.0, "cpu_seconds": 0.0})
-    for row in rows:
-        entry = kinds[row["kind"]]
-        entry["stages"] += 1
-        entry["wall_seconds"] += row["wall_seconds"]
-        entry["cpu_seconds"] += row["cpu_seconds"]
-    ordered = dict(sorted(kinds.items(), key=lambda item: -item[1]["wall_seconds"]))
-    return {
-        "commit": commit,
-        "measured": "dvc repro --single-item --force of every stage in the DVC graph's order, in a fresh clone",
-        "overrides": overrides,
-        "total_wall_seconds": round(total, 1),
-        "total_cpu_seconds": round(sum(r["cpu_seconds"] for r in rows), 1),
-        "dvc_overhead_seconds": round(min(noop), 2),
-        "dvc_overhead_stage": skippable,
-        "git_status_clean": not changed.strip(),
-        "git_status": changed.splitlines(),
-        "load_average_1min": load,
-        "by_kind": {
-            kind: {key: round(value, 1) if isinstance(value, float) else value for key, value in entry.items()}
-            for kind, entry in ordered.items()
-        },
-        "by_stage": [
-            {**row, "wall_seconds": round(row["wall_seconds"], 1), "cpu_seconds": round(row["cpu_seconds"], 1)}
-            for row in rows
-        ],
-    }
+class Side:
+    """One checkout under test: its fresh clone (``work/<label>``), its stages in order,
+    the PATH its commands run with (``bin_dir`` first: the virtualenv of that checkout, or
+    this one's), and the rows measured so far."""
+
+    def __init__(self, label: str, repo: Path, work: Path, overrides: list[str], bin_dir: Path | None):
+        self.label, self.overrides, self.clone = label, overrides, work / label
+        self.log_path = work / f"{label}.log"
+        path = os.environ["PATH"] if bin_dir is None else f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
+        self.env = {**os.environ, "PATH": path}
+        subprocess.run(["git", "clone", "-q", str(repo), str(self.clone)], check=True)
+        if overrides:  # composed as `dvc exp run -S` composes them (conf/ -> params.yaml)
+            compose = [sys.executable, "-m", "guided_exploration.config.params", *overrides]
+            subprocess.run(compose, cwd=self.clone, check=True, capture_output=True, env=self.env)
+        head = ["git", "rev-parse", "HEAD"]
+        self.commit = subprocess.run(head, cwd=self.clone, capture_output=True, text=True).stdout.strip()
+        self.stages, self.skippable = stage_order(self.clone)
+        self.rows: list[dict] = []
+        self.load = {"start": round(os.getloadavg()[0], 2)}
+
+    @property
+    def done(self) -> float:
+        return len(self.rows) / len(self.stages)
+
+    def step(self, log) -> None:
+        """Force the next stage; its wall and CPU seconds."""
+        name, address = self.stages[len(self.rows)]
+        wall, cpu, status = timed(["dvc", "repro", "--single-item", "--force", address], self.clone, log, self.env)
+        self.rows.append({"stage": name, "kind": kind_of(name), "wall_seconds": wall, "cpu_seconds": cpu})
+        print(f"{self.label:9s} {name:40s} {wall:8.1f} s wall {cpu:8.1f} s CPU", flush=True)
+        if status != 0:
+            raise SystemExit(f"error: `dvc repro --single-item {address}` exited {status}; see {self.log_path}")
+
+    def result(self, total: float, log, measured: str) -> dict:
+        noop_command = ["dvc", "repro", "--single-item", self.skippable]
+        noop = [timed(noop_command, self.clone, log, self.env)[0] for _ in range(3)]
+        self.load["end"] = round(os.getloadavg()[0], 2)
+        status = ["git", "status", "--porcelain"]
+        changed = subprocess.run(status, cwd=self.clone, capture_output=True, text=True).stdout
+        kinds: dict[str, dict] = defaultdict(lambda: {"stages": 0, "wall_seconds": 0.0, "cpu_seconds": 0.0})
+        for row in self.rows:
+            entry = kinds[row["kind"]]
+            entry["stages"] += 1
+            entry["wall_seconds"] += row["wall_seconds"]
+            entry["cpu_seconds"] += row["cpu_seconds"]
+        ordered = dict(sorted(kinds.items(), key=lambda item: -item[1]["wall_seconds"]))
+        return {
+            "commit": self.commit,
+            "measured": measured,
+            "overrides": self.overrides,
+            "total_wall_seconds": round(total, 1),
+            "total_cpu_seconds": round(sum(r["cpu_seconds"] for r in self.rows), 1),
+            "dvc_overhead_seconds": round(min(noop), 2),
+            "dvc_overhead_stage": self.skippable,
+            "git_status_clean": not changed.strip(),
+            "git_status": changed.splitlines(),
+            "load_average_1min": self.load,
+            "by_kind": {
+                kind: {key: round(value, 1) if isinstance(value, float) else value for key, value in entry.items()}
+                for kind, entry in ordered.items()
+            },
+            "by_stage": [
+                {**row, "wall_seconds": round(row["wall_seconds"], 1), "cpu_seconds": round(row["cpu_seconds"], 1)}
+                for row in self.rows
+            ],
+        }
+
+
+MEASURED = "dvc repro --single-item --force of every stage in the DVC graph's order, in a fresh clone"
+INTERLEAVED = (
+    MEASURED + ", one stage at a time in turn with the other checkout's (the one whose share of its stages run is"
+    " the smaller goes next), so that the machine's drift falls on both alike"
+)
+
+
+def run(sides: list[Side]) -> list[dict]:
+    """Every side's stages, forced one at a time; with two sides, in turn."""
+    logs = [open(side.log_path, "w") for side in sides]
+    totals = [0.0] * len(sides)
+    try:
+        while any(side.done < 1 for side in sides):
+            i = min((i for i, side in enumerate(sides) if side.done < 1), key=lambda i: sides[i].done)
+            start = time.perf_counter()
+            sides[i].step(logs[i])
+            totals[i] += time.perf_counter() - start
+        measured = INTERLEAVED if len(sides) > 1 else MEASURED
+        return [side.result(total, log, measured) for side, total, log in zip(sides, totals, logs, strict=True)]
+    finally:
+        for log in logs:
+            log.close()
 
 
 def table(pipeline: dict) -> str:
@@ -131,16 +177,29 @@ def main() -> int:
     parser.add_argument(
         "-S", "--set", action="append", default=[], metavar="OVERRIDE", help="a config override, as dvc exp run -S"
     )
-    parser.add_argument("--keep", action="store_true", help="keep the reproduced clone (its path is printed)")
+    parser.add_argument("--keep", action="store_true", help="keep the reproduced clones (their path is printed)")
     parser.add_argument(
         "--section",
         default="pipeline",
         help="the section of --out to write (baseline: an earlier commit, measured beside HEAD on the same machine)",
     )
+    parser.add_argument(
+        "--beside",
+        metavar="REPO",
+        help="an earlier checkout, its stages forced in turn with --repo's (written as --beside-section)",
+    )
+    parser.add_argument("--beside-bin", metavar="DIR", help="the bin folder of --beside's virtualenv (first on PATH)")
+    parser.add_argument("--beside-section", default="baseline")
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bench-pipeline-"))
     try:
-        pipeline = {"machine": machine(), **run(Path(args.repo).resolve(), work, work / "dvc.log", args.set)}
+        sides = [Side("measured", Path(args.repo).resolve(), work, args.set, None)]
+        sections = [args.section]
+        if args.beside:
+            bin_dir = Path(args.beside_bin).resolve() if args.beside_bin else None
+            sides.append(Side("beside", Path(args.beside).resolve(), work, args.set, bin_dir))
+            sections.append(args.beside_section)
+        results = {section: {"machine": machine(), **r} for section, r in zip(sections, run(sides), strict=True)}
     finally:
         if args.keep:
             print(f"kept: {work}")
@@ -148,13 +207,14 @@ def main() -> int:
             shutil.rmtree(work, ignore_errors=True)
     out = Path(args.out)
     report = json.loads(out.read_text()) if out.is_file() else {}
-    report[args.section] = pipeline
+    report.update(results)
     out.write_text(json.dumps(report, indent=2) + "\n")
-    print()
-    print(table(pipeline))
+    for section, pipeline in results.items():
+        print(f"\n{section} ({pipeline['commit'][:7]})")
+        print(table(pipeline))
+        if not pipeline["git_status_clean"]:
+            print("warning: git status is not clean after the reproduction:\n" + "\n".join(pipeline["git_status"]))
     print(f"\nwritten: {out}")
-    if not pipeline["git_status_clean"]:
-        print("warning: git status is not clean after the reproduction:\n" + "\n".join(pipeline["git_status"]))
     return 0
 
 

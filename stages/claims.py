@@ -9,7 +9,7 @@ from _common import params, run
 
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_text
-from guided_exploration.common.records import Tracked
+from guided_exploration.common.records import Tracked, stage_address
 from guided_exploration.results import claims, plan, stats
 
 
@@ -31,7 +31,8 @@ def main() -> Tracked:
         for key, rows in claims.protocol(analysis, name, json.loads(path.read_text())).items():
             results[key] += rows
     if len(skipped) == len(config["protocol"]):
-        raise DataError("reports/verdicts/", "no protocol has been reported; run `dvc repro report` first")
+        stage = stage_address("report")
+        raise DataError("reports/verdicts/", f"no protocol has been reported; run `dvc repro {stage}` first")
     note = "" if not skipped else f"\nNot reported yet (no reports/verdicts/<protocol>.json): {', '.join(skipped)}.\n"
     table = claims.markdown(results) + note
     write_text(table, Path("reports/claims.md"))

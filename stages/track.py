@@ -40,7 +40,7 @@ def main() -> None:
     for name in config.get("protocol") or {}:
         path = Path("reports") / name / "metrics.json"
         if not path.is_file():
-            print(f"{name}: no {path} (run `dvc repro report@{name}`)")
+            print(f"{name}: no {path} (run `dvc repro {records.stage_address('report', name)}`)")
             continue
         metrics = json.loads(path.read_text())
         protocol = protocols.protocol_config(name, config)
@@ -66,7 +66,7 @@ def main() -> None:
     for name in config.get("beyond") or {}:
         path = Path("reports") / name / "adaptive.json"
         if not path.is_file():
-            print(f"{name}: no {path} (run `dvc repro beyond@{name}`)")
+            print(f"{name}: no {path} (run `dvc repro {records.stage_address('beyond', name)}`)")
             continue
         adaptive = json.loads(path.read_text())
         labels = {f"{policy} · {estimator}": (policy, estimator) for policy, by in adaptive.items() for estimator in by}

@@ -327,6 +327,7 @@ def test_embedding_group_composes(tmp_path, backend):
 
 
 def test_only_the_embed_stage_depends_on_the_embedding():
-    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+    files = [ROOT / "dvc.yaml", *ROOT.glob("pipelines/*/dvc.yaml")]
+    stages = {name: stage for f in files for name, stage in yaml.safe_load(f.read_text())["stages"].items()}
     depending = [name for name, stage in stages.items() if "embedding" in stage.get("do", stage).get("params", [])]
     assert depending == ["embed"]

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from guided_exploration.common.records import stage_address
 from guided_exploration.config.params import compose
 from guided_exploration.sources import fetch, sources_from_params
 from tests.helpers import make_robot, working_copy
@@ -25,6 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DVC_ENV = ("DVC_ROOT", "DVC_EXP_NAME", "DVC_EXP_BASELINE_REV", "DVC_STAGE", "MLFLOW_TRACKING_URI", "PYTHONPATH")
 # A library edit whose effect shows in ingest's data report (a DVC metric).
 REPORT = Path("src/guided_exploration/results/data_report.py")
+INGEST = stage_address("ingest", "ispy32")
+INGEST_LOCK = Path(stage_address("ingest")).with_suffix(".lock")
 UNEDITED, EDITED = '"n_objects": int(len(ds.objects)),', '"n_objects": int(len(ds.objects)) + 1000,'
 
 
@@ -104,7 +107,7 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
     run([sys.executable, "stages/check.py"], repo, env)
     processed = repo / "data" / "processed"
     killed = subprocess.Popen(
-        ["dvc", "repro", "--single-item", "ingest@ispy32"],
+        ["dvc", "repro", "--single-item", INGEST],
         cwd=repo,
         env=env,
         start_new_session=True,
@@ -123,16 +126,16 @@ def test_a_stage_killed_mid_write_resumes_to_the_same_outputs_and_leaves_nothing
     assert left and left[0].startswith("data/processed/.ispy32.") and all(p.startswith(left[0]) for p in left)
     assert (repo / left[0] / "objects.parquet").is_file() and not (processed / "ispy32").exists()
 
-    rerun = run(["dvc", "repro", "--single-item", "ingest@ispy32"], repo, env)
-    assert "Running stage 'ingest@ispy32'" in rerun.stdout
+    rerun = run(["dvc", "repro", "--single-item", INGEST], repo, env)
+    assert f"Running stage '{INGEST}'" in rerun.stdout
     assert f"removed 1 temporary output left by a killed run: {left[0]}" in rerun.stdout + rerun.stderr
     assert temporaries(repo) == []
     resumed = outputs(repo, "ispy32")
     assert json.loads(resumed["reports/data/ispy32.json"])["n_test_predicates"] == 48 and len(resumed) > 20
     # An uninterrupted run's outputs are the committed ones (make repro's): the same
     # hashes of every file in dvc.lock, the same bytes of the data report.
-    lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]["ingest@ispy32"]["outs"]
-    committed = yaml.safe_load((ROOT / "dvc.lock").read_text())["stages"]["ingest@ispy32"]["outs"]
+    lock = yaml.safe_load((repo / INGEST_LOCK).read_text())["stages"]["ingest@ispy32"]["outs"]
+    committed = yaml.safe_load((ROOT / INGEST_LOCK).read_text())["stages"]["ingest@ispy32"]["outs"]
     assert lock == committed
     for name in ("reports/data/ispy32.json", "reports/data/ispy32.md"):
         assert resumed[name] == (ROOT / name).read_bytes(), name
@@ -168,11 +171,11 @@ def test_queued_and_temporary_experiments_run_their_own_code(tmp_path):
     assert (installed / REPORT).read_text() != (repo / REPORT).read_text()
 
     elsewhere = environment(GUIDED_EXPLORATION_TRACKING="0", PYTHONPATH=str(installed / "src"))
-    run(["dvc", "exp", "run", "--temp", "ingest@custom", *custom, "-n", "temporary"], repo, elsewhere)
+    run(["dvc", "exp", "run", "--temp", stage_address("ingest", "custom"), *custom, "-n", "temporary"], repo, elsewhere)
     assert experiment_metrics(repo, elsewhere, "temporary", data_report)["n_objects"] == 10
 
     workspace = environment(GUIDED_EXPLORATION_TRACKING="0", PYTHONPATH=str(repo / "src"))
-    run(["dvc", "exp", "run", "--queue", "ingest@custom", *custom, "-n", "queued"], repo, workspace)
+    run(["dvc", "exp", "run", "--queue", stage_address("ingest", "custom"), *custom, "-n", "queued"], repo, workspace)
     (repo / REPORT).write_text((repo / REPORT).read_text().replace(UNEDITED, EDITED))
     run(["dvc", "exp", "run", "--run-all"], repo, workspace)
     assert experiment_metrics(repo, workspace, "queued", data_report)["n_objects"] == 10

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from guided_exploration.common.records import stage_address
 from guided_exploration.config.params import compose
 from tests.helpers import ROOT, make_robot, run, working_copy
 
@@ -37,7 +38,7 @@ def test_own_data_through_the_whole_method(repo, tmp_path):
     ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
     shared = ("Running stage 'check':", "Running stage 'claims':", "Running stage 'track':")
     assert ran and all("@custom" in line or line in shared for line in ran), ran
-    assert "Running stage 'report@custom'" in result.stdout
+    assert f"Running stage '{stage_address('report', 'custom')}'" in result.stdout
     metrics = json.loads((repo / "reports" / "custom" / "metrics.json").read_text())
     assert {"uniform", "lex", "random", "oracle"} <= set(metrics) and not {"ba", "ba+lex"} & set(metrics)
     # No budgets configured: each behavior once, twice, three times (1.5 + 4 + 2.5 = 8 s).

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from guided_exploration.common.records import stage_address
 from guided_exploration.config.params import compose
 from tests.helpers import ROOT, run, working_copy
 
@@ -24,10 +25,10 @@ def repo(tmp_path_factory, mirror) -> Path:
 
 def test_repro_twice_reruns_nothing(repo):
     # Untracked (MLflow logging is test_tracking.py's and the exp run's below).
-    first = run(["dvc", "repro", "ingest"], repo, GUIDED_EXPLORATION_TRACKING="0")
+    first = run(["dvc", "repro", stage_address("ingest")], repo, GUIDED_EXPLORATION_TRACKING="0")
     assert (
-        "Running stage 'fetch@perception_classifiers'" in first.stdout
-        and "Running stage 'ingest@ispy32'" in first.stdout
+        f"Running stage '{stage_address('fetch', 'perception_classifiers')}'" in first.stdout
+        and f"Running stage '{stage_address('ingest', 'ispy32')}'" in first.stdout
     )
     report = json.loads((repo / "reports" / "data" / "ispy32.json").read_text())
     assert report["n_test_predicates"] == 48
@@ -35,7 +36,7 @@ def test_repro_twice_reruns_nothing(repo):
         (repo / "data" / "raw" / s / "manifest.json").is_file()
         for s in ("perception_classifiers", "object_exploration", "perception_pomdp")
     )
-    second = run(["dvc", "repro", "ingest"], repo, GUIDED_EXPLORATION_TRACKING="0")
+    second = run(["dvc", "repro", stage_address("ingest")], repo, GUIDED_EXPLORATION_TRACKING="0")
     assert "Running stage" not in second.stdout
     assert "didn't change" in second.stdout
 
@@ -86,13 +87,13 @@ def test_quick_profile_through_dvc_exp_run(repo):
     for stage in ("contexts", "surrogate", "policies", "evaluate", "report"):
         for experiment in ("exp1", "exp2"):
             # A stage whose inputs come out identical to the committed lock is skipped.
-            name = f"{stage}@{experiment}"
+            name = stage_address(stage, experiment)
             assert f"Running stage '{name}'" in result.stdout or f"Stage '{name}' didn't change" in result.stdout
-    assert "Running stage 'policies@exp2'" in result.stdout
+    assert f"Running stage '{stage_address('policies', 'exp2')}'" in result.stdout
     # track logs the records of this run: it runs last, after the stages claims does not read.
     ran = [line for line in result.stdout.splitlines() if line.startswith("Running stage")]
     assert ran[-1] == "Running stage 'track':" and {
-        "Running stage 'classifiers@exp2':",
+        f"Running stage '{stage_address('classifiers', 'exp2')}':",
         "Running stage 'controls':",
     } <= set(ran)
     metrics = json.loads((repo / "reports" / "exp2" / "metrics.json").read_text())
@@ -161,8 +162,8 @@ def test_quick_profile_through_dvc_exp_run(repo):
     ):
         assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure
     # Every file the pipeline wrote under reports/ and data/processed/ lies in a declared output.
-    lock = yaml.safe_load((repo / "dvc.lock").read_text())["stages"]
-    outs = [repo / o["path"] for stage in lock.values() for o in stage.get("outs", [])]
+    locks = [yaml.safe_load(path.read_text())["stages"] for path in repo.glob("**/dvc.lock")]
+    outs = [repo / o["path"] for lock in locks for stage in lock.values() for o in stage.get("outs", [])]
     written = [f for top in ("reports", "data/processed") for f in (repo / top).rglob("*") if f.is_file()]
     undeclared = sorted(
         str(f.relative_to(repo)) for f in written if not any(f == o or f.is_relative_to(o) for o in outs)

@@ -169,10 +169,11 @@ def test_missing_reliability_weights_say_which_stage_to_run(workspace, tmp_path,
     shutil.copytree(workspace / "data" / "processed" / "ispy32", tmp_path / "data" / "processed" / "ispy32")
     status, _, err = plan_here(tmp_path, monkeypatch, capsys, "heavy")
     assert status == 2 and "exp2/contexts/reliability.parquet: no reliability weights" in err
-    assert "dvc repro contexts@exp2" in err
+    assert "dvc repro pipelines/contexts/dvc.yaml:contexts@exp2" in err
     shutil.rmtree(tmp_path / "data" / "processed" / "ispy32")
     status, _, err = plan_here(tmp_path, monkeypatch, capsys, "heavy")
-    assert status == 2 and "dataset 'ispy32' is not ingested yet: run `dvc repro ingest@ispy32`" in err
+    ingest = "pipelines/ingest/dvc.yaml:ingest@ispy32"
+    assert status == 2 and f"dataset 'ispy32' is not ingested yet: run `dvc repro {ingest}`" in err
 
 
 def test_the_console_script_runs_the_same_command(workspace):
@@ -193,7 +194,7 @@ def test_adaptive_expectation_reads_stage_beyonds_measurement(tmp_path, monkeypa
     from guided_exploration import advice
 
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(advice.UsageError, match=r"run `dvc repro beyond@exp2`"):
+    with pytest.raises(advice.UsageError, match=r"run `dvc repro pipelines/beyond/dvc.yaml:beyond@exp2`"):
         advice.adaptive_expectation("exp2", "lex", 108.0)
     cell = {"kappa": 0.1, "ci_low": 0.0, "ci_high": 0.2}
     measured = {

@@ -63,7 +63,8 @@ def test_one_profile_rule_for_protocols_fit_sets_and_controls(params):
 
 def test_a_dataset_without_annotations_skips_ba_and_says_so(tmp_path, monkeypatch, params, icra2014):
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(DataError, match=r"dataset 'icra2014' is not ingested yet: run `dvc repro ingest@icra2014`"):
+    ingest = "pipelines/ingest/dvc.yaml:ingest@icra2014"
+    with pytest.raises(DataError, match=rf"dataset 'icra2014' is not ingested yet: run `dvc repro {ingest}`"):
         protocols.load("exp1", params)
     datasets.write(icra2014, tmp_path / "data" / "processed" / "icra2014")
     exp1 = protocols.load("exp1", params)

@@ -1,7 +1,8 @@
 """Caching that cannot go stale, and edits that rerun only what they can change: every DVC
 stage depends on all the code it runs and on no other (config.stage_deps generates the
 lists from the imports; dvc.yaml must be current), imports point one way along the
-pipeline, and dvc.lock holds no stage that dvc.yaml lacks."""
+pipeline, each dvc.lock holds no stage that its dvc.yaml lacks, and the pipeline's files
+are laid out as common.records.stage_address names their stages."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from guided_exploration.common.records import SINGLE_STAGES, stage_address
 from guided_exploration.config import stage_deps
 from tests.helpers import copy_repository, run
 
@@ -22,9 +24,34 @@ def code_of(script: Path) -> set[Path]:
     return stage_deps.code_of(script, PACKAGE)
 
 
+def _files() -> dict[Path, dict]:
+    return {path: yaml.safe_load(path.read_text()) for path in stage_deps.pipeline_files(ROOT)}
+
+
 def _stages() -> list[tuple[str, dict]]:
-    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
-    return [(name, stage.get("do", stage)) for name, stage in stages.items()]
+    return [
+        (name, stage.get("do", stage)) for pipeline in _files().values() for name, stage in pipeline["stages"].items()
+    ]
+
+
+def test_one_file_per_stage_kind_and_the_single_stages_in_dvc_yaml():
+    """dvc.yaml holds the single stages; pipelines/<kind>/dvc.yaml the one foreach stage
+    <kind>, run in the project's folder with its params.yaml, so that stage_address (the
+    errors' `dvc repro ...` advice) names every stage where DVC finds it."""
+    files = _files()
+    assert tuple(files[ROOT / "dvc.yaml"]["stages"]) == SINGLE_STAGES
+    assert len(files) > 10
+    for path, pipeline in files.items():
+        if path == ROOT / "dvc.yaml":
+            assert not any("foreach" in s for s in pipeline["stages"].values())
+            continue
+        kind = path.parent.name
+        assert list(pipeline["stages"]) == [kind], path
+        stage = pipeline["stages"][kind]
+        assert "foreach" in stage and stage["do"]["wdir"] == "../..", path
+        assert pipeline["vars"] == ["../../params.yaml"], path
+        assert stage_address(kind, "x") == f"{path.relative_to(ROOT)}:{kind}@x"
+        assert stage_address(kind) == str(path.relative_to(ROOT))
 
 
 @pytest.mark.parametrize("name,stage", _stages(), ids=[n for n, _ in _stages()])
@@ -39,24 +66,26 @@ def test_every_stage_depends_on_all_the_code_it_runs(name, stage):
     assert not missing, f"stage {name} runs {missing} but dvc.yaml does not list them as deps"
 
 
-def test_the_lock_holds_only_stages_of_dvc_yaml():
+def test_each_lock_holds_only_stages_of_its_dvc_yaml():
     params = yaml.safe_load((ROOT / "params.yaml").read_text())
-    expected = set()
-    for name, stage in yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"].items():
-        if "foreach" in stage:
-            section = stage["foreach"].strip("${} ")
-            expected.update(f"{name}@{key}" for key in params[section])
-        else:
-            expected.add(name)
-    locked = set(yaml.safe_load((ROOT / "dvc.lock").read_text())["stages"])
-    assert locked <= expected, f"dvc.lock holds stages dvc.yaml lacks: {sorted(locked - expected)}"
+    for path, pipeline in _files().items():
+        expected = set()
+        for name, stage in pipeline["stages"].items():
+            if "foreach" in stage:
+                section = stage["foreach"].strip("${} ")
+                expected.update(f"{name}@{key}" for key in params[section])
+            else:
+                expected.add(name)
+        lock = path.with_suffix(".lock")
+        locked = set(yaml.safe_load(lock.read_text())["stages"]) if lock.is_file() else set()
+        assert locked <= expected, f"{lock} holds stages its dvc.yaml lacks: {sorted(locked - expected)}"
 
 
-def test_dvc_yaml_lists_exactly_the_code_each_stage_imports():
-    assert (
-        stage_deps.rewrite((ROOT / "dvc.yaml").read_text(), stage_deps.expected(ROOT))
-        == (ROOT / "dvc.yaml").read_text()
-    ), "dvc.yaml's code deps are not the stages' imports: run `python -m guided_exploration.config.stage_deps`"
+@pytest.mark.parametrize("path", stage_deps.pipeline_files(ROOT), ids=lambda p: str(p.relative_to(ROOT)))
+def test_dvc_yaml_lists_exactly_the_code_each_stage_imports(path):
+    assert stage_deps.rewrite(path.read_text(), stage_deps.expected(ROOT, path)) == path.read_text(), (
+        f"{path}: code deps are not the stages' imports: run `python -m guided_exploration.config.stage_deps`"
+    )
 
 
 def _runs(stage: str) -> set[str]:
@@ -115,7 +144,7 @@ def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
     def changed_deps() -> set[str]:
         status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
         return {
-            stage
+            stage.rsplit(":", 1)[-1]  # pipelines/<kind>/dvc.yaml:<kind>@<key>
             for stage, entries in status.items()
             if any(
                 "changed deps" in e and any(path.startswith("src/guided_exploration") for path in e["changed deps"])

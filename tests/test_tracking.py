@@ -162,8 +162,14 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert len(client.search_runs([experiment], filter_string="attributes.run_name = 'report@exp2'")) == 2
 
 
-def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch, empty_store):
-    """A queued or --temp experiment runs in a temporary copy; DVC_ROOT names the repository."""
+# DVC_STAGE as DVC sets it: a stage's address, its file first when it is not in dvc.yaml.
+ADDRESSES = ["report@exp2", "pipelines/report/dvc.yaml:report@exp2"]
+
+
+@pytest.mark.parametrize("address", ADDRESSES)
+def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_path, monkeypatch, empty_store, address):
+    """A queued or --temp experiment runs in a temporary copy; DVC_ROOT names the repository.
+    The run is named after the stage, whatever file DVC found it in."""
     store_at(tmp_path / "repo", empty_store)
     executor = tmp_path / "executor"
     executor.mkdir()
@@ -171,7 +177,7 @@ def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_pa
     monkeypatch.setenv("DVC_ROOT", str(tmp_path / "repo"))
     monkeypatch.setenv("DVC_EXP_NAME", "sunny-dune")
     monkeypatch.setenv("DVC_EXP_BASELINE_REV", "0" * 40)
-    monkeypatch.setenv("DVC_STAGE", "report@exp2")
+    monkeypatch.setenv("DVC_STAGE", address)
     assert tracking.tracking_uri() == f"sqlite:///{tmp_path / 'repo' / 'mlflow.db'}"
     run_id = tracking.log(fake_stage(), {"seed": 0})
     assert not (executor / "mlflow.db").exists() and (tmp_path / "repo" / "mlruns").is_dir()
@@ -181,7 +187,8 @@ def test_under_dvc_the_store_is_at_dvc_root_and_runs_carry_the_experiment(tmp_pa
     assert run.data.tags["mlflow.source.git.commit"] == "0" * 40
 
 
-def test_a_record_is_logged_under_the_dvc_context_its_stage_ran_in(tmp_path, monkeypatch, empty_store):
+@pytest.mark.parametrize("address", ADDRESSES)
+def test_a_record_is_logged_under_the_dvc_context_its_stage_ran_in(tmp_path, monkeypatch, empty_store, address):
     """The stage ran under `dvc exp run -n sunny-dune`; stage track logs its record later,
     in another experiment that skipped the stage: the run is the stage's, named as it ran."""
     store_at(tmp_path / "repo", empty_store)
@@ -190,7 +197,7 @@ def test_a_record_is_logged_under_the_dvc_context_its_stage_ran_in(tmp_path, mon
     for name, value in (
         ("DVC_EXP_NAME", "sunny-dune"),
         ("DVC_EXP_BASELINE_REV", "0" * 40),
-        ("DVC_STAGE", "report@exp2"),
+        ("DVC_STAGE", address),
     ):
         monkeypatch.setenv(name, value)
     _common.run(fake_stage)

@@ -14,6 +14,7 @@ import pandas as pd
 from guided_exploration import datasets, protocols
 from guided_exploration.common import yamlfile
 from guided_exploration.common.errors import DataError
+from guided_exploration.common.records import stage_address
 from guided_exploration.common.seeding import task_rng
 from guided_exploration.datasets.graph import BehaviorGraph
 from guided_exploration.embedding import similarity
@@ -94,14 +95,16 @@ def known_weights(ds: datasets.Dataset, experiment: str) -> pd.DataFrame:
     stage (Exp 1: averaged over its runs)."""
     path = protocols.base.PROTOCOLS / experiment / "contexts" / "reliability.parquet"
     if not path.is_file():
-        raise DataError(path, f"no reliability weights of the known predicates: run `dvc repro contexts@{experiment}`")
+        stage = stage_address("contexts", experiment)
+        raise DataError(path, f"no reliability weights of the known predicates: run `dvc repro {stage}`")
     weights = pd.read_parquet(path)
     explored = weights[weights["objects"] == datasets.EXPLORED]
     known = explored.pivot_table(index="predicate", columns="context", values="weight", aggfunc="mean")
     contexts = ds.contexts.loc[ds.contexts["enabled"], "context"]
     missing = sorted(set(contexts) - set(known.columns))
     if known.empty or missing:
-        raise DataError(path, f"does not match the contexts of {ds.name}: run `dvc repro contexts@{experiment}`")
+        stage = stage_address("contexts", experiment)
+        raise DataError(path, f"does not match the contexts of {ds.name}: run `dvc repro {stage}`")
     return known[list(contexts)]
 
 
@@ -255,7 +258,8 @@ def adaptive_expectation(experiment: str, estimator: str, budget: float) -> dict
     experiment's test predicates by stage beyond (reports/<experiment>/adaptive.json)."""
     path = Path("reports") / experiment / "adaptive.json"
     if not path.is_file():
-        raise UsageError(f"--adaptive reads {path}, which stage beyond writes: run `dvc repro beyond@{experiment}`")
+        stage = stage_address("beyond", experiment)
+        raise UsageError(f"--adaptive reads {path}, which stage beyond writes: run `dvc repro {stage}`")
     measured = json.loads(path.read_text())
     if estimator not in measured.get("fixed", {}):
         raise UsageError(

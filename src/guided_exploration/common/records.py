@@ -32,6 +32,9 @@ from guided_exploration.common.io import atomic_file
 RECORDS = Path("data/processed/records")
 SECONDS = ".stage_seconds"
 VERSION = 1
+# The stages of dvc.yaml itself; every other kind is a foreach in pipelines/<kind>/dvc.yaml
+# (tests/test_stage_deps.py holds the files to it).
+SINGLE_STAGES = ("check", "claims", "controls", "track")
 
 logger = logging.getLogger(__name__)
 
@@ -84,6 +87,21 @@ def stage_name(script: str | Path, key: str | None = None) -> str:
     (dvc.yaml names each stage after its script, a foreach stage's key its first argument)."""
     stem = Path(script).stem
     return f"{stem}@{key}" if key else stem
+
+
+def stage_address(kind: str, key: str | None = None) -> str:
+    """How ``dvc repro`` names a stage, or every stage of a kind, from the project's folder:
+    a stage of many (a ``foreach``) is in pipelines/<kind>/dvc.yaml, one dvc.yaml and
+    dvc.lock per kind (docs/protocols.md, "The stage graph"); a single stage is in dvc.yaml."""
+    if key is None:
+        return f"pipelines/{kind}/dvc.yaml" if kind not in SINGLE_STAGES else kind
+    return f"pipelines/{kind}/dvc.yaml:{kind}@{key}"
+
+
+def dvc_stage() -> str | None:
+    """The stage DVC runs this process as (DVC_STAGE), by its name: DVC sets the address,
+    ``pipelines/<kind>/dvc.yaml:<kind>@<key>`` for a stage outside dvc.yaml."""
+    return os.environ.get("DVC_STAGE", "").rsplit(":", 1)[-1] or None
 
 
 def record_path(stage: str, folder: str | Path = RECORDS) -> Path:
@@ -192,7 +210,7 @@ def write(
             "wall": round(wall_seconds, 3),
             "cpu": None if cpu_seconds is None else round(cpu_seconds, 3),
             "dvc": {
-                "stage": os.environ.get("DVC_STAGE") or stage,
+                "stage": dvc_stage() or stage,
                 "exp_name": os.environ.get("DVC_EXP_NAME"),
                 "baseline_rev": os.environ.get("DVC_EXP_BASELINE_REV"),
             },

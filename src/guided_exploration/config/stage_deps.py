@@ -3,9 +3,10 @@ its script imports, followed transitively (a package's ``__init__`` runs wheneve
 modules is imported), and the script's local helpers (stages/_common.py). A package whose
 every module is run is listed as its folder, the others module by module.
 
-``python -m guided_exploration.config.stage_deps`` writes those lists into dvc.yaml (each
-stage's code deps, in place of the ones there; the data deps are left as they are);
-``--check`` only says whether dvc.yaml is current (tests/test_stage_deps.py asserts it is)."""
+``python -m guided_exploration.config.stage_deps`` writes those lists into the pipeline's
+dvc.yaml files (dvc.yaml and pipelines/<kind>/dvc.yaml: each stage's code deps, in place of
+the ones there; the data deps are left as they are); ``--check`` only says whether they are
+current (tests/test_stage_deps.py asserts they are)."""
 
 from __future__ import annotations
 
@@ -85,10 +86,17 @@ def collapsed(files: set[Path], root: Path, package: Path) -> list[str]:
     return sorted(out, key=lambda d: (not d.startswith("stages/"), d))
 
 
-def expected(root: Path) -> dict[str, list[str]]:
-    """Per stage of dvc.yaml, its code deps."""
+def pipeline_files(root: Path) -> list[Path]:
+    """The pipeline's dvc.yaml files: the project's own (its single stages) and one per
+    stage kind that runs as many (pipelines/<kind>/dvc.yaml, common.records.stage_address)."""
+    return [root / "dvc.yaml", *sorted((root / "pipelines").glob("*/dvc.yaml"))]
+
+
+def expected(root: Path, dvc_file: Path | None = None) -> dict[str, list[str]]:
+    """Per stage of ``dvc_file`` (default: the project's dvc.yaml), its code deps; the
+    stages' paths are the project's (the files under pipelines/ run in its folder)."""
     package = root / "src" / PACKAGE_NAME
-    stages = yamlfile.read(root / "dvc.yaml")["stages"]
+    stages = yamlfile.read(dvc_file or root / "dvc.yaml")["stages"]
     out = {}
     for name, stage in stages.items():
         cmd = stage.get("do", stage)["cmd"]
@@ -130,17 +138,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="exit 1 when dvc.yaml's code deps are not current")
     parser.add_argument("--root", type=Path, default=Path("."))
     args = parser.parse_args(argv)
-    path = args.root / "dvc.yaml"
-    text = path.read_text()
-    new = rewrite(text, expected(args.root.resolve()))
-    if new == text:
-        print("dvc.yaml: every stage's code deps are current")
+    root = args.root.resolve()
+    stale = {}
+    for path in pipeline_files(root):
+        text = path.read_text()
+        new = rewrite(text, expected(root, path))
+        if new != text:
+            stale[path] = new
+    if not stale:
+        print("every stage's code deps are current")
         return 0
+    names = ", ".join(str(p.relative_to(root)) for p in stale)
     if args.check:
-        print("dvc.yaml: code deps not current; run `python -m guided_exploration.config.stage_deps`", file=sys.stderr)
+        print(f"{names}: code deps not current; run `python -m guided_exploration.config.stage_deps`", file=sys.stderr)
         return 1
-    path.write_text(new)
-    print("dvc.yaml: code deps rewritten from the imports")
+    for path, new in stale.items():
+        path.write_text(new)
+    print(f"{names}: code deps rewritten from the imports")
     return 0
 
 

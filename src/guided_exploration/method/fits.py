@@ -29,6 +29,7 @@ from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import write_json, write_parquet
 from guided_exploration.common.kappa import confusion_counts, weight_counts
 from guided_exploration.common.progress import progress
+from guided_exploration.common.records import stage_address
 from guided_exploration.datasets import Dataset
 from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, _constant
 from guided_exploration.method.evaluation import FoldTables
@@ -230,7 +231,7 @@ def write(folder: Path, meta: dict, sides: dict[str, SideFits]) -> None:
 def read_meta(folder: Path) -> dict:
     path = Path(folder) / META
     if not path.is_file():
-        raise DataError(path, "no fit set here: run `dvc repro fits@<name>`")
+        raise DataError(path, f"no fit set here: run `dvc repro {stage_address('fits', '<name>')}`")
     return json.loads(path.read_text())
 
 

@@ -20,6 +20,7 @@ from guided_exploration.common import plotting
 from guided_exploration.common.errors import DataError
 from guided_exploration.common.parallel import n_jobs
 from guided_exploration.common.profiles import with_profile
+from guided_exploration.common.records import stage_address
 from guided_exploration.common.registry import registering
 from guided_exploration.embedding import similarity
 from guided_exploration.method import surrogate
@@ -95,7 +96,8 @@ def ingested(name: str, params: dict) -> datasets.Dataset:
         )
     folder = PROCESSED / name
     if not (folder / "dataset.json").is_file():
-        raise DataError(folder, f"dataset {name!r} is not ingested yet: run `dvc repro ingest@{name}`")
+        stage = stage_address("ingest", name)
+        raise DataError(folder, f"dataset {name!r} is not ingested yet: run `dvc repro {stage}`")
     return datasets.load(folder)
 
 

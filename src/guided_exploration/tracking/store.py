@@ -27,6 +27,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from guided_exploration.common.records import Nested, Tracked, repository_root  # noqa: F401 - names it has had
+from guided_exploration.common.records import dvc_stage as running_stage
 from guided_exploration.tracking.failures import (  # noqa: F401 - the names tracking.store has always had
     TrackingWarning,
     _one_line,
@@ -278,7 +279,7 @@ def _open(
     client = MlflowClient(tracking_uri=uri)
     experiment = _experiment(client, experiment_name, root)
     if context is None:  # this process's own DVC context
-        dvc_stage, exp_name, commit = os.environ.get("DVC_STAGE"), os.environ.get("DVC_EXP_NAME"), git_commit(root)
+        dvc_stage, exp_name, commit = running_stage(), os.environ.get("DVC_EXP_NAME"), git_commit(root)
     else:  # the one a stage ran in (its seconds): the stage, its DVC experiment, its baseline commit
         dvc_stage, exp_name = context.get("stage"), context.get("exp_name")
         commit = context.get("baseline_rev") or git_commit(root)
