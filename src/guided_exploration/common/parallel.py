@@ -16,8 +16,7 @@ import os
 # 3349 MiB before. Past 64 MiB the free top is returned: the same protocol's policies took
 # 138.7 s against 142.9 s with 1 GiB, one after the other, at the same 3558 MiB peak.
 # Other C libraries ignore it.
-MALLOC = {"MALLOC_MMAP_THRESHOLD_": 32 << 20, "MALLOC_TRIM_THRESHOLD_": 64 << 20}
-_MALLOPT = {"MALLOC_TRIM_THRESHOLD_": -1, "MALLOC_MMAP_THRESHOLD_": -3}  # glibc's M_* numbers
+MALLOC = {"MALLOC_MMAP_THRESHOLD_": (-3, 32 << 20), "MALLOC_TRIM_THRESHOLD_": (-1, 64 << 20)}  # (glibc's M_*, value)
 
 
 def n_jobs(configured: int | None = None) -> int:
@@ -34,9 +33,9 @@ def keep_freed_memory() -> None:
         mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):  # not glibc
         mallopt = None
-    for name, value in MALLOC.items():
+    for name, (number, value) in MALLOC.items():
         if name in os.environ:
             continue
         os.environ[name] = str(value)
         if mallopt is not None:
-            mallopt(_MALLOPT[name], value)
+            mallopt(number, value)

@@ -133,7 +133,7 @@ def sample_policies(
     )
     for i, b in enumerate(behaviors):
         frame[f"n_{b}"] = counts[:, i]
-    return categorical(frame)
+    return frame  # its text columns made categorical above
 
 
 def categorical(policies: pd.DataFrame) -> pd.DataFrame:
