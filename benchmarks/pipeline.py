@@ -22,6 +22,7 @@ one after the other the two would not meet the same drift. (``--section baseline
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shutil
@@ -46,7 +47,7 @@ def stage_order(repo: Path) -> tuple[list[tuple[str, str]], str]:
     import networkx as nx
     from dvc.repo import Repo
 
-    with Repo(str(repo)) as dvc:
+    with contextlib.chdir(repo), Repo(".") as dvc:  # addresses are relative to the working directory
         graph = dvc.index.graph  # an edge runs from a stage to the stages it depends on
         order = list(reversed(list(nx.topological_sort(graph))))
         skippable = [stage.addressing for stage in order if not stage.always_changed]
