@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from guided_exploration.config import stage_deps
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 COMMANDS = (
@@ -113,7 +115,7 @@ def test_every_module_path_the_project_names_exists():
     """A path into the package named in the docs, the config or the code (``src/guided_exploration/...``)
     points at a module or package that exists."""
     pattern = re.compile(r"(?:src/)?guided_exploration/[A-Za-z0-9_/]+(?:\.py)?")
-    sources = [ROOT / "README.md", ROOT / "dvc.yaml", *ROOT.glob("pipelines/*/dvc.yaml"), ROOT / "Makefile"]
+    sources = [ROOT / "README.md", *stage_deps.pipeline_files(ROOT), ROOT / "Makefile"]
     sources += [*(ROOT / "docs").glob("*.md")]
     sources += [*(ROOT / "conf").rglob("*.yaml"), *(ROOT / "src").rglob("*.py"), *(ROOT / "stages").glob("*.py")]
     missing = set()

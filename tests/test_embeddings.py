@@ -20,6 +20,7 @@ from gensim.models import KeyedVectors
 
 from guided_exploration import datasets
 from guided_exploration.common.errors import DataError
+from guided_exploration.config import stage_deps
 from guided_exploration.config.params import compose
 from guided_exploration.embedding import projection, similarity
 from guided_exploration.embedding import vectors as embeddings
@@ -327,7 +328,10 @@ def test_embedding_group_composes(tmp_path, backend):
 
 
 def test_only_the_embed_stage_depends_on_the_embedding():
-    files = [ROOT / "dvc.yaml", *ROOT.glob("pipelines/*/dvc.yaml")]
-    stages = {name: stage for f in files for name, stage in yaml.safe_load(f.read_text())["stages"].items()}
+    stages = {
+        name: stage
+        for f in stage_deps.pipeline_files(ROOT)
+        for name, stage in yaml.safe_load(f.read_text())["stages"].items()
+    }
     depending = [name for name, stage in stages.items() if "embedding" in stage.get("do", stage).get("params", [])]
     assert depending == ["embed"]

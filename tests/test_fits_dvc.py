@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from guided_exploration.common.records import stage_address
+from guided_exploration.config import stage_deps
 from guided_exploration.config.params import compose
 from tests.helpers import copy_repository, run
 
@@ -37,7 +38,7 @@ def repo(tmp_path_factory) -> Path:
 
     dest = copy_repository(tmp_path_factory.mktemp("fits") / "repo", [])
     kept = set()
-    for path in dest.glob("**/dvc.lock"):
+    for path in stage_deps.lock_files(dest):
         lock = yaml.safe_load(path.read_text())
         lock["stages"] = {name: entry for name, entry in lock["stages"].items() if name in STAGES}
         kept |= set(lock["stages"])

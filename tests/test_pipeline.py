@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from guided_exploration.common.records import stage_address
+from guided_exploration.config import stage_deps
 from guided_exploration.config.params import compose
 from tests.helpers import ROOT, run, working_copy
 
@@ -162,7 +163,7 @@ def test_quick_profile_through_dvc_exp_run(repo):
     ):
         assert (repo / "reports" / f"{figure}.png").stat().st_size > 10_000, figure
     # Every file the pipeline wrote under reports/ and data/processed/ lies in a declared output.
-    locks = [yaml.safe_load(path.read_text())["stages"] for path in repo.glob("**/dvc.lock")]
+    locks = [yaml.safe_load(lock.read_text())["stages"] for lock in stage_deps.lock_files(repo)]
     outs = [repo / o["path"] for lock in locks for stage in lock.values() for o in stage.get("outs", [])]
     written = [f for top in ("reports", "data/processed") for f in (repo / top).rglob("*") if f.is_file()]
     undeclared = sorted(

@@ -77,7 +77,7 @@ def test_each_lock_holds_only_stages_of_its_dvc_yaml():
             else:
                 expected.add(name)
         lock = path.with_suffix(".lock")
-        locked = set(yaml.safe_load(lock.read_text())["stages"]) if lock.is_file() else set()
+        locked = set(yaml.safe_load(lock.read_text())["stages"]) if lock in stage_deps.lock_files(ROOT) else set()
         assert locked <= expected, f"{lock} holds stages its dvc.yaml lacks: {sorted(locked - expected)}"
 
 

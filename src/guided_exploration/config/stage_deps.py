@@ -92,11 +92,17 @@ def pipeline_files(root: Path) -> list[Path]:
     return [root / "dvc.yaml", *sorted((root / "pipelines").glob("*/dvc.yaml"))]
 
 
-def expected(root: Path, dvc_file: Path | None = None) -> dict[str, list[str]]:
-    """Per stage of ``dvc_file`` (default: the project's dvc.yaml), its code deps; the
-    stages' paths are the project's (the files under pipelines/ run in its folder)."""
+def lock_files(root: Path) -> list[Path]:
+    """The dvc.lock beside each of :func:`pipeline_files` that has one (a kind no run has
+    reproduced yet has none)."""
+    return [lock for path in pipeline_files(root) if (lock := path.with_suffix(".lock")).is_file()]
+
+
+def expected(root: Path, dvc_file: Path) -> dict[str, list[str]]:
+    """Per stage of ``dvc_file`` (one of :func:`pipeline_files`), its code deps; the stages'
+    paths are the project's (the files under pipelines/ run in its folder)."""
     package = root / "src" / PACKAGE_NAME
-    stages = yamlfile.read(dvc_file or root / "dvc.yaml")["stages"]
+    stages = yamlfile.read(dvc_file)["stages"]
     out = {}
     for name, stage in stages.items():
         cmd = stage.get("do", stage)["cmd"]
@@ -135,7 +141,7 @@ def rewrite(text: str, deps: dict[str, list[str]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--check", action="store_true", help="exit 1 when dvc.yaml's code deps are not current")
+    parser.add_argument("--check", action="store_true", help="exit 1 when a dvc.yaml file's code deps are not current")
     parser.add_argument("--root", type=Path, default=Path("."))
     args = parser.parse_args(argv)
     root = args.root.resolve()
