@@ -295,14 +295,15 @@ def test_authors_mode_fast_evaluator_decides_as_the_reference(ispy32, weights, h
 def test_the_policy_table_is_each_tasks_policies_in_task_order(setup, values, config, tmp_path):
     """sample_policies builds one table from its tasks' columns: the same table, to the
     Parquet bytes, as a frame per (estimator, predicate, budget) task from its own
-    Generator, concatenated in task order with the text columns as categories."""
+    Generator, concatenated in task order with the label columns as categories and the
+    sequences (each policy's behaviors joined by commas) as text."""
     table = exp2_policies.sample_policies(setup, values, BUDGETS, REPETITIONS, config["n_walks"], config["seed"], 2)
     frames, n_objects = [], len(setup.unexplored)
     for (name, q), group in values.groupby(["estimator", "predicate"], sort=False):
         rows = exp2_policies._value_rows(group, setup.behaviors, REPETITIONS, setup.unexplored)
         for budget in BUDGETS:
             rng = task_rng(config["seed"], "policy", name, repr(budget), q)
-            text, counts = choose_policies_counted(setup.graph, rows, budget, rng, len(rows), config["n_walks"], True)
+            sequences, counts = choose_policies_counted(setup.graph, rows, budget, rng, len(rows), config["n_walks"])
             frame = pd.DataFrame(
                 {
                     "variant": "base",
@@ -311,7 +312,7 @@ def test_the_policy_table_is_each_tasks_policies_in_task_order(setup, values, co
                     "predicate": q,
                     "repetition": np.repeat(np.arange(REPETITIONS), n_objects).astype(np.int16),
                     "object": np.tile(setup.unexplored, REPETITIONS).astype(np.int16),
-                    "policy": text,
+                    "policy": [",".join(sequence) for sequence in sequences],
                     "seconds": counts @ np.array(setup.graph.seconds),
                 }
             )
@@ -369,7 +370,8 @@ def test_policy_tables_join_as_their_text_would(setup, values, config, tmp_path)
     for tables in ([base, variant], tagged):
         joined = exp2_policies.concat(tables)
         expected = exp2_policies.categorical(pd.concat(tables, ignore_index=True))
-        assert set(joined["policy"].cat.categories) > set(base["policy"].cat.categories)
+        assert set(joined["estimator"].cat.categories) == set(base["estimator"].cat.categories)
+        assert set(joined["policy"]) > set(base["policy"])
         pd.testing.assert_frame_equal(joined, expected)
         write_parquet(joined, tmp_path / "joined.parquet")
         write_parquet(expected, tmp_path / "expected.parquet")

@@ -101,6 +101,26 @@ def test_choose_policies_equal_with_the_reference(case):
     assert choose_policies(graph, values, budget, c, n_policies, n_walks) == chosen
 
 
+@pytest.mark.parametrize("case", range(40))
+def test_coded_policies_are_the_policies_joined(case):
+    """choose_policies_counted(text=True): the distinct texts and each policy's index into
+    them spell each policy's behaviors joined by commas, as choose_policies gives them (the
+    same draws); the texts are distinct, and a budget below every behavior is the empty text."""
+    rng = np.random.default_rng([20261224, case])
+    graph = random_graph(rng, int(rng.integers(1, 9)))
+    budget = 0.0 if case % 10 == 0 else random_budget(rng, graph)
+    n_policies, n_walks = int(rng.integers(1, 60)), int(rng.integers(1, 20))
+    values = random_values(rng, len(graph.behaviors) if case % 2 else (n_policies, len(graph.behaviors)))
+    a, b = (np.random.default_rng(case) for _ in range(2))
+    (distinct, ids), uses = policies.choose_policies_counted(graph, values, budget, a, n_policies, n_walks, text=True)
+    chosen = choose_policies(graph, values, budget, b, n_policies, n_walks)
+    assert [distinct[i] for i in ids] == [",".join(p) for p in chosen]
+    assert len(set(distinct)) == len(distinct) and set(ids) == set(range(len(distinct)))
+    assert uses.shape == (n_policies, len(graph.behaviors))
+    if budget == 0.0:
+        assert distinct == [""]
+
+
 @pytest.mark.parametrize("case", range(80))
 def test_the_compiled_choice_equals_the_numpy_reference(case):
     """The same walk per policy and the same generator state afterwards, on totals with

@@ -213,6 +213,22 @@ def _sequences(graph: BehaviorGraph, history: np.ndarray, walks, text: bool = Fa
     return out
 
 
+def _coded_sequences(graph: BehaviorGraph, history: np.ndarray, walks) -> tuple[list[str], np.ndarray]:
+    """The texts of :func:`_sequences` (``text``) of each walk of ``walks``, coded: the
+    distinct texts and each walk's index into them. Only one walk per distinct history is
+    joined (a task's policies repeat their sequences: exp2, 8.3 million policies, 2.5
+    million distinct per task); two histories that differ by a stay alone give one text."""
+    n = len(walks)
+    columns = np.ascontiguousarray(history[:, walks].T)
+    if columns.shape[1] == 0:  # no walk took a step: every policy is the empty one
+        return [""], np.zeros(n, dtype=np.intp)
+    rows = columns.view(np.dtype((np.void, columns.shape[1] * columns.itemsize))).ravel()
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    index: dict[str, int] = {}
+    code = [index.setdefault(t, len(index)) for t in _sequences(graph, history, np.asarray(walks)[first], text=True)]
+    return list(index), np.asarray(code, dtype=np.intp)[inverse.ravel()]
+
+
 def draw_walks(
     graph: BehaviorGraph,
     values: np.ndarray,
@@ -266,7 +282,8 @@ def choose_policies_counted(
     compiled: bool | None = None,
 ) -> tuple[list, np.ndarray]:
     """:func:`choose_policies` and the policies' use counts [policy, behavior] (int8);
-    with ``text`` each policy is its behaviors joined by commas (the policy table's).
+    with ``text`` the policies are coded texts, each policy's behaviors joined by commas
+    (the policy table's): the distinct texts and each policy's index into them.
     ``compiled``: the compiled loop or the numpy reference (the same policies); None lets
     this call's walks decide (:func:`compiled_for`), a caller drawing many calls' worth
     passes its total's."""
@@ -286,7 +303,8 @@ def choose_policies_counted(
         total_value = counts @ values
     total_time = counts @ graph._seconds
     chosen = (_choose if compiled else _choose_reference)(total_value, total_time, uses, rng)
-    return _sequences(graph, history, chosen, text), uses[chosen].astype(np.int8)
+    sequences = _coded_sequences(graph, history, chosen) if text else _sequences(graph, history, chosen)
+    return sequences, uses[chosen].astype(np.int8)
 
 
 def _choose(total_value: np.ndarray, total_time: np.ndarray, uses: np.ndarray, rng: np.random.Generator):

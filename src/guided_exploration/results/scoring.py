@@ -22,10 +22,14 @@ def scores(decided: pd.DataFrame, trial: list[str]) -> pd.DataFrame:
     """Per trial (the ``trial`` columns, e.g. estimator, budget, predicate, repetition):
     the confusion matrix over the held-out objects and its scores."""
     positive, said = decided["label"] > 0, decided["decision"] > 0
-    frame = decided[trial].assign(tp=positive & said, fp=~positive & said, fn=positive & ~said, tn=~positive & ~said)
+    keys = _categories(decided[trial])
+    frame = keys.assign(tp=positive & said, fp=~positive & said, fn=positive & ~said, tn=~positive & ~said)
     if "margin" in decided:
-        frame = frame.assign(**_rank_columns(decided, trial, positive))
+        frame = frame.assign(**_rank_columns(keys.assign(margin=decided["margin"]), trial, positive))
     table = frame.groupby(trial, observed=True, sort=False).sum().reset_index()
+    for column in trial:
+        if table[column].dtype != decided[column].dtype:
+            table[column] = table[column].astype(decided[column].dtype)
     tp, fp, fn, tn = (table[c].to_numpy() for c in ("tp", "fp", "fn", "tn"))
     table["kappa"] = kappa.cohen_kappa_counts(tp, fp, fn, tn)
     table["kappa_reference"] = kappa.reference_kappa_counts(tp, fp, fn, tn)
@@ -35,6 +39,14 @@ def scores(decided: pd.DataFrame, trial: list[str]) -> pd.DataFrame:
     if "margin" in decided:
         table["auc"] = _auc(table.pop("positive_ranks").to_numpy(), tp + fn, fp + tn, table.pop("no_margin").to_numpy())
     return table
+
+
+def _categories(keys: pd.DataFrame) -> pd.DataFrame:
+    """``keys`` with its text columns as categories: grouped (observed, unsorted), the same
+    groups in the same order (of first appearance) as the text, which pandas groups through
+    Python objects (exp2's 7.4 million decisions: 2.4 s against 1.1 s)."""
+    text = [c for c in keys.columns if pd.api.types.is_string_dtype(keys[c]) and not keys[c].isna().any()]
+    return keys.astype(dict.fromkeys(text, "category")) if text else keys
 
 
 def _rank_columns(decided: pd.DataFrame, trial: list[str], positive: pd.Series) -> dict:

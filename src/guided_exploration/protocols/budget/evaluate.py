@@ -11,6 +11,7 @@ import pandas as pd
 from joblib import Parallel, delayed
 
 from guided_exploration.beyond import adaptive
+from guided_exploration.common.io import text_column
 from guided_exploration.common.progress import progress
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.decision import sign, transform_weights
@@ -126,7 +127,7 @@ def evaluate_all(
     def explore(part: pd.DataFrame):
         if not rules:
             return None
-        rows = (part["variant"].to_numpy() == BASE)[::n_objects]
+        rows = (part["variant"] == BASE).to_numpy()[::n_objects].copy()
         if rule_budgets is not None:
             rows &= part["budget"].isin(rule_budgets).to_numpy()[::n_objects]
         return setup.graph, rows, part["budget"].to_numpy()[::n_objects][rows]
@@ -150,7 +151,7 @@ def evaluate_all(
         truth = np.tile(label_vector(setup.ds, q, setup.unexplored), len(part) // n_objects)
         margin = margin.reshape(-1)
         rows = part[["variant", *KEYS]].assign(decision=sign(margin), margin=margin.astype(np.float32), label=truth)
-        base = rows["variant"].to_numpy() == BASE
+        base = (rows["variant"] == BASE).to_numpy()  # on the codes: a categorical's text costs seconds
         frames.append(rows[base].drop(columns="variant"))
         variant_frames.append(rows[~base])
         if explored is not None:
@@ -167,15 +168,27 @@ def evaluate_all(
                         unweighted=explored.unweighted,
                     )
                 )
+    out = {"decisions": _text_labels(frames), "variants": _text_labels(variant_frames)}
     if majority:
-        frames.append(majority_rows(setup, sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())))
-    out = {"decisions": pd.concat(frames, ignore_index=True), "variants": pd.concat(variant_frames, ignore_index=True)}
+        budgets = sorted(policies.loc[policies["variant"] == BASE, "budget"].unique())
+        out["decisions"] = pd.concat([out["decisions"], majority_rows(setup, budgets)], ignore_index=True)
     if rules:
-        out["adaptive"] = pd.concat(adaptive_frames, ignore_index=True)
-    for table in out.values():
-        for column in ("estimator", "predicate"):
-            table[column] = table[column].astype(str)
+        out["adaptive"] = _text_labels(adaptive_frames)
     return out
+
+
+def _text_labels(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """The frames one after the other, their estimator and predicate columns text (the
+    policy table's categories, the same in every frame): made from the categories' text
+    and codes, as ``astype(str)`` gives them (exp2's 7.4 million decisions: 3.7 s that way)."""
+    table = pd.concat(frames, ignore_index=True)
+    for column in ("estimator", "predicate"):
+        values = table[column]
+        if isinstance(values.dtype, pd.CategoricalDtype) and not values.isna().any():
+            table[column] = text_column(list(values.cat.categories.astype(str)), values.cat.codes.to_numpy())
+        else:
+            table[column] = values.astype(str)
+    return table
 
 
 def evaluate(

@@ -8,12 +8,16 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
+from guided_exploration.common.io import text_column
 from guided_exploration.common.progress import progress
 from guided_exploration.common.seeding import task_rng
 from guided_exploration.method.policies import choose_policies_counted, compiled_for
 from guided_exploration.protocols.budget.setup import BASE, Setup, check_protocol
 
-TEXT_COLUMNS = ("variant", "estimator", "predicate", "policy")
+# The categorical columns; the sequences (policy) are text, one distinct sequence for
+# about 4 policies (exp2: 8.3 million policies, 1.8 million distinct), as Parquet strings.
+TEXT_COLUMNS = ("variant", "estimator", "predicate")
+POLICY = "policy"
 
 
 def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, objects: np.ndarray) -> np.ndarray:
@@ -48,8 +52,8 @@ def _value_rows(values: pd.DataFrame, behaviors: list[str], repetitions: int, ob
 def sorted_categorical(labels, codes: np.ndarray) -> pd.Categorical:
     """``pd.Categorical(np.asarray(labels)[codes])`` with its categories sorted, as
     ``astype("category")`` sorts a text column's (pyarrow's sort), without making the
-    text of every row: the policy table has millions of rows and far fewer distinct
-    labels per task (exp2: 8.3 million policies, 2.5 million texts over its tasks)."""
+    text of every row: the policy table has millions of rows (exp2: 8.3 million) and a
+    label per task."""
     ids, distinct = pd.factorize(np.asarray(labels, dtype=object))
     categories = pd.Index(distinct, dtype="str")
     order = categories.argsort()
@@ -61,9 +65,10 @@ def sorted_categorical(labels, codes: np.ndarray) -> pd.Categorical:
 def _policy_task(graph, rows: np.ndarray, budget: float, n_walks: int, seed: int, key: tuple, compiled: bool):
     """One task's policies: their distinct texts, each policy's index into them, and the use counts."""
     rng = task_rng(seed, "policy", *key)
-    text, uses = choose_policies_counted(graph, rows, budget, rng, len(rows), n_walks, text=True, compiled=compiled)
-    ids, distinct = pd.factorize(np.asarray(text, dtype=object))
-    return list(distinct), ids, uses
+    (distinct, ids), uses = choose_policies_counted(
+        graph, rows, budget, rng, len(rows), n_walks, text=True, compiled=compiled
+    )
+    return distinct, ids, uses
 
 
 def sample_policies(
@@ -86,11 +91,11 @@ def sample_policies(
     stage counts such policies."""
     check_protocol(budgets, repetitions, n_walks)
     behaviors, n_objects = setup.behaviors, len(setup.unexplored)
-    tasks = [
-        (name, float(budget), q, _value_rows(group, behaviors, repetitions, setup.unexplored))
+    groups = [
+        (name, q, _value_rows(group, behaviors, repetitions, setup.unexplored))
         for (name, q), group in values.groupby(["estimator", "predicate"], sort=False)
-        for budget in budgets
     ]
+    tasks = [(name, float(budget), q, rows) for name, q, rows in groups for budget in budgets]
     # The compiled walks or the numpy reference (the same policies) by the stage's walks in all.
     compiled = compiled_for(n_walks * sum(len(rows) for *_, rows in tasks))
     jobs_iter = (
@@ -107,12 +112,12 @@ def sample_policies(
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
     # One table from the tasks' columns: a frame per task and their concatenation cost
-    # more than the walks of the small budgets; the text columns are made categorical
-    # from the tasks' distinct texts (sorted_categorical).
-    texts, ids, counts, used, seconds = [], [], [], [], np.array(setup.graph.seconds)
+    # more than the walks of the small budgets; the label columns are made categorical
+    # (sorted_categorical) and the sequences text (text_column) from the tasks' distinct ones.
+    sequences, ids, counts, used, seconds = [], [], [], [], np.array(setup.graph.seconds)
     for distinct, policy_ids, uses in progress(results, total=len(tasks), desc="policies"):
-        ids.append(policy_ids + len(texts))
-        texts += distinct
+        ids.append(policy_ids + len(sequences))
+        sequences += distinct
         counts.append(uses)
         used.append(uses @ seconds)
     names, task_budgets, predicates, _ = zip(*tasks)
@@ -127,29 +132,32 @@ def sample_policies(
             "predicate": sorted_categorical(predicates, task),
             "repetition": np.tile(np.repeat(np.arange(repetitions), n_objects).astype(np.int16), len(tasks)),
             "object": np.tile(np.tile(setup.unexplored, repetitions).astype(np.int16), len(tasks)),
-            "policy": sorted_categorical(texts, np.concatenate(ids)),
+            # Text, not categories: the 1.8 million distinct sequences of exp2 took 7.5 of
+            # the table's 9.5 s to write and 12 s to read as categories.
+            POLICY: text_column(sequences, np.concatenate(ids)),
             "seconds": np.concatenate(used),
         }
     )
     for i, b in enumerate(behaviors):
         frame[f"n_{b}"] = counts[:, i]
-    return frame  # its text columns made categorical above
+    return frame  # its label columns made categorical above
 
 
 def categorical(policies: pd.DataFrame) -> pd.DataFrame:
-    """The policy table's text columns as categories (a column already categorical is left
-    as it is)."""
+    """The policy table's label columns as categories (a column already categorical is left
+    as it is) and its sequences as text, as :func:`sample_policies` makes them."""
     for column in TEXT_COLUMNS:
         if not isinstance(policies[column].dtype, pd.CategoricalDtype):
             policies[column] = policies[column].astype("category")
+    policies[POLICY] = policies[POLICY].astype("str")
     return policies
 
 
 def concat(tables: list[pd.DataFrame]) -> pd.DataFrame:
-    """Policy tables one after the other, their text columns categorical with sorted
+    """Policy tables one after the other, their label columns categorical with sorted
     categories: those :func:`categorical` gives the concatenation (pd.concat turns
-    categoricals of different categories into text, millions of rows of it; the union of
-    the categories is recoded instead)."""
+    categoricals of different categories into text; the union of the categories is
+    recoded instead)."""
     from pandas.api.types import union_categoricals
 
     if len(tables) == 1:
