@@ -213,7 +213,8 @@ class KernelCache:
     Unscaled SVC: one kernel (Gram or squared distances) for all rows. Standardized SVC:
     per fit, the training rows' StandardScaler scales the training and test rows, whose
     kernel is then built (the Pipeline's transform, the same values). LogisticRegression:
-    the Pipeline itself on the rows. :meth:`fold` + :meth:`predict` = :meth:`fit_predict`."""
+    the Pipeline's steps on the rows, its StandardScaler once per fold. :meth:`fold` +
+    :meth:`predict` = :meth:`fit_predict`."""
 
     def __init__(self, spec: ClassifierSpec, X: np.ndarray):
         self.spec = spec
@@ -237,7 +238,14 @@ class KernelCache:
         """The label-free part of fitting rows ``train`` and predicting rows ``test``."""
         spec = self.spec
         if spec.model != "svc":
-            return Fold(self.X[train], self.X[test])
+            if spec.scale != "standard":
+                return Fold(self.X[train], self.X[test])
+            # The Pipeline's StandardScaler, fitted once for every predicate: the same
+            # arrays its fit_transform and transform give the final estimator.
+            from sklearn.preprocessing import StandardScaler
+
+            scaler = StandardScaler().fit(self.X[train])
+            return Fold(scaler.transform(self.X[train]), scaler.transform(self.X[test]))
         if spec.scale == "standard":
             z_train, z_test = _standard_scale(self.X[train], self.X[test])
             if spec.kernel == "linear":
@@ -261,7 +269,12 @@ class KernelCache:
         if constant is not None:
             return constant
         if self.spec.model != "svc":
-            return self.spec.pipeline().fit(fold.train, y_train).predict(fold.test).astype(np.int8)
+            # The Pipeline's final estimator on the fold's scaled rows, without the checks
+            # of arrays this class made (their validation took a fifth of its fits' time).
+            from sklearn import config_context
+
+            with config_context(assume_finite=True, skip_parameter_validation=True):
+                return self.spec.estimator().fit(fold.train, y_train).predict(fold.test).astype(np.int8)
         weights = _balanced(y_train) if self.spec.class_weight == "balanced" else None
         return _precomputed_fit_predict(fold.train, y_train, fold.test, self.spec.C, weights)
 
