@@ -278,6 +278,22 @@ class KernelCache:
         weights = _balanced(y_train) if self.spec.class_weight == "balanced" else None
         return _precomputed_fit_predict(fold.train, y_train, fold.test, self.spec.C, weights)
 
+    def predict_each(self, train: np.ndarray, test: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        """[predicate, test row]: for each row of ``labels`` [predicate, training object]
+        (each object's ``n`` rows of ``train`` in order), the fit on rows ``train`` and its
+        predictions of rows ``test``. The fold is built once (if any predicate needs a
+        fit), and predicates whose training labels agree share one fit: libsvm and lbfgs
+        are deterministic, so it is the fit each would have had."""
+        distinct, which = np.unique(labels, axis=0, return_inverse=True)
+        fold, out = None, np.empty((len(distinct), len(test)), dtype=np.int8)
+        for d, row in enumerate(distinct):
+            y_train = np.repeat(row, n)
+            constant = _constant(y_train, len(test))
+            if constant is None and fold is None:
+                fold = self.fold(train, test)
+            out[d] = constant if constant is not None else self.predict(fold, y_train)
+        return out[which.ravel()]
+
     def fit_predict(self, train: np.ndarray, y_train: np.ndarray, test: np.ndarray) -> np.ndarray:
         """Fit on rows ``train`` and predict rows ``test`` (row indices into X)."""
         constant = _constant(y_train, len(test))

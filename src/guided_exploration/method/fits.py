@@ -31,7 +31,7 @@ from guided_exploration.common.kappa import confusion_counts, weight_counts
 from guided_exploration.common.progress import progress
 from guided_exploration.common.records import stage_address
 from guided_exploration.datasets import Dataset
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, _constant
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 from guided_exploration.method.evaluation import FoldTables
 from guided_exploration.method.reliability import COUNTS, label_vector, observation_rows
 
@@ -108,15 +108,8 @@ def _context_fits(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, ns
     counts = np.zeros((n_predicates, len(ns), n_objects, 4), dtype=np.int64) if nested else None
 
     def predict_all(train, test, keep, n):
-        """Every predicate's predictions of rows ``test``, the fold built once (if needed)."""
-        fold, out = None, np.empty((n_predicates, len(test)), dtype=np.int8)
-        for p in range(n_predicates):
-            y_train = np.repeat(labels[p, keep], n)
-            constant = _constant(y_train, len(test))
-            if constant is None and fold is None:
-                fold = cache.fold(train, test)
-            out[p] = constant if constant is not None else cache.predict(fold, y_train)
-        return out
+        """Every predicate's predictions of rows ``test`` (KernelCache.predict_each)."""
+        return cache.predict_each(train, test, labels[:, keep], n)
 
     for j, n in enumerate(ns):
         rows = observation_rows((n_objects, n_trials), n)

@@ -11,7 +11,7 @@ from joblib import Parallel, delayed
 from guided_exploration.common.kappa import confusion_counts, weight_counts
 from guided_exploration.common.progress import progress
 from guided_exploration.datasets import Dataset
-from guided_exploration.method.classifiers import ClassifierSpec, KernelCache, _constant
+from guided_exploration.method.classifiers import ClassifierSpec, KernelCache
 
 
 def observation_rows(cube_shape: tuple[int, int], n: int) -> np.ndarray:
@@ -36,13 +36,9 @@ def loo_counts_many(cache: KernelCache, labels: np.ndarray, n_trials: int, n: in
     rows = observation_rows((n_objects, n_trials), n)
     predicted = np.empty((n_predicates, n_objects, n), dtype=np.int8)
     for o in range(n_objects):
-        train, fold = np.delete(rows, o, axis=0).ravel(), None
-        for p in range(n_predicates):
-            y_train = np.repeat(np.delete(labels[p], o), n)
-            constant = _constant(y_train, n)
-            if constant is None and fold is None:
-                fold = cache.fold(train, rows[o])
-            predicted[p, o] = constant if constant is not None else cache.predict(fold, y_train)
+        predicted[:, o] = cache.predict_each(
+            np.delete(rows, o, axis=0).ravel(), rows[o], np.delete(labels, o, axis=1), n
+        )
     return np.stack(confusion_counts(np.repeat(labels, n, axis=1), predicted.reshape(n_predicates, -1)), axis=1)
 
 

@@ -74,9 +74,7 @@ def _context_task(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, ne
     others = ~np.eye(n_objects, dtype=bool)
     outer = np.zeros((n_predicates, n_objects, n_trials), dtype=np.int8)
     for o in range(n_objects):
-        fold = cache.fold(rows[others[o]].ravel(), rows[o])
-        for p in range(n_predicates):
-            outer[p, o] = cache.predict(fold, np.repeat(labels[p, others[o]], n_trials))
+        outer[:, o] = cache.predict_each(rows[others[o]].ravel(), rows[o], labels[:, others[o]], n_trials)
     truth = np.repeat(labels, n_trials, axis=1)
     loo = cohen_kappa_counts(*confusion_counts(truth, outer.reshape(n_predicates, -1)))
     if not nested:
@@ -85,10 +83,10 @@ def _context_task(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, ne
     for o in range(n_objects):
         for i in range(o + 1, n_objects):
             keep = others[o] & others[i]
-            fold = cache.fold(rows[keep].ravel(), np.concatenate([rows[o], rows[i]]))
-            for p in range(n_predicates):
-                predicted = cache.predict(fold, np.repeat(labels[p, keep], n_trials))
-                pair[p, i, o], pair[p, o, i] = predicted[:n_trials], predicted[n_trials:]
+            predicted = cache.predict_each(
+                rows[keep].ravel(), np.concatenate([rows[o], rows[i]]), labels[:, keep], n_trials
+            )
+            pair[:, i, o], pair[:, o, i] = predicted[:, :n_trials], predicted[:, n_trials:]
     positive = (labels > 0)[:, None, :, None]  # [p, o, i, trial]
     said = pair > 0
     inside = others[None, :, :, None]
