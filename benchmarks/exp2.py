@@ -107,6 +107,11 @@ def full_protocol(
     weights = tables["reliability"]
     surrogate = phases.run("surrogate_values", exp2_surrogate.run, engine, tables)
     policies = phases.run("sample_policies", exp2_policies.run, engine, surrogate, jobs)
+    n_policies = len(policies)
+    # The subset check's rows (it reads their sequences), then the table as the evaluate
+    # stage reads it: without the columns it does not read (protocol.read_policies).
+    subset = subset_rows(args, policies)
+    policies = policies.drop(columns=list(engine.unread_policy_columns))
     results = phases.run(
         "evaluate (fixed, variants, adaptive)",
         lambda p, j: exp2_evaluate.evaluate_all(
@@ -135,30 +140,37 @@ def full_protocol(
             "n_known_predicates": len(setup.known),
             "n_walks": protocol["n_walks"],
             "n_objects": len(setup.unexplored),
-            "n_policies": len(policies),
+            "n_policies": n_policies,
             "n_decisions": len(decided),
         },
         "phase_seconds": phases.seconds,
         "phase_cpu_seconds": phases.cpu_seconds,
         "phase_peak_memory_mib": phases.peak_mib,
     }
-    return report, weights, policies, metrics
+    return report, weights, subset, metrics
+
+
+def subset_rows(args, policies: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the full protocol's policy table that the subset check evaluates."""
+    return policies[
+        (policies["variant"] == exp2_setup.BASE)
+        & policies["estimator"].isin(args.subset_estimators)
+        & (policies["budget"] == float(args.subset_budget))
+        & policies["predicate"].isin(args.subset_predicates)
+        & (policies["repetition"] < args.subset_repetitions)
+    ].copy()
 
 
 def subset_check(args, config, ds, similarity, spec, jobs, weights, full_policies, fidelity) -> tuple[dict, bool]:
+    """The fast evaluator against the reference on a subset: ``full_policies`` the full
+    protocol's rows of it (subset_rows), or None to sample them here."""
     estimator, protocol = config["estimator"], config["protocol"]["exp2"]
     predicates = args.subset_predicates
     names = args.subset_estimators
     budget = float(args.subset_budget)
     setup = exp2_setup.Setup.of(ds, predicates, fidelity)
     if full_policies is not None:
-        chosen = full_policies[
-            (full_policies["variant"] == exp2_setup.BASE)
-            & full_policies["estimator"].isin(names)
-            & (full_policies["budget"] == budget)
-            & full_policies["predicate"].isin(predicates)
-            & (full_policies["repetition"] < args.subset_repetitions)
-        ].copy()
+        chosen = full_policies
         source = "the full protocol's policies"
     else:
         weights = exp2_contexts.context_weights(setup, spec, jobs)

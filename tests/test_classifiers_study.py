@@ -69,6 +69,27 @@ def test_fast_path_predicts_as_the_reference_pipeline(ispy32, setup, params, con
                 np.testing.assert_array_equal(fast, reference, err_msg=f"{name} on {context}, n={n}, held out {out}")
 
 
+def test_predict_each_is_each_predicates_own_fit(ispy32, setup, params):
+    """KernelCache.predict_each: for every row of labels (repeated rows, a single-class row,
+    a single row), the predictions of that predicate's own fit, for each candidate."""
+    cube = ispy32.observations["look__color"].cube(setup.explored)
+    n_objects, n_trials, d = cube.shape
+    X = cube.reshape(-1, d)
+    known = np.stack([label_vector(ispy32, q, setup.explored) for q in setup.known[:6]])
+    labels = np.vstack([known, known[[0, 3]], np.ones((1, n_objects), dtype=known.dtype)])
+    rows = observation_rows((n_objects, n_trials), 2)
+    keep = np.arange(1, n_objects)
+    train, test = rows[keep].ravel(), rows[0]
+    for name, spec in candidate_specs(params).items():
+        cache = KernelCache(spec, X)
+        each = cache.predict_each(train, test, labels[:, keep], 2)
+        for p, row in enumerate(labels[:, keep]):
+            np.testing.assert_array_equal(each[p], cache.fit_predict(train, np.repeat(row, 2), test), err_msg=name)
+        one = cache.predict_each(train, test, labels[:1, keep], 2)
+        np.testing.assert_array_equal(one, each[:1])
+    assert (each[-1] == 1).all() and len({r.tobytes() for r in labels}) < len(labels)
+
+
 def test_fast_evaluator_decides_as_the_reference_under_the_chosen_option(ispy32, setup, params):
     protocol = chosen_protocol(params)
     spec = ClassifierSpec.from_params(protocol["classifier"])

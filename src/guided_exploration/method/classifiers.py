@@ -284,7 +284,14 @@ class KernelCache:
         predictions of rows ``test``. The fold is built once (if any predicate needs a
         fit), and predicates whose training labels agree share one fit: libsvm and lbfgs
         are deterministic, so it is the fit each would have had."""
-        distinct, which = np.unique(labels, axis=0, return_inverse=True)
+        # The distinct rows by their bytes (np.unique(axis=0) cost a third of a fit per call).
+        slot: dict[bytes, int] = {}
+        distinct, which = [], np.zeros(len(labels), dtype=np.intp)
+        for p, row in enumerate(labels if len(labels) > 1 else ()):
+            which[p] = slot.setdefault(row.tobytes(), len(slot))
+            if which[p] == len(distinct):
+                distinct.append(row)
+        distinct = distinct or list(labels)
         fold, out = None, np.empty((len(distinct), len(test)), dtype=np.int8)
         for d, row in enumerate(distinct):
             y_train = np.repeat(row, n)
@@ -292,7 +299,7 @@ class KernelCache:
             if constant is None and fold is None:
                 fold = self.fold(train, test)
             out[d] = constant if constant is not None else self.predict(fold, y_train)
-        return out[which.ravel()]
+        return out[which]
 
     def fit_predict(self, train: np.ndarray, y_train: np.ndarray, test: np.ndarray) -> np.ndarray:
         """Fit on rows ``train`` and predict rows ``test`` (row indices into X)."""
