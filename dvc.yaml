@@ -46,6 +46,7 @@ stages:
       - stages/claims.py
       - src/guided_exploration/__init__.py
       - src/guided_exploration/common/__init__.py
+      - src/guided_exploration/common/arrays.py
       - src/guided_exploration/common/errors.py
       - src/guided_exploration/common/io.py
       - src/guided_exploration/common/parallel.py

@@ -10,6 +10,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
+
+from guided_exploration.protocols.budget import policies as policies_module
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -91,3 +95,14 @@ def make_robot(root: Path, words: dict[str, int] = ROBOT_WORDS) -> Path:
         "  squeeze: {seconds: 4.0, from: table, to: table}\n  tap: {seconds: 2.5, from: table, to: table}\n"
     )
     return root
+
+
+def categorical(policies: pd.DataFrame) -> pd.DataFrame:
+    """A reference frame's label columns as categories (a column already categorical is
+    left as it is) and its sequences as text, as protocols.budget.policies.sample_policies
+    makes them."""
+    for column in policies_module.TEXT_COLUMNS:
+        if not isinstance(policies[column].dtype, pd.CategoricalDtype):
+            policies[column] = policies[column].astype("category")
+    policies[policies_module.POLICY] = policies[policies_module.POLICY].astype("str")
+    return policies

@@ -117,6 +117,34 @@ def test_each_trial_explores_as_it_would_alone(seed, n_trials, zero_share):
         assert (together.history[steps:, t] == len(BEHAVIORS)).all()
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_distinct=st.integers(1, 6),
+    n_trials=st.integers(2, 60),
+    fortran=st.booleans(),
+)
+def test_repeated_trials_are_explored_once_with_the_floats_of_the_whole_batch(seed, n_distinct, n_trials, fortran):
+    """Trials of equal arguments are explored once (explore) and get, to the last bit, what
+    exploring every trial in one batch gives (_explore): in either memory layout of the
+    weights (the evaluator's are F-ordered), and when a single trial is repeated."""
+    rng = np.random.default_rng(seed)
+    n_c = len(CONTEXT_BEHAVIOR)
+    pick = rng.integers(0, n_distinct, size=n_trials)
+    weights = (rng.random((n_distinct, n_c)) * (rng.random((n_distinct, n_c)) > 0.3))[pick]
+    weights = np.asfortranarray(weights) if fortran else weights
+    predictions = rng.choice(np.array([-1, 1], dtype=np.int8), size=(n_distinct, n_c, 5))[pick]
+    trained = rng.integers(0, 6, size=(n_distinct, len(BEHAVIORS)))[pick]
+    budgets = (rng.random(n_distinct) * 3 * sum(GRAPH.seconds))[pick]
+    once = adaptive.explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
+    batch = adaptive._explore(GRAPH, CONTEXT_BEHAVIOR, weights, predictions, trained, budgets)
+    for rule in adaptive.RULES:
+        for field in ("decisions", "seconds", "margins"):
+            assert getattr(once, field)[rule].tobytes() == getattr(batch, field)[rule].tobytes(), (rule, field)
+    np.testing.assert_array_equal(once.history, batch.history)
+    np.testing.assert_array_equal(once.unweighted, batch.unweighted)
+
+
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n_trials=st.integers(1, 6))
 def test_adaptive_decides_as_reading_every_trained_observation(seed, n_trials):

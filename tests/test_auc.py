@@ -15,10 +15,10 @@ from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.evaluation import decisions, fold_tables, votes
 from guided_exploration.method.reliability import label_vector
 from guided_exploration.protocols.budget import evaluate as exp2_evaluate
-from guided_exploration.protocols.budget import policies as exp2_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.results import budget_summary as exp2_summary
 from guided_exploration.results import figures, scoring
+from tests.helpers import categorical
 
 PREDICATES = ["heavy", "red"]
 REPETITIONS = 3
@@ -99,9 +99,7 @@ def real(ispy32):
             for i, b in enumerate(behaviors):
                 frame[f"n_{b}"] = counts[:, i]
             frames.append(frame)
-    policies = exp2_policies.categorical(
-        pd.concat(frames, ignore_index=True).assign(policy="", seconds=0.0, variant=exp2_setup.BASE)
-    )
+    policies = categorical(pd.concat(frames, ignore_index=True).assign(policy="", seconds=0.0, variant=exp2_setup.BASE))
     spec = ClassifierSpec()
     return setup, policies, spec, exp2_evaluate.evaluate(setup, policies, spec, jobs=2)
 

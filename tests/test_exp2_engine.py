@@ -31,6 +31,7 @@ from guided_exploration.protocols.budget import evaluate as exp2_evaluate
 from guided_exploration.protocols.budget import policies as exp2_policies
 from guided_exploration.protocols.budget import setup as exp2_setup
 from guided_exploration.protocols.fidelity import Fidelity
+from tests.helpers import categorical
 
 PREDICATES = ["heavy", "red"]
 ESTIMATORS = ["uniform", "lex", "ba", "ba+lex", "oracle", "oracle_upper", "random"]
@@ -224,21 +225,24 @@ def test_oracle_weights_are_the_nested_ones_with_full_exploration(setup, heldout
 
 
 def test_the_evaluator_reads_the_full_nested_counts_from_the_contexts_stage(setup, heldout, config):
-    """Without a fit set, evaluate reads the nested counts with every observation from the
-    contexts stage's held-out table (the oracle's) instead of fitting them again: the same
-    tables bit for bit; and they are read: other counts (the objects reversed) change the
-    weights at n = N only."""
+    """Without a fit set, evaluate fits its own side (own_fits) and reads the nested counts
+    with every observation from the contexts stage's held-out table (the oracle's) instead
+    of fitting them again: the tables of the reference evaluator bit for bit; and they are
+    read: other counts (the objects reversed) change the weights at n = N only."""
     labels = label_vector(setup.ds, "heavy", setup.unexplored)
     cubes = setup.cubes()
     full = exp2_evaluate.full_counts(heldout, "heavy", list(cubes), setup.unexplored)
     np.testing.assert_array_equal(full, heldout_counts(cubes, labels, config["spec"]))
-    fitted = fold_tables(cubes, labels, config["spec"])
-    read = fold_tables(cubes, labels, config["spec"], full=full)
+    reference = fold_tables(cubes, labels, config["spec"])
+    fitted = exp2_evaluate.own_fits(setup, config["spec"], ["heavy"]).fold_tables("heavy")
+    read = exp2_evaluate.own_fits(setup, config["spec"], ["heavy"], heldout).fold_tables("heavy")
     for field in ("outer_mean", "nested_kappa", "outer_predictions"):
-        np.testing.assert_array_equal(getattr(read, field), getattr(fitted, field))
-    other = fold_tables(cubes, labels, config["spec"], full=full[:, :, ::-1])  # the objects reversed
-    np.testing.assert_array_equal(other.nested_kappa[:, :-1], fitted.nested_kappa[:, :-1])
-    assert not np.array_equal(other.nested_kappa[:, -1], fitted.nested_kappa[:, -1])
+        np.testing.assert_array_equal(getattr(read, field), getattr(reference, field))
+        np.testing.assert_array_equal(getattr(fitted, field), getattr(reference, field))
+    reversed_objects = heldout.assign(object=heldout["object"].map(dict(zip(setup.unexplored, setup.unexplored[::-1]))))
+    other = exp2_evaluate.own_fits(setup, config["spec"], ["heavy"], reversed_objects).fold_tables("heavy")
+    np.testing.assert_array_equal(other.nested_kappa[:, :-1], reference.nested_kappa[:, :-1])
+    assert not np.array_equal(other.nested_kappa[:, -1], reference.nested_kappa[:, -1])
     with pytest.raises(ValueError, match="held-out counts of 'heavy' have no row for context and object"):
         short = heldout.drop(index=heldout.index[heldout["predicate"] == "heavy"][0])
         exp2_evaluate.full_counts(short, "heavy", list(cubes), setup.unexplored)
@@ -319,7 +323,7 @@ def test_the_policy_table_is_each_tasks_policies_in_task_order(setup, values, co
             for i, b in enumerate(setup.behaviors):
                 frame[f"n_{b}"] = counts[:, i]
             frames.append(frame)
-    expected = exp2_policies.categorical(pd.concat(frames, ignore_index=True))
+    expected = categorical(pd.concat(frames, ignore_index=True))
     pd.testing.assert_frame_equal(table, expected)
     write_parquet(table, tmp_path / "table.parquet")
     write_parquet(expected, tmp_path / "expected.parquet")
@@ -369,7 +373,7 @@ def test_policy_tables_join_as_their_text_would(setup, values, config, tmp_path)
     tagged = [t.assign(split=np.int16(i))[["split", *t.columns]] for i, t in enumerate([base, variant])]
     for tables in ([base, variant], tagged):
         joined = exp2_policies.concat(tables)
-        expected = exp2_policies.categorical(pd.concat(tables, ignore_index=True))
+        expected = categorical(pd.concat(tables, ignore_index=True))
         assert set(joined["estimator"].cat.categories) == set(base["estimator"].cat.categories)
         assert set(joined["policy"]) > set(base["policy"])
         pd.testing.assert_frame_equal(joined, expected)

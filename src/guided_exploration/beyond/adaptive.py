@@ -55,6 +55,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from guided_exploration.common.arrays import distinct_rows
 from guided_exploration.datasets.graph import TOLERANCE, BehaviorGraph, multiset_codes
 
 # The rules that explore step by step (``history``), and the one-observation baseline.
@@ -115,6 +116,7 @@ class Explored:
     unweighted: np.ndarray
 
 
+@lru_cache(maxsize=16)
 def reach_seconds(graph: BehaviorGraph) -> np.ndarray:
     """[behavior] the seconds of the cheapest walk from the initial state that ends with
     b: t(b) plus the precondition moves it needs (inf if no walk reaches it)."""
@@ -130,7 +132,9 @@ def reach_seconds(graph: BehaviorGraph) -> np.ndarray:
         graph.states.index(graph.initial_state)
     ]
     ready = np.where(graph._available, to_state[:, None], np.inf).min(axis=0)
-    return ready + graph._seconds
+    seconds = ready + graph._seconds
+    seconds.setflags(write=False)  # cached: shared by every call
+    return seconds
 
 
 def best_one(
@@ -199,7 +203,47 @@ def explore(
     context, observation] the +-1 prediction of the object's k-th observation by c's
     classifier; ``trained`` [trial, behavior] n_b, the observations per object c's
     classifiers were trained on (at most the observations there are); ``budgets``
-    [trial] seconds."""
+    [trial] seconds.
+
+    Trials of equal arguments (repetitions whose training policies agree: about one in ten
+    is distinct on exp2) are explored once and their results copied, with the floats of
+    the whole batch: numpy sums a row of an F-ordered array in another order than a row
+    of a C-ordered one, and a single row is both. So the distinct trials keep the
+    arrays' memory layout, and are at least two rows (a lone one twice); the loop
+    compacts its arrays at the steps it would for every trial, each distinct trial
+    counted as often as it occurs."""
+    budgets = np.asarray(budgets, dtype=float)
+    first, inverse = distinct_rows(weights, predictions, trained, budgets)
+    if len(first) > 0.8 * len(inverse):
+        return _explore(graph, context_behavior, weights, predictions, trained, budgets)
+    occurs = np.bincount(inverse)
+    if len(first) == 1:
+        first, occurs = np.repeat(first, 2), np.array([occurs[0] - 1, 1])
+    distinct = (_rows(a, first) for a in (weights, predictions, trained, budgets))
+    once = _explore(graph, context_behavior, *distinct, occurs)
+    tables = (once.decisions, once.seconds, once.margins)
+    per_rule = ({rule: values[inverse] for rule, values in table.items()} for table in tables)
+    return Explored(*per_rule, once.history[:, inverse], once.unweighted[inverse])
+
+
+def _rows(a: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``a[rows]`` in ``a``'s memory layout (its axes' order in memory)."""
+    out = np.empty_like(a, shape=(len(rows), *a.shape[1:]))
+    out[...] = a[rows]
+    return out
+
+
+def _explore(
+    graph: BehaviorGraph,
+    context_behavior: np.ndarray,
+    weights: np.ndarray,
+    predictions: np.ndarray,
+    trained: np.ndarray,
+    budgets: np.ndarray,
+    occurs: np.ndarray | None = None,
+) -> Explored:
+    """:func:`explore` on every trial given, trial t standing for ``occurs[t]`` trials
+    (default 1) where the loop counts them."""
     n_t, n_c = weights.shape
     n_b = len(graph.behaviors)
     onehot = np.zeros((n_c, n_b))
@@ -207,6 +251,7 @@ def explore(
     trained = np.asarray(trained, dtype=np.int64)
     # The loop below compacts its arrays to the trials still exploring; best_one reads all.
     weights_all, predictions_all, trained_all = weights, predictions, trained
+    occurs = np.ones(n_t, dtype=np.int64) if occurs is None else occurs
     look = paths(graph)
     t_b = graph._seconds
     state = np.full(n_t, graph.states.index(graph.initial_state))
@@ -263,9 +308,9 @@ def explore(
         going = ~(stopped["adaptive"] & stopped["adaptive_authors"]) & (move >= 0)
         if not going.any():
             break
-        if np.count_nonzero(going) <= 0.8 * len(ids):
+        if occurs[going].sum() <= 0.8 * occurs.sum():
             keep = going
-            ids, move, going = ids[keep], move[keep], going[keep]
+            ids, move, going, occurs = ids[keep], move[keep], going[keep], occurs[keep]
             weights, predictions, trained, worth_all, per_read = (
                 a[keep] for a in (weights, predictions, trained, worth_all, per_read)
             )

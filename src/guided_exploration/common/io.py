@@ -21,7 +21,6 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -102,13 +101,6 @@ def write_json(obj: Any, path: str | Path) -> None:
 def write_text(text: str, path: str | Path) -> None:
     with atomic_file(path) as handle:
         handle.write(text)
-
-
-def text_column(distinct: list[str], codes: np.ndarray) -> pd.Series:
-    """``distinct[codes]`` as a text column (pyarrow strings, what ``astype(str)`` gives),
-    made in one pass without a Python string per row: millions of rows with far fewer
-    distinct texts (the policy table's sequences, the evaluator's labels)."""
-    return pd.Series(pd.array(pa.array(distinct, pa.large_string()).take(codes), dtype="str"))
 
 
 def write_parquet(table: pd.DataFrame | pa.Table, path: str | Path) -> None:

@@ -30,6 +30,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from guided_exploration.common.arrays import distinct_rows
 from guided_exploration.common.errors import DataError
 
 MODELS = ("svc", "logreg")
@@ -284,14 +285,8 @@ class KernelCache:
         predictions of rows ``test``. The fold is built once (if any predicate needs a
         fit), and predicates whose training labels agree share one fit: libsvm and lbfgs
         are deterministic, so it is the fit each would have had."""
-        # The distinct rows by their bytes (np.unique(axis=0) cost a third of a fit per call).
-        slot: dict[bytes, int] = {}
-        distinct, which = [], np.zeros(len(labels), dtype=np.intp)
-        for p, row in enumerate(labels if len(labels) > 1 else ()):
-            which[p] = slot.setdefault(row.tobytes(), len(slot))
-            if which[p] == len(distinct):
-                distinct.append(row)
-        distinct = distinct or list(labels)
+        first, which = distinct_rows(labels)
+        distinct = np.asarray(labels)[first]
         fold, out = None, np.empty((len(distinct), len(test)), dtype=np.int8)
         for d, row in enumerate(distinct):
             y_train = np.repeat(row, n)

@@ -72,7 +72,7 @@ def _nested_counts(cache: KernelCache, labels: np.ndarray, n_trials: int, n: int
     )
 
 
-def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, metric: str, full=None):
+def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, metric: str):
     n_objects, n_trials, _ = cube.shape
     cache = KernelCache(spec, cube.reshape(n_objects * n_trials, -1))
     outer = np.zeros((n_trials + 1, n_objects))
@@ -86,28 +86,18 @@ def _context_tables(cube: np.ndarray, labels: np.ndarray, spec: ClassifierSpec, 
             predicted = cache.fit_predict(rows[keep].ravel(), np.repeat(labels[keep], n), rows[o])
             outer[n, o] = predicted.mean()
             predictions[n, o, :n] = predicted
-        counts = full if n == n_trials and full is not None else _nested_counts(cache, labels, n_trials, n)
-        nested[n] = weight_counts(*counts, metric=metric)
+        nested[n] = weight_counts(*_nested_counts(cache, labels, n_trials, n), metric=metric)
     return outer, nested, predictions
 
 
 def fold_tables(
-    cubes: dict[str, np.ndarray],
-    labels: np.ndarray,
-    spec: ClassifierSpec,
-    metric: str = "cohen",
-    full: np.ndarray | None = None,
+    cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec, metric: str = "cohen"
 ) -> FoldTables:
     """Every classifier the protocol can need for one test predicate; ``cubes`` holds per
     context the O_U observations [object, trial, dimension], ``labels`` L(q, o) in +-1;
-    ``metric`` the reliability weight (kappa.weight_counts: cohen or reference).
-    ``full``: the nested counts with every observation, :func:`heldout_counts` of the same
-    cubes and labels [context, 4, object] (the contexts stage's, for the oracle), read
-    instead of fit again: the largest of the nested fits."""
-    parts = [
-        _context_tables(cube, labels, spec, metric, None if full is None else full[i])
-        for i, cube in enumerate(cubes.values())
-    ]
+    ``metric`` the reliability weight (kappa.weight_counts: cohen or reference). The
+    reference for method.fits (SideFits.fold_tables), which the evaluate stage reads."""
+    parts = [_context_tables(cube, labels, spec, metric) for cube in cubes.values()]
     return FoldTables(
         contexts=tuple(cubes),
         outer_mean=np.stack([p[0] for p in parts]),
@@ -119,7 +109,8 @@ def fold_tables(
 def heldout_counts(cubes: dict[str, np.ndarray], labels: np.ndarray, spec: ClassifierSpec) -> np.ndarray:
     """[context, 4, object]: per held-out object o, the confusion counts of q's
     leave-one-object-out over O_U - {o} with all observations: what the oracle may know
-    of q without seeing o (its weights equal FoldTables.nested_kappa[:, N, o])."""
+    of q without seeing o (its weights equal FoldTables.nested_kappa[:, N, o]). The
+    reference for method.fits.nested_counts, which the contexts stage calls."""
     out = []
     for cube in cubes.values():
         n_objects, n_trials, _ = cube.shape

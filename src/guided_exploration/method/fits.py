@@ -97,9 +97,19 @@ class SideFits:
         return FoldTables(self.contexts, outer_mean, nested, predictions)
 
 
-def _context_fits(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, ns: tuple[int, ...], nested: bool):
+def _context_fits(
+    spec: ClassifierSpec,
+    cube: np.ndarray,
+    labels: np.ndarray,
+    ns: tuple[int, ...],
+    nested: bool,
+    known: np.ndarray | None = None,
+    outer_fits: bool = True,
+):
     """One context, every predicate (``labels`` [predicate, object]): outer predictions
-    [p, n index, o, k] and nested counts [p, n index, o, 4] (or None)."""
+    [p, n index, o, k] (0 without ``outer_fits``) and nested counts [p, n index, o, 4] (or
+    None); ``known`` [p, o, 4]: the nested counts with ``ns[-1]`` observations, read
+    instead of fit."""
     n_objects, n_trials, _ = cube.shape
     n_predicates = len(labels)
     cache = KernelCache(spec, cube.reshape(n_objects * n_trials, -1))
@@ -113,9 +123,12 @@ def _context_fits(spec: ClassifierSpec, cube: np.ndarray, labels: np.ndarray, ns
 
     for j, n in enumerate(ns):
         rows = observation_rows((n_objects, n_trials), n)
-        for o in range(n_objects):
+        for o in range(n_objects if outer_fits else 0):
             outer[:, j, o, :n] = predict_all(rows[others[o]].ravel(), rows[o], others[o], n)
         if not nested:
+            continue
+        if known is not None and n == ns[-1]:
+            counts[:, j] = known
             continue
         pair = np.zeros((n_predicates, n_objects, n_objects, n), dtype=np.int8)
         for o in range(n_objects):
@@ -143,13 +156,19 @@ def side_fits(
     nested: bool = True,
     jobs: int = 1,
     desc: str = "fits",
+    known: np.ndarray | None = None,
 ) -> SideFits:
     """:class:`SideFits` of ``predicates`` on ``objects``: one task per context; results do
-    not depend on ``jobs``."""
+    not depend on ``jobs``. ``known`` [predicate, context, object, (tp, fp, fn, tn)]: the
+    nested counts with ``ns[-1]`` observations when they are at hand (the contexts stage's
+    held-out table), read instead of fit."""
     spec = fit_spec(spec)
     labels = np.stack([label_vector(ds, p, objects) for p in predicates]).reshape(len(predicates), len(objects))
     cubes = {c: ds.observations[c].cube(objects) for c in contexts}
-    tasks = (delayed(_context_fits)(spec, cubes[c], labels, tuple(ns), nested) for c in contexts)
+    tasks = (
+        delayed(_context_fits)(spec, cubes[c], labels, tuple(ns), nested, None if known is None else known[:, i])
+        for i, c in enumerate(contexts)
+    )
     parts = list(progress(Parallel(n_jobs=jobs, return_as="generator")(tasks), total=len(contexts), desc=desc))
     return SideFits(
         predicates=tuple(predicates),
@@ -161,6 +180,23 @@ def side_fits(
         nested=np.stack([p[1] for p in parts], axis=1) if nested else None,
         digest=features_digest(ds, objects, contexts),
     )
+
+
+def nested_counts(
+    ds: Dataset, spec: ClassifierSpec, predicates: list[str], objects: np.ndarray, contexts: list[str], jobs: int = 1
+) -> np.ndarray:
+    """[predicate, context, object, (tp, fp, fn, tn)]: per held-out object o, the
+    leave-one-object-out over ``objects`` - {o} with every observation (a side's nested
+    counts at the last n, without its outer fits; evaluation.heldout_counts of each
+    predicate): one task per context, predicates of the same training labels sharing fits."""
+    spec = fit_spec(spec)
+    labels = np.stack([label_vector(ds, p, objects) for p in predicates]).reshape(len(predicates), len(objects))
+    cubes = {c: ds.observations[c].cube(objects) for c in contexts}
+    tasks = (
+        delayed(_context_fits)(spec, cubes[c], labels, (cubes[c].shape[1],), True, outer_fits=False) for c in contexts
+    )
+    parts = progress(Parallel(n_jobs=jobs, return_as="generator")(tasks), total=len(contexts), desc="held-out weights")
+    return np.stack([counts[:, -1] for _, counts in parts], axis=1)
 
 
 # Parquet --------------------------------------------------------------------------------

@@ -6,14 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from joblib import Parallel, delayed
 
-from guided_exploration.common.progress import progress
 from guided_exploration.datasets import EXPLORED, UNEXPLORED
 from guided_exploration.method.classifiers import ClassifierSpec
-from guided_exploration.method.evaluation import heldout_counts
-from guided_exploration.method.fits import SideFits
-from guided_exploration.method.reliability import COUNTS, label_vector, reliability_counts, with_weights
+from guided_exploration.method.fits import SideFits, nested_counts
+from guided_exploration.method.reliability import COUNTS, reliability_counts, with_weights
 from guided_exploration.protocols.budget import fits
 from guided_exploration.protocols.budget.setup import Setup
 
@@ -38,13 +35,16 @@ def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.Dat
     """Long table [predicate, object, context, tp, fp, fn, tn, weight]: for each test
     predicate q and held-out object o of O_U, q's weights by leave-one-object-out over
     O_U - {o} with every observation (the oracle's; object o never seen)."""
-    cubes = setup.cubes()
-    contexts = list(cubes)
-    jobs_iter = (delayed(heldout_counts)(cubes, label_vector(setup.ds, q, setup.unexplored), spec) for q in setup.test)
-    results = Parallel(n_jobs=jobs, return_as="generator")(jobs_iter)
+    contexts = list(setup.context_behavior.index)
+    counts = nested_counts(setup.ds, spec, list(setup.test), setup.unexplored, contexts, jobs)
+    return _heldout_table(setup, contexts, counts)
+
+
+def _heldout_table(setup: Setup, contexts: list[str], counts: np.ndarray) -> pd.DataFrame:
+    """:func:`heldout_weights`'s table from the counts [test predicate, context, object, 4]."""
     n_objects = len(setup.unexplored)
     frames = []
-    for q, counts in zip(setup.test, progress(results, total=len(setup.test), desc="held-out weights")):
+    for p, q in enumerate(setup.test):
         frame = pd.DataFrame(
             {
                 "predicate": q,
@@ -53,7 +53,7 @@ def heldout_weights(setup: Setup, spec: ClassifierSpec, jobs: int = 1) -> pd.Dat
             }
         )
         for i, column in enumerate(COUNTS):
-            frame[column] = counts[:, i, :].reshape(-1)
+            frame[column] = counts[p, ..., i].reshape(-1)
         frames.append(frame)
     return with_weights(pd.concat(frames, ignore_index=True), setup.fidelity.weight_metric)
 
@@ -75,22 +75,8 @@ def shared_context_weights(setup: Setup, sides: dict[str, SideFits]) -> pd.DataF
 
 def shared_heldout_weights(setup: Setup, side: SideFits) -> pd.DataFrame:
     """:func:`heldout_weights` from a fit set's O_U side: its nested counts with every observation."""
-    contexts = list(side.contexts)
-    n_objects = len(setup.unexplored)
-    frames = []
-    for q in setup.test:
-        frame = pd.DataFrame(
-            {
-                "predicate": q,
-                "object": np.tile(setup.unexplored, len(contexts)),
-                "context": np.repeat(contexts, n_objects),
-            }
-        )
-        counts = side.nested[side.index(q), :, -1]  # [context, object, 4]
-        for i, column in enumerate(COUNTS):
-            frame[column] = counts[..., i].reshape(-1)
-        frames.append(frame)
-    return with_weights(pd.concat(frames, ignore_index=True), setup.fidelity.weight_metric)
+    counts = np.stack([side.nested[side.index(q), :, -1] for q in setup.test])  # [p, context, object, 4]
+    return _heldout_table(setup, list(side.contexts), counts)
 
 
 def run(protocol, jobs: int) -> dict[str, pd.DataFrame]:

@@ -11,12 +11,12 @@ import pandas as pd
 from joblib import Parallel, delayed
 
 from guided_exploration.beyond import adaptive
-from guided_exploration.common.io import text_column
+from guided_exploration.common.arrays import text_column
 from guided_exploration.common.progress import progress
 from guided_exploration.method.classifiers import ClassifierSpec
 from guided_exploration.method.decision import sign, transform_weights
-from guided_exploration.method.evaluation import fold_tables, votes
-from guided_exploration.method.fits import SideFits
+from guided_exploration.method.evaluation import votes
+from guided_exploration.method.fits import SideFits, side_fits
 from guided_exploration.method.reliability import COUNTS, label_vector
 from guided_exploration.protocols import splits
 from guided_exploration.protocols.budget import fits
@@ -45,21 +45,34 @@ def _explore_task(
     return adaptive.explore(graph, context_behavior, weights, predictions, trained, np.repeat(budgets, n_objects))
 
 
-def _evaluate_task(
-    cubes, labels, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None, full=None
-):
-    """``cubes``: the O_U observations to fit (``full``: their nested counts with every
-    observation, read, not fit: :func:`full_counts`), or a predicate's fit-set side (its
-    tables read, no fit)."""
-    if isinstance(cubes, SideFits):
-        tables = cubes.fold_tables(cubes.predicates[0], metric)
-    else:
-        tables = fold_tables(cubes, labels, spec, metric, full)
+def _evaluate_task(side: SideFits, spec, counts: np.ndarray, context_behavior: np.ndarray, metric: str, explore=None):
+    """One predicate's votes (and adaptive rules) from its fit-set side ``side``."""
+    tables = side.fold_tables(side.predicates[0], metric)
     margin = votes(tables, counts, context_behavior, spec.combine, spec.combine_param)
     if explore is None:
         return margin, None
     graph, rows, budgets = explore
     return margin, _explore_task(tables, graph, spec, counts[rows], budgets, context_behavior)
+
+
+def own_fits(
+    setup: Setup, spec: ClassifierSpec, predicates: list[str], heldout: pd.DataFrame | None = None, jobs: int = 1
+) -> SideFits:
+    """The O_U side of ``predicates`` fit here, as a fit set holds it (method.fits.side_fits:
+    a task per context, predicates of the same training labels sharing a fit); with
+    ``heldout`` (the contexts stage's table) the nested counts with every observation,
+    the largest of the nested fits, read from it (:func:`full_counts`)."""
+    contexts = list(setup.context_behavior.index)
+    n_trials = next(iter(setup.cubes().values())).shape[1]
+    known = None
+    if heldout is not None:
+        held = dict(list(heldout.groupby("predicate", observed=True)))
+        known = np.stack(
+            [full_counts(held.get(q, heldout.iloc[:0]), q, contexts, setup.unexplored) for q in predicates]
+        ).transpose(0, 1, 3, 2)  # [predicate, context, object, 4]
+    return side_fits(
+        setup.ds, spec, predicates, setup.unexplored, contexts, tuple(range(1, n_trials + 1)), jobs=jobs, known=known
+    )
 
 
 def _one(side: SideFits, predicate: str) -> SideFits:
@@ -77,7 +90,7 @@ def _one(side: SideFits, predicate: str) -> SideFits:
 def full_counts(heldout: pd.DataFrame, predicate: str, contexts: list[str], objects: np.ndarray) -> np.ndarray:
     """[context, 4, object]: ``predicate``'s nested leave-one-object-out counts with every
     observation per held-out object, from the contexts stage's ``heldout`` table
-    (contexts.heldout_weights: evaluation.heldout_counts of the same O_U cubes and labels)."""
+    (contexts.heldout_weights: method.fits.nested_counts of the same O_U cubes and labels)."""
     part = heldout[heldout["predicate"] == predicate].set_index(["context", "object"])[COUNTS]
     table = part.reindex(pd.MultiIndex.from_product([contexts, objects]))
     if table.isna().to_numpy().any():
@@ -109,10 +122,8 @@ def evaluate_all(
     adaptively at test time (at ``rule_budgets`` only, when given), with the ``seconds``
     spent per object, the vote (``margin``) and whether every training-fold weight was 0
     (``unweighted``). One evaluator table per predicate serves them all; with ``shared``
-    (a fit set's O_U side, protocols.fits) the tables are read from it, not fit; else with
-    ``heldout`` (the contexts stage's table) the nested counts with every observation are
-    read from it (:func:`full_counts`) and the rest is fit."""
-    cubes = setup.cubes()
+    (a fit set's O_U side, protocols.fits) the tables are read from it, not fit; else
+    they are fit here first (:func:`own_fits`, with ``heldout``)."""
     behaviors = setup.behaviors
     context_behavior = np.array([behaviors.index(b) for b in setup.context_behavior])
     n_objects = len(setup.unexplored)
@@ -121,8 +132,8 @@ def evaluate_all(
     # Rows keep the object order of setup.unexplored within each repetition (a stable sort).
     order = policies.sort_values(["predicate", "variant", "estimator", "budget", "repetition"], kind="stable")
     groups = [(q, part) for q, part in order.groupby("predicate", sort=False, observed=True)]
-    # The held-out table split by predicate once (full_counts names a predicate it lacks).
-    held = None if shared is not None or heldout is None else dict(list(heldout.groupby("predicate", observed=True)))
+    if shared is None:
+        shared = own_fits(setup, spec, [q for q, _ in groups], heldout, jobs)
 
     def explore(part: pd.DataFrame):
         if not rules:
@@ -134,14 +145,12 @@ def evaluate_all(
 
     jobs_iter = (
         delayed(_evaluate_task)(
-            cubes if shared is None else _one(shared, q),
-            label_vector(setup.ds, q, setup.unexplored),
+            _one(shared, q),
             spec,
             policy_counts(part, behaviors).reshape(-1, n_objects, len(behaviors)),
             context_behavior,
             setup.fidelity.weight_metric,
             explore(part),
-            None if held is None else full_counts(held.get(q, heldout.iloc[:0]), q, list(cubes), setup.unexplored),
         )
         for q, part in groups
     )

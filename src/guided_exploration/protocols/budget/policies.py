@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from guided_exploration.common.io import text_column
+from guided_exploration.common.arrays import text_column
 from guided_exploration.common.progress import progress
 from guided_exploration.common.seeding import task_rng
 from guided_exploration.method.policies import choose_policies_counted, compiled_for
@@ -143,19 +143,9 @@ def sample_policies(
     return frame  # its label columns made categorical above
 
 
-def categorical(policies: pd.DataFrame) -> pd.DataFrame:
-    """The policy table's label columns as categories (a column already categorical is left
-    as it is) and its sequences as text, as :func:`sample_policies` makes them."""
-    for column in TEXT_COLUMNS:
-        if not isinstance(policies[column].dtype, pd.CategoricalDtype):
-            policies[column] = policies[column].astype("category")
-    policies[POLICY] = policies[POLICY].astype("str")
-    return policies
-
-
 def concat(tables: list[pd.DataFrame]) -> pd.DataFrame:
     """Policy tables one after the other, their label columns categorical with sorted
-    categories: those :func:`categorical` gives the concatenation (pd.concat turns
+    categories: those ``astype("category")`` gives the concatenation (pd.concat turns
     categoricals of different categories into text; the union of the categories is
     recoded instead)."""
     from pandas.api.types import union_categoricals
