@@ -157,16 +157,20 @@ def side_fits(
     jobs: int = 1,
     desc: str = "fits",
     known: np.ndarray | None = None,
+    outer_fits: bool = True,
 ) -> SideFits:
     """:class:`SideFits` of ``predicates`` on ``objects``: one task per context; results do
     not depend on ``jobs``. ``known`` [predicate, context, object, (tp, fp, fn, tn)]: the
     nested counts with ``ns[-1]`` observations when they are at hand (the contexts stage's
-    held-out table), read instead of fit."""
+    held-out table), read instead of fit; without ``outer_fits`` the outer predictions are
+    not fit (left 0: :func:`nested_counts`)."""
     spec = fit_spec(spec)
     labels = np.stack([label_vector(ds, p, objects) for p in predicates]).reshape(len(predicates), len(objects))
     cubes = {c: ds.observations[c].cube(objects) for c in contexts}
     tasks = (
-        delayed(_context_fits)(spec, cubes[c], labels, tuple(ns), nested, None if known is None else known[:, i])
+        delayed(_context_fits)(
+            spec, cubes[c], labels, tuple(ns), nested, None if known is None else known[:, i], outer_fits
+        )
         for i, c in enumerate(contexts)
     )
     parts = list(progress(Parallel(n_jobs=jobs, return_as="generator")(tasks), total=len(contexts), desc=desc))
@@ -186,17 +190,14 @@ def nested_counts(
     ds: Dataset, spec: ClassifierSpec, predicates: list[str], objects: np.ndarray, contexts: list[str], jobs: int = 1
 ) -> np.ndarray:
     """[predicate, context, object, (tp, fp, fn, tn)]: per held-out object o, the
-    leave-one-object-out over ``objects`` - {o} with every observation (a side's nested
-    counts at the last n, without its outer fits; evaluation.heldout_counts of each
-    predicate): one task per context, predicates of the same training labels sharing fits."""
-    spec = fit_spec(spec)
-    labels = np.stack([label_vector(ds, p, objects) for p in predicates]).reshape(len(predicates), len(objects))
-    cubes = {c: ds.observations[c].cube(objects) for c in contexts}
-    tasks = (
-        delayed(_context_fits)(spec, cubes[c], labels, (cubes[c].shape[1],), True, outer_fits=False) for c in contexts
+    leave-one-object-out over ``objects`` - {o} with every observation: a side's nested
+    counts at its last n, without its outer fits (evaluation.heldout_counts of each
+    predicate, predicates of the same training labels sharing fits)."""
+    n_trials = int(ds.observations[contexts[0]].trials.max())  # cube()'s trial axis
+    side = side_fits(
+        ds, spec, predicates, objects, contexts, (n_trials,), jobs=jobs, desc="held-out weights", outer_fits=False
     )
-    parts = progress(Parallel(n_jobs=jobs, return_as="generator")(tasks), total=len(contexts), desc="held-out weights")
-    return np.stack([counts[:, -1] for _, counts in parts], axis=1)
+    return side.nested[:, :, -1]
 
 
 # Parquet --------------------------------------------------------------------------------
