@@ -106,7 +106,7 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     (tmp_path / "repo" / "params.yaml").write_text(
         "estimator:\n  names: [uniform, lex, ba, ba+lex]\n  k: 3\nprotocol:\n  exp2: {budgets: [108, 212]}\n"
     )
-    _common.run(fake_stage)
+    _common.run(fake_stage, ending=False)
     client = MlflowClient(tracking_uri=tracking.tracking_uri(tmp_path / "repo"))
     assert client.get_experiment_by_name(tracking.EXPERIMENT) is None  # the stage itself logs nothing
     path = tmp_path / "repo" / "data/processed/records/report@exp2.json"
@@ -155,7 +155,7 @@ def test_a_stage_run_is_tracked_with_params_tags_artifacts_and_nested_runs(tmp_p
     assert track() == {"logged": 0, "present": 1, "not tracked": 0}
     assert len(runs(tmp_path / "repo")) == len(found)
     # The stage again: the same record, byte for byte (dvc.lock unchanged), a new execution logged.
-    _common.run(fake_stage)
+    _common.run(fake_stage, ending=False)
     assert path.read_bytes() == written
     assert track() == {"logged": 1, "present": 0, "not tracked": 0}
     experiment = client.get_experiment_by_name(tracking.EXPERIMENT).experiment_id
@@ -200,7 +200,7 @@ def test_a_record_is_logged_under_the_dvc_context_its_stage_ran_in(tmp_path, mon
         ("DVC_STAGE", address),
     ):
         monkeypatch.setenv(name, value)
-    _common.run(fake_stage)
+    _common.run(fake_stage, ending=False)
     monkeypatch.setenv("DVC_EXP_NAME", "later")
     monkeypatch.setenv("DVC_EXP_BASELINE_REV", "1" * 40)
     monkeypatch.setenv("DVC_STAGE", "track")
@@ -222,7 +222,7 @@ def test_a_record_that_cannot_be_read_warns_and_the_others_are_logged(tmp_path, 
     store_at(tmp_path, empty_store)
     monkeypatch.chdir(tmp_path)
     (tmp_path / "dvc.yaml").write_text("stages: {}\n")
-    _common.run(fake_stage)
+    _common.run(fake_stage, ending=False)
     broken = records.record_path("ingest@custom")
     broken.write_text("{not json")
     with pytest.warns(TrackingWarning, match="ingest@custom.json: not a readable tracking record"):
@@ -242,7 +242,7 @@ def test_a_store_that_cannot_be_written_warns_and_keeps_the_outputs(tmp_path, mo
         lock.execute("BEGIN EXCLUSIVE")  # another writer holds the store
     (tmp_path / "dvc.yaml").write_text("stages: {}\n")
     try:
-        _common.run(fake_stage)
+        _common.run(fake_stage, ending=False)
         with pytest.warns(TrackingWarning, match="cannot read the store") as caught:
             assert track() == {"logged": 0, "present": 0, "not tracked": 1}
     finally:
@@ -349,7 +349,7 @@ def test_the_body_s_own_error_passes_through_and_fails_the_run(tmp_path, empty_s
 def test_tracking_can_be_turned_off(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv(tracking.SWITCH, "0")
-    _common.run(fake_stage)
+    _common.run(fake_stage, ending=False)
     assert records.record_path("report@exp2").is_file()  # a declared output, written all the same
     assert track() == {"logged": 0, "present": 0, "not tracked": 1}
     assert not (tmp_path / "mlflow.db").exists() and (tmp_path / "reports/exp2/metrics.json").is_file()
@@ -513,7 +513,7 @@ def test_a_stage_run_with_a_wall_of_keys_keeps_its_top_level_metrics(tmp_path, m
     root = store_at(tmp_path, empty_store)
     monkeypatch.chdir(root)
     cells = {e: {str(b): {"kappa": 0.1, "auc": 0.5} for b in range(20)} for e in ESTIMATORS}
-    _common.run(lambda: Tracked("report", "ispy32", {"n_rows": 3, **cells}))
+    _common.run(lambda: Tracked("report", "ispy32", {"n_rows": 3, **cells}), ending=False)
     track(root)
     run = runs(root)["report@exp2"]
     assert set(run.data.metrics) == {"n_rows", "wall_seconds", "cpu_seconds"}
