@@ -563,3 +563,50 @@ def test_a_record_holding_a_clock_reading_is_refused_and_nothing_is_written(tmp_
     assert not path.exists()
     assert not (tmp_path / records.SECONDS).exists()
     assert records.clock_keys({"metrics": {"n_rows": 3, "kappa": {"108": 0.2}}}) == []
+
+
+ENDING_STAGE = """import atexit, sys, threading, time
+from pathlib import Path
+from _common import run
+from guided_exploration.common.records import Tracked
+
+def main():
+    atexit.register(lambda: Path("atexit.txt").write_text("ran"))
+    if sys.argv[2:] == ["thread"]:
+        def late():
+            time.sleep(0.5)
+            Path("thread.txt").write_text("done")
+        threading.Thread(target=late).start()
+    print("no newline yet", end="")
+    return Tracked("fake", None, {"n": 1})
+
+run(main)
+print(" after run")
+"""
+
+
+@pytest.mark.parametrize("thread", [False, True], ids=["alone", "a thread still running"])
+def test_a_stage_process_ends_after_its_record_with_its_exit_handlers_and_streams(tmp_path, thread):
+    """_common.run ends a stage's process once its record is written: code 0, the atexit
+    handlers run, stdout flushed (unbuffered or not), nothing after run(); a thread still
+    running is waited for."""
+    repo = tmp_path / "repo"
+    (repo / "stages").mkdir(parents=True)
+    shutil.copy(ROOT / "stages" / "_common.py", repo / "stages" / "_common.py")
+    shutil.copytree(ROOT / "src" / "guided_exploration", repo / "src" / "guided_exploration")
+    (repo / "stages" / "fake.py").write_text(ENDING_STAGE)
+    (repo / "dvc.yaml").write_text("stages: {}\n")
+    env = {k: v for k, v in os.environ.items() if k not in (*DVC_ENV, "PYTHONUNBUFFERED")}
+    result = subprocess.run(
+        [sys.executable, "stages/fake.py", "x", *(["thread"] if thread else [])],
+        cwd=repo,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "no newline yet"
+    assert records.read(repo / "data/processed/records/fake@x.json")["metrics"] == {"n": 1}
+    assert (repo / "atexit.txt").read_text() == "ran"
+    assert (repo / "thread.txt").is_file() == thread

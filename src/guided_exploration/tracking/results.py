@@ -19,11 +19,10 @@ from pathlib import Path
 
 from guided_exploration.tracking.store import (
     EXPERIMENT,
-    _check_sqlite,
     _one_line,
-    _quiet_store_logs,
     _store_logs_silenced,
     _warn,
+    client_for,
     enabled,
     stage_run,
     tracking_uri,
@@ -83,10 +82,7 @@ def steps(cells: Mapping) -> dict[int, dict]:
 
 
 def _present(uri: str, experiment_name: str, digest: str) -> bool:
-    from mlflow import MlflowClient
-
-    _quiet_store_logs()
-    client = MlflowClient(tracking_uri=uri)
+    client = client_for(uri)
     experiment = client.get_experiment_by_name(experiment_name)
     if experiment is None:
         return False
@@ -122,7 +118,6 @@ def log_results(
     experiment = results_experiment(name)
     try:
         with _store_logs_silenced():
-            _check_sqlite(uri)
             if _present(uri, experiment, digest):
                 return "present"
     except Exception as exc:  # noqa: BLE001
@@ -137,8 +132,15 @@ def log_results(
         DIGEST_TAG: digest,
     }
     shared = {k: str(v) for k, v in shared.items() if v is not None}
-    with stage_run(f"results@{name}", params, dataset, root, fixed_name=True, experiment=experiment) as run:
-        run.set_tags({**shared, "results.runs": len(metrics)})
+    with stage_run(
+        f"results@{name}",
+        params,
+        dataset,
+        root,
+        fixed_name=True,
+        experiment=experiment,
+        tags={**shared, "results.runs": len(metrics)},
+    ) as run:
         run._call("setting the view", "set_experiment_tag", run._experiment_id, VIEW_TAG, json.dumps(VIEW_STATE))
         for path in artifacts:
             run.log_artifact(path)

@@ -18,13 +18,13 @@ from guided_exploration.common.errors import DataError
 from guided_exploration.common.records import Nested, Tracked
 from guided_exploration.tracking.store import (
     EXPERIMENT,
-    _check_sqlite,
     _one_line,
-    _quiet_store_logs,
     _store_logs_silenced,
     _warn,
+    client_for,
     enabled,
     log,
+    reusing,
     tracking_uri,
 )
 
@@ -38,10 +38,7 @@ def record_digest(record: Mapping, seconds: Mapping | None = None) -> str:
 
 
 def _logged_digests(uri: str) -> set[str]:
-    from mlflow import MlflowClient
-
-    _quiet_store_logs()
-    client = MlflowClient(tracking_uri=uri)
+    client = client_for(uri)
     experiment = client.get_experiment_by_name(EXPERIMENT)
     if experiment is None:
         return set()
@@ -111,30 +108,30 @@ def log_records(
         counts["not tracked"] = len(paths)
         return counts
     uri = tracking_uri(root)
-    try:
-        with _store_logs_silenced():
-            _check_sqlite(uri)
-            logged = _logged_digests(uri)
-    except Exception as exc:  # noqa: BLE001
-        _warn(f"cannot read the store, stage runs not tracked ({_one_line(exc)}); store {uri}")
-        counts["not tracked"] = len(paths)
-        return counts
-    for path in paths:
+    with reusing(uri):  # one client for every record
         try:
-            record = records.read(path)
-        except DataError as exc:  # a record that cannot be read is not logged; the others are
-            _warn(str(exc))
-            counts["not tracked"] += 1
-            continue
-        seconds = records.read_seconds(Path(path).stem, records.digest(record), root)
-        digest = record_digest(record, seconds)
-        if digest in logged:
-            counts["present"] += 1
-            continue
-        outcome = "logged" if log_record(record, root, seconds, digest, Path(path).stem, params) else "not tracked"
-        counts[outcome] += 1
-        if outcome == "not tracked":  # the store failed (one warning): the rest is not tracked either
-            counts["not tracked"] += len(paths) - sum(counts.values())
+            with _store_logs_silenced():
+                logged = _logged_digests(uri)
+        except Exception as exc:  # noqa: BLE001
+            _warn(f"cannot read the store, stage runs not tracked ({_one_line(exc)}); store {uri}")
+            counts["not tracked"] = len(paths)
             return counts
-        logged.add(digest)
+        for path in paths:
+            try:
+                record = records.read(path)
+            except DataError as exc:  # a record that cannot be read is not logged; the others are
+                _warn(str(exc))
+                counts["not tracked"] += 1
+                continue
+            seconds = records.read_seconds(Path(path).stem, records.digest(record), root)
+            digest = record_digest(record, seconds)
+            if digest in logged:
+                counts["present"] += 1
+                continue
+            logged_now = log_record(record, root, seconds, digest, Path(path).stem, params)
+            if not logged_now:  # the store failed (one warning): the rest is not tracked either
+                counts["not tracked"] += len(paths) - sum(counts.values())
+                return counts
+            counts["logged"] += 1
+            logged.add(digest)
     return counts

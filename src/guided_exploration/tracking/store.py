@@ -263,6 +263,41 @@ def _experiment(client, name: str, root: Path):
     return experiment
 
 
+# The stores :func:`reusing` shares a client of: {uri: {"client", "experiments", "commit"}}.
+_SHARED: dict[str, dict] = {}
+
+
+@contextlib.contextmanager
+def reusing(uri: str) -> Iterator[None]:
+    """Inside it, the runs opened on ``uri`` share one client: the store is checked
+    (:func:`_check_sqlite`), each experiment looked up and the git commit read once, not
+    at each run (the track stage logs dozens, each a few queries fewer)."""
+    if uri in _SHARED:  # already shared by an outer one
+        yield
+        return
+    _SHARED[uri] = {"experiments": {}}
+    try:
+        yield
+    finally:
+        del _SHARED[uri]
+
+
+def client_for(uri: str):
+    """An MlflowClient of ``uri`` whose store is writable (:func:`_check_sqlite`); inside
+    :func:`reusing`, the one it shares."""
+    shared = _SHARED.get(uri, {})
+    if "client" in shared:
+        return shared["client"]
+    _check_sqlite(uri)
+    from mlflow import MlflowClient
+
+    _quiet_store_logs()
+    client = MlflowClient(tracking_uri=uri)
+    if uri in _SHARED:
+        shared["client"] = client
+    return client
+
+
 def _open(
     stage: str,
     dataset: str | None,
@@ -272,17 +307,20 @@ def _open(
     experiment_name: str = EXPERIMENT,
     context: Mapping | None = None,
 ) -> StageRun:
-    _check_sqlite(uri)
-    from mlflow import MlflowClient
-
-    _quiet_store_logs()
-    client = MlflowClient(tracking_uri=uri)
-    experiment = _experiment(client, experiment_name, root)
+    client = client_for(uri)
+    shared = _SHARED.get(uri, {"experiments": {}})
+    if experiment_name not in shared["experiments"]:
+        shared["experiments"][experiment_name] = _experiment(client, experiment_name, root)
+    experiment = shared["experiments"][experiment_name]
     if context is None:  # this process's own DVC context
-        dvc_stage, exp_name, commit = running_stage(), os.environ.get("DVC_EXP_NAME"), git_commit(root)
+        dvc_stage, exp_name = running_stage(), os.environ.get("DVC_EXP_NAME")
     else:  # the one a stage ran in (its seconds): the stage, its DVC experiment, its baseline commit
         dvc_stage, exp_name = context.get("stage"), context.get("exp_name")
-        commit = context.get("baseline_rev") or git_commit(root)
+    commit = (context or {}).get("baseline_rev")
+    if commit is None:
+        if "commit" not in shared:
+            shared["commit"] = git_commit(root)
+        commit = shared["commit"]
     run_name = stage if fixed_name else dvc_stage or (f"{stage}@{dataset}" if dataset else stage)
     if exp_name:
         run_name = f"{run_name} ({exp_name})"
@@ -308,13 +346,15 @@ def stage_run(
     fixed_name: bool = False,
     experiment: str = EXPERIMENT,
     context: Mapping | None = None,
+    metrics: Mapping | None = None,
+    tags: Mapping | None = None,
 ) -> Iterator[StageRun]:
     """An MLflow run for one execution of ``stage`` in the MLflow experiment ``experiment``
-    (the stage runs' own by default), with ``params`` flattened; the body's own
-    exceptions pass through (the run is then marked FAILED). The run is named after the
-    DVC stage running it, unless ``fixed_name`` (then ``stage``), plus the DVC experiment's name;
-    ``context`` ({stage, exp_name, baseline_rev, tags}) names the DVC context of another process
-    (a stage's record) in place of this one's."""
+    (the stage runs' own by default), with ``params`` flattened, ``metrics`` and ``tags``
+    (logged in one batch); the body's own exceptions pass through (the run is then marked
+    FAILED). The run is named after the DVC stage running it, unless ``fixed_name`` (then
+    ``stage``), plus the DVC experiment's name; ``context`` ({stage, exp_name, baseline_rev,
+    tags}) names the DVC context of another process (a stage's record) in place of this one's."""
     if not enabled():
         yield StageRun()
         return
@@ -326,8 +366,8 @@ def stage_run(
     except Exception as exc:  # noqa: BLE001
         _warn(f"cannot open the store, this run is not tracked ({_one_line(exc)}); store {uri}")
         run = StageRun(uri=uri)
-    if params:
-        run.log_params(params)
+    if params or metrics or tags:
+        run._batch(run.run_id, params=params, metrics=metrics, tags=tags)
     try:
         yield run
     except BaseException:
@@ -349,10 +389,10 @@ def log(
         kept = {k: v for k, v in metrics.items() if "/" not in k}
         metrics, omitted = kept, len(metrics) - len(kept)
     given = record.params if record.params is not None else params
-    with stage_run(record.stage, given, record.dataset, root, context=context) as run:
-        if omitted:
-            run.set_tags({OMITTED_TAG: f"{omitted} (see the artifacts, and the results experiments of stage track)"})
-        run.log_metrics(metrics)
+    tags = None
+    if omitted:
+        tags = {OMITTED_TAG: f"{omitted} (see the artifacts, and the results experiments of stage track)"}
+    with stage_run(record.stage, given, record.dataset, root, context=context, metrics=metrics, tags=tags) as run:
         for path in record.artifacts:
             run.log_artifact(path)
         for child in record.nested:
