@@ -317,7 +317,7 @@ def _open(
     else:  # the one a stage ran in (its seconds): the stage, its DVC experiment, its baseline commit
         dvc_stage, exp_name = context.get("stage"), context.get("exp_name")
     commit = (context or {}).get("baseline_rev")
-    if commit is None:
+    if not commit:
         if "commit" not in shared:
             shared["commit"] = git_commit(root)
         commit = shared["commit"]
