@@ -182,14 +182,8 @@ class StageRun:
             if any(batch.values()):
                 self._call("logging", "log_batch", run_id, **batch)
 
-    def log_params(self, params: Mapping) -> None:
-        self._batch(self.run_id, params=params)
-
     def log_metrics(self, metrics: Mapping) -> None:
         self._batch(self.run_id, metrics=metrics)
-
-    def set_tags(self, tags: Mapping) -> None:
-        self._batch(self.run_id, tags=tags)
 
     def log_artifact(self, path: str | Path) -> None:
         """A file or a whole folder, kept at its place under the working directory
@@ -263,7 +257,8 @@ def _experiment(client, name: str, root: Path):
     return experiment
 
 
-# The stores :func:`reusing` shares a client of: {uri: {"client", "experiments", "commit"}}.
+# What :func:`reusing` shares, by store: {uri: {"client": ..., "experiments": {name: ...}, "commit": ...}},
+# each filled when first needed.
 _SHARED: dict[str, dict] = {}
 
 
@@ -275,7 +270,7 @@ def reusing(uri: str) -> Iterator[None]:
     if uri in _SHARED:  # already shared by an outer one
         yield
         return
-    _SHARED[uri] = {"experiments": {}}
+    _SHARED[uri] = {}
     try:
         yield
     finally:
@@ -308,10 +303,11 @@ def _open(
     context: Mapping | None = None,
 ) -> StageRun:
     client = client_for(uri)
-    shared = _SHARED.get(uri, {"experiments": {}})
-    if experiment_name not in shared["experiments"]:
-        shared["experiments"][experiment_name] = _experiment(client, experiment_name, root)
-    experiment = shared["experiments"][experiment_name]
+    shared = _SHARED.get(uri, {})  # outside reusing(), this run's own
+    experiments = shared.setdefault("experiments", {})
+    if experiment_name not in experiments:
+        experiments[experiment_name] = _experiment(client, experiment_name, root)
+    experiment = experiments[experiment_name]
     if context is None:  # this process's own DVC context
         dvc_stage, exp_name = running_stage(), os.environ.get("DVC_EXP_NAME")
     else:  # the one a stage ran in (its seconds): the stage, its DVC experiment, its baseline commit
