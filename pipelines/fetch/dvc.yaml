@@ -10,16 +10,7 @@ stages:
       cmd: python stages/fetch.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - stages/_common.py
-        - stages/fetch.py
-        - src/guided_exploration/__init__.py
-        - src/guided_exploration/common/__init__.py
-        - src/guided_exploration/common/errors.py
-        - src/guided_exploration/common/io.py
-        - src/guided_exploration/common/parallel.py
-        - src/guided_exploration/common/records.py
-        - src/guided_exploration/common/yamlfile.py
-        - src/guided_exploration/sources.py
+        - data/processed/code/fetch.json
         - data/manifests/${key}.sha256
       params:
         - sources.${key}
