@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from guided_exploration.common.errors import DataError
 from guided_exploration.common.records import SINGLE_STAGES, stage_address
 from guided_exploration.config import stage_deps
 from tests.helpers import copy_repository, run
@@ -66,6 +67,7 @@ def test_every_stage_depends_on_all_the_code_it_runs(name, stage):
         assert [next(iter(o)) for o in stage["outs"]] == [stage_deps.FINGERPRINTS]
         return
     script = stage["cmd"].split()[1]
+    assert script in stage_deps.scripts(ROOT), f"stage {name} runs {script}, which the fingerprint stage does not read"
     assert stage_deps.fingerprint_path(script) in deps, f"stage {name} does not depend on its script's fingerprint"
     assert not [d for d in deps if d.startswith(("src/", "stages"))], f"stage {name} lists code beside its fingerprint"
     listed = set(stage_deps.fingerprint(ROOT, script)["files"])
@@ -98,6 +100,20 @@ def test_a_fingerprint_changes_with_the_code_its_script_runs_and_no_other(tmp_pa
     assert {"policies.json", "controls.json"} <= changed
     assert not changed & {"contexts.json", "surrogate.json", "ingest.json", "embed.json", "check.json"}, changed
     assert changed == {n for n in after if "src/guided_exploration/method/policies.py" in json.loads(after[n])["files"]}
+
+
+def test_a_module_that_does_not_parse_is_named_with_its_line(tmp_path):
+    root = tmp_path / "repo"
+    shutil.copytree(ROOT / "stages", root / "stages", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "src", root / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    broken = root / "src" / "guided_exploration" / "method" / "policies.py"
+    broken.write_text(broken.read_text() + "\ndef broken(:\n")
+    lines = len(broken.read_text().splitlines())
+    with pytest.raises(DataError) as caught:
+        stage_deps.write_fingerprints(root)
+    assert caught.value.file == str(broken) and caught.value.row == lines, caught.value
+    assert "cannot follow its imports" in str(caught.value)
+    assert not (root / stage_deps.FINGERPRINTS).exists()
 
 
 def test_the_committed_fingerprints_are_the_committed_code():

@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 from guided_exploration.common import yamlfile
+from guided_exploration.common.errors import DataError
 from guided_exploration.common.io import atomic_dir
 
 PACKAGE_NAME = "guided_exploration"
@@ -32,6 +33,13 @@ FINGERPRINTS = "data/processed/code"  # stage fingerprint's output: one file per
 FINGERPRINT_STAGE = "fingerprint"
 FINGERPRINT_DEPS = ["stages", f"src/{PACKAGE_NAME}"]  # what it reads: every script and module
 CODE_PREFIXES = ("stages/", "src/", f"{FINGERPRINTS}/")
+
+
+def _parsed(path: Path) -> ast.Module:
+    try:
+        return ast.parse(path.read_text(), filename=str(path))
+    except SyntaxError as exc:
+        raise DataError(path, f"cannot follow its imports: {exc.msg}", row=exc.lineno) from exc
 
 
 def module_file(package: Path, name: str) -> Path | None:
@@ -49,7 +57,7 @@ def module_file(package: Path, name: str) -> Path | None:
 def imports(package: Path, path: Path) -> set[str]:
     """Absolute names of the package modules ``path`` imports anywhere in it (relative
     imports resolved; ``from a import b`` counts ``a`` and, when it is a module, ``a.b``)."""
-    tree = ast.parse(path.read_text())
+    tree = _parsed(path)
     parts = [PACKAGE_NAME, *path.relative_to(package).parent.parts] if path.is_relative_to(package) else []
     names = set()
     for node in ast.walk(tree):
@@ -70,7 +78,7 @@ def code_of(script: Path, package: Path) -> set[Path]:
     seen: set[Path] = set()
     todo = [script]
     local = {p.stem: p for p in script.parent.glob("*.py")}
-    for node in ast.walk(ast.parse(script.read_text())):
+    for node in ast.walk(_parsed(script)):
         if isinstance(node, ast.ImportFrom) and not node.level and node.module in local:
             todo.append(local[node.module])
     while todo:
@@ -107,14 +115,10 @@ def fingerprint_path(script: str | Path) -> str:
 
 
 def scripts(root: Path) -> list[str]:
-    """The stage scripts the pipeline runs, but the fingerprint stage's own."""
-    found = {
-        script_of(stage)
-        for path in pipeline_files(root)
-        for name, stage in yamlfile.read(path)["stages"].items()
-        if name != FINGERPRINT_STAGE
-    }
-    return sorted(found)
+    """The stage scripts (stages/<name>.py; not the helpers, stages/_<name>.py, nor the
+    fingerprint stage's own): what the fingerprint stage reads, whichever stages run them."""
+    found = (root / "stages").glob("*.py")
+    return sorted(f"stages/{p.name}" for p in found if not p.name.startswith("_") and p.stem != FINGERPRINT_STAGE)
 
 
 def fingerprint(root: Path, script: str) -> dict:
