@@ -82,9 +82,8 @@ def test_a_fingerprint_changes_with_the_code_its_script_runs_and_no_other(tmp_pa
     files of the scripts that run it, byte for byte the others stay; the folder is written
     whole (a script no longer in the pipeline leaves no file)."""
     root = tmp_path / "repo"
-    for top in ("stages", "src", "pipelines"):
-        shutil.copytree(ROOT / top, root / top, ignore=shutil.ignore_patterns("__pycache__", "dvc.lock"))
-    shutil.copy(ROOT / "dvc.yaml", root / "dvc.yaml")
+    for top in ("stages", "src"):
+        shutil.copytree(ROOT / top, root / top, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     folder = root / stage_deps.FINGERPRINTS
     folder.mkdir(parents=True)
     (folder / "gone.json").write_text("{}\n")
