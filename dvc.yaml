@@ -1,21 +1,36 @@
 stages:
-  # What code each stage runs (config/stage_deps.py): per stage script, every file it runs with
-  # its hash. Each stage depends on its script's file, not on the files: an edit reruns exactly
-  # the stages that run the file edited, and the locks stay short (docs/speed.md, "What a stage pays").
-  fingerprint:
-    cmd: python stages/fingerprint.py
-    deps:
-      - stages
-      - src/guided_exploration
-    outs:
-      - data/processed/code:
-          cache: false
-
   # The configuration, before any data is read: clear errors instead of missing paths.
   check:
     cmd: python stages/check.py
     deps:
-      - data/processed/code/check.json
+      - stages/_common.py
+      - stages/check.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/beyond/__init__.py
+      - src/guided_exploration/beyond/ablations.py
+      - src/guided_exploration/beyond/adaptive.py
+      - src/guided_exploration/common
+      - src/guided_exploration/config/__init__.py
+      - src/guided_exploration/config/check.py
+      - src/guided_exploration/datasets
+      - src/guided_exploration/embedding/__init__.py
+      - src/guided_exploration/embedding/similarity.py
+      - src/guided_exploration/method/__init__.py
+      - src/guided_exploration/method/classifiers.py
+      - src/guided_exploration/method/surrogate/__init__.py
+      - src/guided_exploration/method/surrogate/base.py
+      - src/guided_exploration/method/surrogate/estimators.py
+      - src/guided_exploration/protocols/__init__.py
+      - src/guided_exploration/protocols/base.py
+      - src/guided_exploration/protocols/budget/__init__.py
+      - src/guided_exploration/protocols/budget/setup.py
+      - src/guided_exploration/protocols/count/__init__.py
+      - src/guided_exploration/protocols/count/setup.py
+      - src/guided_exploration/protocols/fidelity.py
+      - src/guided_exploration/protocols/splits.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/plan.py
+      - src/guided_exploration/results/stats.py
       # The whole file, not a list of keys: it checks every block (the fit sets' too), so a
       # change to any of them reruns it (its output is the same when the change is valid).
       - params.yaml
@@ -27,7 +42,23 @@ stages:
   claims:
     cmd: python stages/claims.py
     deps:
-      - data/processed/code/claims.json
+      - stages/_common.py
+      - stages/claims.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/common/__init__.py
+      - src/guided_exploration/common/arrays.py
+      - src/guided_exploration/common/errors.py
+      - src/guided_exploration/common/io.py
+      - src/guided_exploration/common/parallel.py
+      - src/guided_exploration/common/records.py
+      - src/guided_exploration/common/seeding.py
+      - src/guided_exploration/common/yamlfile.py
+      - src/guided_exploration/method/__init__.py
+      - src/guided_exploration/method/classifiers.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/claims.py
+      - src/guided_exploration/results/plan.py
+      - src/guided_exploration/results/stats.py
       - reports/verdicts
     params:
       - analysis
@@ -47,7 +78,37 @@ stages:
   controls:
     cmd: python stages/controls.py
     deps:
-      - data/processed/code/controls.json
+      - stages/_common.py
+      - stages/controls.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/beyond/__init__.py
+      - src/guided_exploration/beyond/ablations.py
+      - src/guided_exploration/beyond/adaptive.py
+      - src/guided_exploration/common
+      - src/guided_exploration/datasets
+      - src/guided_exploration/embedding/__init__.py
+      - src/guided_exploration/embedding/similarity.py
+      - src/guided_exploration/method
+      - src/guided_exploration/protocols/__init__.py
+      - src/guided_exploration/protocols/base.py
+      - src/guided_exploration/protocols/budget/__init__.py
+      - src/guided_exploration/protocols/budget/contexts.py
+      - src/guided_exploration/protocols/budget/evaluate.py
+      - src/guided_exploration/protocols/budget/fits.py
+      - src/guided_exploration/protocols/budget/policies.py
+      - src/guided_exploration/protocols/budget/setup.py
+      - src/guided_exploration/protocols/controls.py
+      - src/guided_exploration/protocols/controls_report.py
+      - src/guided_exploration/protocols/count/__init__.py
+      - src/guided_exploration/protocols/count/setup.py
+      - src/guided_exploration/protocols/fidelity.py
+      - src/guided_exploration/protocols/splits.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/plan.py
+      - src/guided_exploration/results/scoring.py
+      - src/guided_exploration/results/stats.py
+      - src/guided_exploration/synthetic/__init__.py
+      - src/guided_exploration/synthetic/features.py
     params:
       - controls
       - analysis
@@ -70,7 +131,32 @@ stages:
     cmd: python stages/track.py
     always_changed: true
     deps:
-      - data/processed/code/track.json
+      - stages/_common.py
+      - stages/track.py
+      - src/guided_exploration/__init__.py
+      - src/guided_exploration/beyond/__init__.py
+      - src/guided_exploration/beyond/ablations.py
+      - src/guided_exploration/beyond/adaptive.py
+      - src/guided_exploration/common
+      - src/guided_exploration/datasets
+      - src/guided_exploration/embedding/__init__.py
+      - src/guided_exploration/embedding/similarity.py
+      - src/guided_exploration/method/__init__.py
+      - src/guided_exploration/method/classifiers.py
+      - src/guided_exploration/method/surrogate/__init__.py
+      - src/guided_exploration/method/surrogate/base.py
+      - src/guided_exploration/method/surrogate/estimators.py
+      - src/guided_exploration/protocols/__init__.py
+      - src/guided_exploration/protocols/base.py
+      - src/guided_exploration/protocols/budget/__init__.py
+      - src/guided_exploration/protocols/budget/setup.py
+      - src/guided_exploration/protocols/count/__init__.py
+      - src/guided_exploration/protocols/count/setup.py
+      - src/guided_exploration/protocols/fidelity.py
+      - src/guided_exploration/protocols/splits.py
+      - src/guided_exploration/results/__init__.py
+      - src/guided_exploration/results/stats.py
+      - src/guided_exploration/tracking
       - reports/claims.json
       # Every stage's record: track runs after the stages claims does not read (the
       # classifier study, the controls), so the store holds what this run produced.

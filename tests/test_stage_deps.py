@@ -1,20 +1,17 @@
 """Caching that cannot go stale, and edits that rerun only what they can change: every DVC
-stage depends on all the code it runs and on no other (config.stage_deps follows the
-imports; stage fingerprint writes each script's files with their hashes, the file each
-stage depends on; dvc.yaml must be current), imports point one way along the pipeline,
-each dvc.lock holds no stage that its dvc.yaml lacks, and the pipeline's files are laid out
-as common.records.stage_address names their stages."""
+stage depends on all the code it runs and on no other (config.stage_deps generates the
+lists from the imports; dvc.yaml must be current), imports point one way along the
+pipeline, each dvc.lock holds no stage that its dvc.yaml lacks, and the pipeline's files
+are laid out as common.records.stage_address names their stages."""
 
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
 import yaml
 
-from guided_exploration.common.errors import DataError
 from guided_exploration.common.records import SINGLE_STAGES, stage_address
 from guided_exploration.config import stage_deps
 from tests.helpers import copy_repository, run
@@ -59,69 +56,14 @@ def test_one_file_per_stage_kind_and_the_single_stages_in_dvc_yaml():
 
 @pytest.mark.parametrize("name,stage", _stages(), ids=[n for n, _ in _stages()])
 def test_every_stage_depends_on_all_the_code_it_runs(name, stage):
-    """Through its script's fingerprint: the file lists every module the script runs, the
-    fingerprint stage writes it and reads every file it lists."""
-    deps = stage.get("deps", [])
-    if name == stage_deps.FINGERPRINT_STAGE:
-        assert deps == stage_deps.FINGERPRINT_DEPS
-        assert [next(iter(o)) for o in stage["outs"]] == [stage_deps.FINGERPRINTS]
-        return
-    script = stage["cmd"].split()[1]
-    assert script in stage_deps.scripts(ROOT), f"stage {name} runs {script}, which the fingerprint stage does not read"
-    assert stage_deps.fingerprint_path(script) in deps, f"stage {name} does not depend on its script's fingerprint"
-    assert not [d for d in deps if d.startswith(("src/", "stages"))], f"stage {name} lists code beside its fingerprint"
-    listed = set(stage_deps.fingerprint(ROOT, script)["files"])
-    assert listed == {str(f.relative_to(ROOT)) for f in code_of(ROOT / script)}
-    assert {"stages/_common.py", script} <= listed
-    read = [ROOT / d for d in stage_deps.FINGERPRINT_DEPS]
-    assert all(any((ROOT / f).is_relative_to(d) for d in read) for f in listed)
-
-
-def test_a_fingerprint_changes_with_the_code_its_script_runs_and_no_other(tmp_path):
-    """stage_deps.write_fingerprints on a copy of the code: an edit to a module changes the
-    files of the scripts that run it, byte for byte the others stay; the folder is written
-    whole (a script no longer in the pipeline leaves no file)."""
-    root = tmp_path / "repo"
-    for top in ("stages", "src"):
-        shutil.copytree(ROOT / top, root / top, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    folder = root / stage_deps.FINGERPRINTS
-    folder.mkdir(parents=True)
-    (folder / "gone.json").write_text("{}\n")
-    prints = stage_deps.write_fingerprints(root)
-    before = {p.name: p.read_bytes() for p in folder.iterdir()}
-    assert set(before) == {f"{Path(s).stem}.json" for s in stage_deps.scripts(root)} and len(before) > 10
-    assert json.loads(before["policies.json"]) == prints["stages/policies.py"]
-    sampler = root / "src" / "guided_exploration" / "method" / "policies.py"
-    sampler.write_text(sampler.read_text() + "\n# an edit\n")
-    stage_deps.write_fingerprints(root)
-    after = {p.name: p.read_bytes() for p in folder.iterdir()}
-    changed = {name for name in before if before[name] != after[name]}
-    assert {"policies.json", "controls.json"} <= changed
-    assert not changed & {"contexts.json", "surrogate.json", "ingest.json", "embed.json", "check.json"}, changed
-    assert changed == {n for n in after if "src/guided_exploration/method/policies.py" in json.loads(after[n])["files"]}
-
-
-def test_a_module_that_does_not_parse_is_named_with_its_line(tmp_path):
-    root = tmp_path / "repo"
-    shutil.copytree(ROOT / "stages", root / "stages", ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copytree(ROOT / "src", root / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    broken = root / "src" / "guided_exploration" / "method" / "policies.py"
-    broken.write_text(broken.read_text() + "\ndef broken(:\n")
-    lines = len(broken.read_text().splitlines())
-    with pytest.raises(DataError) as caught:
-        stage_deps.write_fingerprints(root)
-    assert caught.value.file == str(broken) and caught.value.row == lines, caught.value
-    assert "cannot follow its imports" in str(caught.value)
-    assert not (root / stage_deps.FINGERPRINTS).exists()
-
-
-def test_the_committed_fingerprints_are_the_committed_code():
-    """What stage fingerprint writes in this tree, byte for byte (DVC reruns it, and what it
-    changes, on a fresh clone's `make repro` otherwise)."""
-    folder = ROOT / stage_deps.FINGERPRINTS
-    committed = {p.name: json.loads(p.read_text()) for p in folder.glob("*.json")}
-    expected = {f"{Path(s).stem}.json": stage_deps.fingerprint(ROOT, s) for s in stage_deps.scripts(ROOT)}
-    assert committed == expected, "stale fingerprints: run `dvc repro fingerprint`"
+    script = ROOT / stage["cmd"].split()[1]
+    deps = [ROOT / d for d in stage.get("deps", []) if "${" not in d]
+    missing = sorted(
+        str(f.relative_to(ROOT))
+        for f in code_of(script)
+        if not any(f == d or (d.is_dir() and f.is_relative_to(d)) for d in deps)
+    )
+    assert not missing, f"stage {name} runs {missing} but dvc.yaml does not list them as deps"
 
 
 def test_each_lock_holds_only_stages_of_its_dvc_yaml():
@@ -200,35 +142,27 @@ def test_editing_library_code_marks_the_stages_that_run_it(tmp_path):
     dest = copy_repository(tmp_path / "repo", [])
 
     def changed_deps() -> set[str]:
-        """The stages whose code changed: after the fingerprint stage has run, as `dvc
-        repro` runs it before any other."""
-        run(["dvc", "repro", "--single-item", "-q", stage_deps.FINGERPRINT_STAGE], dest)
         status = json.loads(run(["dvc", "status", "--json"], dest).stdout or "{}")
         return {
             stage.rsplit(":", 1)[-1]  # pipelines/<kind>/dvc.yaml:<kind>@<key>
             for stage, entries in status.items()
             if any(
-                "changed deps" in e and any(path.startswith(stage_deps.FINGERPRINTS) for path in e["changed deps"])
+                "changed deps" in e and any(path.startswith("src/guided_exploration") for path in e["changed deps"])
                 for e in entries
                 if isinstance(e, dict)
             )
         }
 
-    status = json.loads(run(["dvc", "status", "--json", stage_deps.FINGERPRINT_STAGE], dest).stdout or "{}")
-    assert status == {}, status
     assert changed_deps() == set()
-    # An edit to the policy sampler: the fingerprint stage first, then the policies stages
-    # (and the controls, which sample policies too), and neither contexts nor surrogate.
+    # An edit to the policy sampler: the policies stages (and the controls, which sample
+    # policies too), and neither contexts nor surrogate.
     sampler = dest / "src" / "guided_exploration" / "method" / "policies.py"
     original = sampler.read_text()
     sampler.write_text(original + "\n# an edit\n")
-    status = json.loads(run(["dvc", "status", "--json", stage_deps.FINGERPRINT_STAGE], dest).stdout or "{}")
-    assert status == {"fingerprint": [{"changed deps": {"src/guided_exploration": "modified"}}]}, status
     stale = changed_deps()
     assert "policies@exp2" in stale and "policies@exp1" in stale, sorted(stale)
     assert all(s.startswith("policies@") or s == "controls" for s in stale), sorted(stale)
     sampler.write_text(original)
-    assert changed_deps() == set()
     # An edit to the figures: the report stages only.
     figures = dest / "src" / "guided_exploration" / "results" / "figures.py"
     figures.write_text(figures.read_text() + "\n# an edit\n")

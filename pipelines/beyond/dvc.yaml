@@ -13,7 +13,30 @@ stages:
       cmd: python stages/beyond.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/beyond.json
+        - stages/_common.py
+        - stages/beyond.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/plan.py
+        - src/guided_exploration/results/stats.py
         - data/processed/protocols/${key}/results
         - data/processed/protocols/${key}/surrogate
         - data/processed/protocols/${key}/policies.parquet

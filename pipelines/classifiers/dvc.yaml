@@ -12,7 +12,37 @@ stages:
       cmd: python stages/classifiers.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/classifiers.json
+        - stages/_common.py
+        - stages/classifiers.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/decision.py
+        - src/guided_exploration/method/evaluation.py
+        - src/guided_exploration/method/fits.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/fits.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/classifier_study.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
         - data/processed/${item.dataset}
         - data/processed/fits  # read for a candidate whose classifier is a fit set's
       params:

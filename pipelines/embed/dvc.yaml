@@ -10,7 +10,24 @@ stages:
       cmd: python stages/embed.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/embed.json
+        - stages/_common.py
+        - stages/embed.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/floats.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/parallel.py
+        - src/guided_exploration/common/plotting.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
+        - src/guided_exploration/datasets
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/projection.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/embedding/vectors.py
         - data/processed/${key}
       params:
         - embedding

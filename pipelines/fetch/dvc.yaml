@@ -10,7 +10,16 @@ stages:
       cmd: python stages/fetch.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/fetch.json
+        - stages/_common.py
+        - stages/fetch.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/parallel.py
+        - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
+        - src/guided_exploration/sources.py
         - data/manifests/${key}.sha256
       params:
         - sources.${key}

@@ -10,7 +10,21 @@ stages:
       cmd: python stages/ingest.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/ingest.json
+        - stages/_common.py
+        - stages/ingest.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/floats.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/parallel.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
+        - src/guided_exploration/datasets
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/data_report.py
         - data/processed/checked.json
         - ${item.path}
       params:

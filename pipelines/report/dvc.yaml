@@ -10,7 +10,39 @@ stages:
       cmd: python stages/report.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/report.json
+        - stages/_common.py
+        - stages/report.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/surrogate/__init__.py
+        - src/guided_exploration/method/surrogate/base.py
+        - src/guided_exploration/method/surrogate/estimators.py
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/report.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/report.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/budget_summary.py
+        - src/guided_exploration/results/claims.py
+        - src/guided_exploration/results/count_summary.py
+        - src/guided_exploration/results/figures.py
+        - src/guided_exploration/results/plan.py
+        - src/guided_exploration/results/scoring.py
+        - src/guided_exploration/results/stats.py
         - data/processed/protocols/${key}/results
         - reports/${key}/contexts.json  # a side analysis skipped is said in summary.md
       params:

@@ -10,7 +10,33 @@ stages:
       cmd: python stages/surrogate.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/surrogate.json
+        - stages/_common.py
+        - stages/surrogate.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/beyond/__init__.py
+        - src/guided_exploration/beyond/ablations.py
+        - src/guided_exploration/beyond/adaptive.py
+        - src/guided_exploration/common
+        - src/guided_exploration/datasets
+        - src/guided_exploration/embedding/__init__.py
+        - src/guided_exploration/embedding/similarity.py
+        - src/guided_exploration/embedding/vectors.py
+        - src/guided_exploration/method/__init__.py
+        - src/guided_exploration/method/classifiers.py
+        - src/guided_exploration/method/reliability.py
+        - src/guided_exploration/method/surrogate
+        - src/guided_exploration/protocols/__init__.py
+        - src/guided_exploration/protocols/base.py
+        - src/guided_exploration/protocols/budget/__init__.py
+        - src/guided_exploration/protocols/budget/setup.py
+        - src/guided_exploration/protocols/budget/surrogate.py
+        - src/guided_exploration/protocols/count/__init__.py
+        - src/guided_exploration/protocols/count/setup.py
+        - src/guided_exploration/protocols/count/surrogate.py
+        - src/guided_exploration/protocols/fidelity.py
+        - src/guided_exploration/protocols/splits.py
+        - src/guided_exploration/results/__init__.py
+        - src/guided_exploration/results/stats.py
         - data/processed/protocols/${key}/contexts
         - data/processed/embedding/${item.dataset}
       params:

@@ -11,7 +11,21 @@ stages:
       cmd: python stages/synthesize.py ${key}
       wdir: ../..  # paths are the project's, as in ../../dvc.yaml
       deps:
-        - data/processed/code/synthesize.json
+        - stages/_common.py
+        - stages/synthesize.py
+        - src/guided_exploration/__init__.py
+        - src/guided_exploration/common/__init__.py
+        - src/guided_exploration/common/errors.py
+        - src/guided_exploration/common/floats.py
+        - src/guided_exploration/common/io.py
+        - src/guided_exploration/common/kappa.py
+        - src/guided_exploration/common/parallel.py
+        - src/guided_exploration/common/progress.py
+        - src/guided_exploration/common/records.py
+        - src/guided_exploration/common/yamlfile.py
+        - src/guided_exploration/datasets
+        - src/guided_exploration/synthetic/__init__.py
+        - src/guided_exploration/synthetic/recordings.py
       params:
         - dataset.${key}.generator
       outs:

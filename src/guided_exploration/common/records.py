@@ -34,7 +34,7 @@ SECONDS = ".stage_seconds"
 VERSION = 1
 # The stages of dvc.yaml itself; every other kind is a foreach in pipelines/<kind>/dvc.yaml
 # (tests/test_stage_deps.py holds the files to it).
-SINGLE_STAGES = ("fingerprint", "check", "claims", "controls", "track")
+SINGLE_STAGES = ("check", "claims", "controls", "track")
 
 logger = logging.getLogger(__name__)
 

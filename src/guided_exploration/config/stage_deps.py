@@ -1,45 +1,24 @@
 """Each DVC stage depends on the code it runs, and on nothing more: the package modules
 its script imports, followed transitively (a package's ``__init__`` runs whenever one of its
-modules is imported), and the script's local helpers (stages/_common.py).
+modules is imported), and the script's local helpers (stages/_common.py). A package whose
+every module is run is listed as its folder, the others module by module.
 
-The lists live in one place, out of the locks: stage ``fingerprint`` (dvc.yaml; it depends
-on ``stages/`` and ``src/guided_exploration/`` whole) writes, per stage script,
-data/processed/code/<script>.json, every file that script runs with its MD5, and each stage
-depends on its script's file alone. An edit to a module rewrites the files of the scripts
-that run it and no other, so DVC reruns exactly the stages that may change; and the locks,
-which DVC parses and rewrites after every stage it runs, hold one code dep per stage instead
-of some thirty (docs/speed.md, "What a stage pays").
-
-``python -m guided_exploration.config.stage_deps`` writes each stage's code dep into the
-pipeline's dvc.yaml files (dvc.yaml and pipelines/<kind>/dvc.yaml, in place of the ones
-there; the data deps are left as they are); ``--check`` only says whether they are current
-(tests/test_stage_deps.py asserts they are)."""
+``python -m guided_exploration.config.stage_deps`` writes those lists into the pipeline's
+dvc.yaml files (dvc.yaml and pipelines/<kind>/dvc.yaml: each stage's code deps, in place of
+the ones there; the data deps are left as they are); ``--check`` only says whether they are
+current (tests/test_stage_deps.py asserts they are)."""
 
 from __future__ import annotations
 
 import argparse
 import ast
-import hashlib
-import json
 import sys
 from pathlib import Path
 
 from guided_exploration.common import yamlfile
-from guided_exploration.common.errors import DataError
-from guided_exploration.common.io import atomic_dir
 
 PACKAGE_NAME = "guided_exploration"
-FINGERPRINTS = "data/processed/code"  # stage fingerprint's output: one file per stage script
-FINGERPRINT_STAGE = "fingerprint"
-FINGERPRINT_DEPS = ["stages", f"src/{PACKAGE_NAME}"]  # what it reads: every script and module
-CODE_PREFIXES = ("stages/", "src/", f"{FINGERPRINTS}/")
-
-
-def _parsed(path: Path) -> ast.Module:
-    try:
-        return ast.parse(path.read_text(), filename=str(path))
-    except SyntaxError as exc:
-        raise DataError(path, f"cannot follow its imports: {exc.msg}", row=exc.lineno) from exc
+CODE_PREFIXES = ("stages/", "src/")
 
 
 def module_file(package: Path, name: str) -> Path | None:
@@ -57,7 +36,7 @@ def module_file(package: Path, name: str) -> Path | None:
 def imports(package: Path, path: Path) -> set[str]:
     """Absolute names of the package modules ``path`` imports anywhere in it (relative
     imports resolved; ``from a import b`` counts ``a`` and, when it is a module, ``a.b``)."""
-    tree = _parsed(path)
+    tree = ast.parse(path.read_text())
     parts = [PACKAGE_NAME, *path.relative_to(package).parent.parts] if path.is_relative_to(package) else []
     names = set()
     for node in ast.walk(tree):
@@ -78,7 +57,7 @@ def code_of(script: Path, package: Path) -> set[Path]:
     seen: set[Path] = set()
     todo = [script]
     local = {p.stem: p for p in script.parent.glob("*.py")}
-    for node in ast.walk(_parsed(script)):
+    for node in ast.walk(ast.parse(script.read_text())):
         if isinstance(node, ast.ImportFrom) and not node.level and node.module in local:
             todo.append(local[node.module])
     while todo:
@@ -90,6 +69,21 @@ def code_of(script: Path, package: Path) -> set[Path]:
             parents = [module_file(package, ".".join(name.split(".")[:i])) for i in range(1, name.count(".") + 1)]
             todo.extend(p for p in [module_file(package, name), *parents] if p is not None and p not in seen)
     return seen
+
+
+def collapsed(files: set[Path], root: Path, package: Path) -> list[str]:
+    """``files`` as dvc.yaml deps: a folder of the package when every module under it is
+    among them (the largest such folder), else the files; sorted, scripts first."""
+    out = set()
+    for f in files:
+        folder = None
+        if f.is_relative_to(package):
+            for parent in [p for p in f.parents if p.is_relative_to(package)][::-1]:
+                if all(m in files for m in parent.rglob("*.py")):
+                    folder = parent
+                    break
+        out.add(str((folder or f).relative_to(root)))
+    return sorted(out, key=lambda d: (not d.startswith("stages/"), d))
 
 
 def pipeline_files(root: Path) -> list[Path]:
@@ -104,48 +98,16 @@ def lock_files(root: Path) -> list[Path]:
     return [lock for path in pipeline_files(root) if (lock := path.with_suffix(".lock")).is_file()]
 
 
-def script_of(stage: dict) -> str:
-    """The script a dvc.yaml stage runs (``python stages/<name>.py ...``)."""
-    return stage.get("do", stage)["cmd"].split()[1]
-
-
-def fingerprint_path(script: str | Path) -> str:
-    """The file of stage fingerprint's output that holds ``script``'s code."""
-    return f"{FINGERPRINTS}/{Path(script).stem}.json"
-
-
-def scripts(root: Path) -> list[str]:
-    """The stage scripts (stages/<name>.py; not the helpers, stages/_<name>.py, nor the
-    fingerprint stage's own): what the fingerprint stage reads, whichever stages run them."""
-    found = (root / "stages").glob("*.py")
-    return sorted(f"stages/{p.name}" for p in found if not p.name.startswith("_") and p.stem != FINGERPRINT_STAGE)
-
-
-def fingerprint(root: Path, script: str) -> dict:
-    """Every file ``script`` runs (:func:`code_of`), with its MD5, the paths the project's."""
-    package = root / "src" / PACKAGE_NAME
-    files = sorted(str(f.relative_to(root)) for f in code_of(root / script, package))
-    return {"script": script, "files": {f: hashlib.md5((root / f).read_bytes()).hexdigest() for f in files}}
-
-
-def write_fingerprints(root: Path) -> dict[str, dict]:
-    """Write :data:`FINGERPRINTS`/<script>.json for every stage script (:func:`scripts`),
-    the folder whole or not at all; returns them by script."""
-    prints = {script: fingerprint(root, script) for script in scripts(root)}
-    with atomic_dir(root / FINGERPRINTS) as folder:
-        for script, content in prints.items():
-            (folder / Path(fingerprint_path(script)).name).write_text(json.dumps(content, indent=1) + "\n")
-    return prints
-
-
 def expected(root: Path, dvc_file: Path) -> dict[str, list[str]]:
-    """Per stage of ``dvc_file`` (one of :func:`pipeline_files`), its code deps: its
-    script's fingerprint; the fingerprint stage's, the folders it reads."""
+    """Per stage of ``dvc_file`` (one of :func:`pipeline_files`), its code deps; the stages'
+    paths are the project's (the files under pipelines/ run in its folder)."""
+    package = root / "src" / PACKAGE_NAME
     stages = yamlfile.read(dvc_file)["stages"]
-    return {
-        name: FINGERPRINT_DEPS if name == FINGERPRINT_STAGE else [fingerprint_path(script_of(stage))]
-        for name, stage in stages.items()
-    }
+    out = {}
+    for name, stage in stages.items():
+        cmd = stage.get("do", stage)["cmd"]
+        out[name] = collapsed(code_of(root / cmd.split()[1], package), root, package)
+    return out
 
 
 def rewrite(text: str, deps: dict[str, list[str]]) -> str:
@@ -168,8 +130,7 @@ def rewrite(text: str, deps: dict[str, list[str]]) -> str:
             i += 1
             rest = []
             while i < len(lines) and lines[i].startswith(indent + "- "):
-                dep = lines[i].strip()[2:].split("#")[0].strip()
-                if not (dep.startswith(CODE_PREFIXES) or dep in FINGERPRINT_DEPS):
+                if not lines[i].strip()[2:].startswith(CODE_PREFIXES):
                     rest.append(lines[i])
                 i += 1
             out += [f"{indent}- {d}\n" for d in deps[stage]] + rest
