@@ -8,7 +8,7 @@ export DVC_NO_ANALYTICS := 1
 export MPLBACKEND := Agg
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: help install install-extras repro lint test bench bench-scale params dag ui clean
+.PHONY: help install install-extras repro lint test bench bench-scale bench-synthetic params dag ui clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-15s %s\n", $$1, $$2}'
@@ -50,6 +50,9 @@ bench: $(STAMP)  ## time the full Exp 2 protocol, check the fast evaluator, and 
 
 bench-scale: $(EXTRAS_STAMP)  ## the cost curve on synthetic data: 32-256 objects, 80-640 predicates, a Dask run (reports/bench_scale.json)
 	$(BIN)/python benchmarks/scale.py
+
+bench-synthetic: $(STAMP)  ## time dvc exp run -S dataset=synthetic in fresh clones, tracking on (reports/bench.json, section synthetic)
+	$(BIN)/python benchmarks/synthetic.py
 
 params: $(STAMP)  ## recompose params.yaml from conf/ after editing conf/ by hand
 	$(BIN)/python -m guided_exploration.config.params

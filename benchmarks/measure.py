@@ -1,5 +1,6 @@
-"""What the benchmarks measure and how (make bench: exp2.py, make bench-scale: scale.py):
-wall-clock and CPU seconds of the process tree, the sampled peak of its resident memory
+"""What the benchmarks measure and how (make bench: exp2.py and pipeline.py, make bench-scale:
+scale.py, make bench-synthetic: synthetic.py): wall-clock and CPU seconds of the process tree
+(of a command: :func:`timed`), the sampled peak of its resident memory
 (RSS of this process and its descendants, summed), named phases, and the machine.
 
 The RSS sum counts shared pages (libraries, memory maps) once per process, so it errs
@@ -9,9 +10,11 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import joblib
 import numpy as np
@@ -120,3 +123,13 @@ def machine() -> dict:
         "scikit-learn": sklearn.__version__,
         "joblib": joblib.__version__,
     }
+
+
+def timed(command: list[str], cwd: Path, log, env: dict | None = None) -> tuple[float, float, int]:
+    """Wall seconds, CPU seconds (user + system of the process and the children it reaped)
+    and the exit status of ``command``."""
+    start = time.perf_counter()
+    process = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, env=env)
+    _, status, usage = os.wait4(process.pid, 0)
+    process.returncode = os.waitstatus_to_exitcode(status)
+    return time.perf_counter() - start, usage.ru_utime + usage.ru_stime, process.returncode

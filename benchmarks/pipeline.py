@@ -33,7 +33,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from measure import machine
+from measure import machine, timed
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -52,16 +52,6 @@ def stage_order(repo: Path) -> tuple[list[tuple[str, str]], str]:
         order = list(reversed(list(nx.topological_sort(graph))))
         skippable = [stage.addressing for stage in order if not stage.always_changed]
         return [(stage.name, stage.addressing) for stage in order], skippable[-1]
-
-
-def timed(command: list[str], cwd: Path, log, env: dict | None = None) -> tuple[float, float, int]:
-    """Wall seconds, CPU seconds (user + system of the process and the children it reaped)
-    and the exit status of ``command``."""
-    start = time.perf_counter()
-    process = subprocess.Popen(command, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, env=env)
-    _, status, usage = os.wait4(process.pid, 0)
-    process.returncode = os.waitstatus_to_exitcode(status)
-    return time.perf_counter() - start, usage.ru_utime + usage.ru_stime, process.returncode
 
 
 def kind_of(name: str) -> str:
