@@ -56,9 +56,14 @@ class Side:
     def run(self, work: Path) -> dict:
         """One fresh clone, one experiment; the clone is removed, its log kept in ``work``."""
         clone, log_path = work / self.label, work / f"{self.label}-{len(self.runs) + 1}.log"
-        subprocess.run(["git", "clone", "-q", str(self.repo), str(clone)], check=True)
-        if self.rev:
-            subprocess.run(["git", "checkout", "-q", self.rev], cwd=clone, check=True)
+        for command, cwd in (
+            (["git", "clone", "-q", str(self.repo), str(clone)], work),
+            (["git", "checkout", "-q", self.rev] if self.rev else None, clone),
+        ):
+            if command:
+                done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+                if done.returncode != 0:
+                    raise SystemExit(f"error: `{' '.join(command)}` failed: {done.stderr.strip()}")
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=clone, capture_output=True, text=True, check=True)
         self.commit = head.stdout.strip()
         load = round(os.getloadavg()[0], 2)
@@ -126,9 +131,13 @@ def main() -> int:
         bin_dir = Path(args.beside_bin).resolve() if args.beside_bin else None
         sides.append(Side("beside", Path(args.beside).resolve(), args.beside_rev, bin_dir))
     work = Path(tempfile.mkdtemp(prefix="bench-synthetic-"))
-    for i in range(args.runs):
-        for side in sides if i % 2 == 0 else sides[::-1]:
-            side.run(work)
+    try:
+        for i in range(args.runs):
+            for side in sides if i % 2 == 0 else sides[::-1]:
+                side.run(work)
+    except SystemExit:
+        print(f"kept for a look: {work}", file=sys.stderr)
+        raise
     shutil.rmtree(work)
     measured = INTERLEAVED if len(sides) > 1 else MEASURED
     results = {"synthetic": sides[0].result(measured)}

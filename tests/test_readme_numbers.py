@@ -745,3 +745,41 @@ def test_the_side_by_side_table_is_bench_json():
         f"{after['total_wall_seconds'] / before['total_wall_seconds']:.0%}",
     ]
     assert rows == expected
+
+
+def test_the_synthetic_runs_are_bench_json():
+    """docs/speed.md's synthetic runs (make bench-synthetic, in turn with an earlier commit)
+    are bench.json's synthetic and synthetic_baseline sections: each pair's wall s (CPU s)
+    and ratio, the medians, and how many runs met the 45 s target."""
+    report = _report("bench.json")
+    after, before = report["synthetic"], report["synthetic_baseline"]
+    assert after["against_baseline"]["commit"] == before["commit"]
+    head = f"| run | `{before['commit'][:7]}` wall s (CPU s) | `{after['commit'][:7]}` wall s (CPU s) | ratio |"
+    rows = _table(SPEED.read_text(), head)
+    ratios = after["against_baseline"]["ratios"]
+    expected = [
+        [
+            str(i),
+            f"{b['wall_seconds']:.1f} ({b['cpu_seconds']:.1f})",
+            f"{a['wall_seconds']:.1f} ({a['cpu_seconds']:.1f})",
+            f"{r:.2f}",
+        ]
+        for i, (b, a, r) in enumerate(zip(before["runs"], after["runs"], ratios, strict=True), start=1)
+    ]
+    expected.append(
+        [
+            "**median**",
+            f"{before['median_wall_seconds']:.1f} ({before['median_cpu_seconds']:.1f})",
+            f"{after['median_wall_seconds']:.1f} ({after['median_cpu_seconds']:.1f})",
+            f"{after['against_baseline']['median_ratio']:.2f}",
+        ]
+    )
+    assert rows == expected
+    assert all(
+        a["wall_seconds"] / b["wall_seconds"] == pytest.approx(r, abs=1e-3)
+        for a, b, r in zip(after["runs"], before["runs"], ratios)
+    )
+    met = sum(run["wall_seconds"] <= 45 for run in after["runs"])
+    text = " ".join(SPEED.read_text().split())
+    assert f"at or under 45 s in {met} of {len(after['runs'])} runs" in text
+    assert all(run["store_runs"] > 0 and run["stages_run"] for run in [*after["runs"], *before["runs"]])
