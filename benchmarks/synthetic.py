@@ -8,14 +8,14 @@ tracking on (a new MLflow store in the clone), checks that the store holds runs,
 deletes the clone. It runs on this virtualenv (every stage imports the library of the tree
 it runs in, stages/_common.py).
 
-``--beside <checkout of an earlier commit> --beside-bin <its virtualenv's bin>`` times that
-commit too, in turn with the one under test (the pairs alternate which goes first): the
+``--beside <a checkout> --beside-rev <an earlier commit of it> --beside-bin <its virtualenv's
+bin>`` times that commit too, in turn with the one under test (the pairs alternate which goes first): the
 machine's speed drifts by half within minutes here, so the ratio of each pair is what holds
 from one day to the next, not either side's seconds alone.
 
 Writes the ``synthetic`` section of reports/bench.json (``synthetic_baseline`` beside it
-with ``--beside``; the rest of the file is kept) and prints every run, the medians and
-each pair's ratio."""
+with ``--beside``; without it an earlier run's is dropped; the rest of the file is kept)
+and prints every run, the medians and each pair's ratio."""
 
 from __future__ import annotations
 
@@ -153,6 +153,7 @@ def main() -> int:
         }
     out = Path(args.out)
     report = json.loads(out.read_text()) if out.is_file() else {}
+    report.pop("synthetic_baseline", None)  # an earlier run's, not timed in turn with this one
     report.update(results)
     out.write_text(json.dumps(report, indent=2) + "\n")
     for section, result in results.items():
