@@ -1,6 +1,6 @@
 """What the benchmarks measure and how (make bench: exp2.py and pipeline.py, make bench-scale:
 scale.py, make bench-synthetic: synthetic.py): wall-clock and CPU seconds of the process tree
-(of a command: :func:`timed`), the sampled peak of its resident memory
+(of a command: :func:`timed`, often in a :func:`fresh_clone`), the sampled peak of its resident memory
 (RSS of this process and its descendants, summed), named phases, and the machine.
 
 The RSS sum counts shared pages (libraries, memory maps) once per process, so it errs
@@ -133,3 +133,23 @@ def timed(command: list[str], cwd: Path, log, env: dict | None = None) -> tuple[
     _, status, usage = os.wait4(process.pid, 0)
     process.returncode = os.waitstatus_to_exitcode(status)
     return time.perf_counter() - start, usage.ru_utime + usage.ru_stime, process.returncode
+
+
+def bin_first(bin_dir: Path | None) -> str:
+    """PATH with ``bin_dir`` (a virtualenv's bin folder) first; this process's PATH when None."""
+    return os.environ["PATH"] if bin_dir is None else f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
+
+
+def fresh_clone(repo: Path, dest: Path, rev: str | None = None) -> str:
+    """``git clone`` of ``repo`` into ``dest``, checked out at ``rev`` (else the clone's
+    HEAD); returns the commit. A git command that fails stops the benchmark, naming it."""
+    for command, cwd in (
+        (["git", "clone", "-q", str(repo), str(dest)], dest.parent),
+        (["git", "checkout", "-q", rev] if rev else None, dest),
+    ):
+        if command:
+            done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+            if done.returncode != 0:
+                raise SystemExit(f"error: `{' '.join(command)}` failed: {done.stderr.strip()}")
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=dest, capture_output=True, text=True, check=True)
+    return head.stdout.strip()

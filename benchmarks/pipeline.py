@@ -33,7 +33,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from measure import machine, timed
+from measure import bin_first, fresh_clone, machine, timed
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -66,14 +66,11 @@ class Side:
     def __init__(self, label: str, repo: Path, work: Path, overrides: list[str], bin_dir: Path | None):
         self.label, self.overrides, self.clone = label, overrides, work / label
         self.log_path = work / f"{label}.log"
-        path = os.environ["PATH"] if bin_dir is None else f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
-        self.env = {**os.environ, "PATH": path}
-        subprocess.run(["git", "clone", "-q", str(repo), str(self.clone)], check=True)
+        self.env = {**os.environ, "PATH": bin_first(bin_dir)}
+        self.commit = fresh_clone(repo, self.clone)
         if overrides:  # composed as `dvc exp run -S` composes them (conf/ -> params.yaml)
             compose = [sys.executable, "-m", "guided_exploration.config.params", *overrides]
             subprocess.run(compose, cwd=self.clone, check=True, capture_output=True, env=self.env)
-        head = ["git", "rev-parse", "HEAD"]
-        self.commit = subprocess.run(head, cwd=self.clone, capture_output=True, text=True).stdout.strip()
         self.stages, self.skippable = stage_order(self.clone)
         self.rows: list[dict] = []
         self.load = {"start": round(os.getloadavg()[0], 2)}

@@ -25,12 +25,11 @@ import os
 import shutil
 import sqlite3
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from measure import machine, timed
+from measure import bin_first, fresh_clone, machine, timed
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND = ["dvc", "exp", "run", "-S", "dataset=synthetic"]
@@ -47,25 +46,16 @@ class Side:
 
     def __init__(self, label: str, repo: Path, rev: str | None, bin_dir: Path | None):
         self.label, self.repo, self.rev = label, repo, rev
-        path = os.environ["PATH"] if bin_dir is None else f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
         dropped = ("GUIDED_EXPLORATION_DATA", "GUIDED_EXPLORATION_TRACKING", "MLFLOW_TRACKING_URI")
-        self.env = {k: v for k, v in os.environ.items() if k not in dropped} | {"PATH": path, "DVC_NO_ANALYTICS": "1"}
+        kept = {k: v for k, v in os.environ.items() if k not in dropped}
+        self.env = kept | {"PATH": bin_first(bin_dir), "DVC_NO_ANALYTICS": "1"}
         self.commit: str | None = None
         self.runs: list[dict] = []
 
     def run(self, work: Path) -> dict:
         """One fresh clone, one experiment; the clone is removed, its log kept in ``work``."""
         clone, log_path = work / self.label, work / f"{self.label}-{len(self.runs) + 1}.log"
-        for command, cwd in (
-            (["git", "clone", "-q", str(self.repo), str(clone)], work),
-            (["git", "checkout", "-q", self.rev] if self.rev else None, clone),
-        ):
-            if command:
-                done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
-                if done.returncode != 0:
-                    raise SystemExit(f"error: `{' '.join(command)}` failed: {done.stderr.strip()}")
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=clone, capture_output=True, text=True, check=True)
-        self.commit = head.stdout.strip()
+        self.commit = fresh_clone(self.repo, clone, self.rev)
         load = round(os.getloadavg()[0], 2)
         with open(log_path, "w") as log:
             wall, cpu, status = timed(COMMAND, clone, log, self.env)
